@@ -1,0 +1,1 @@
+"""Follower planner implementations, registered by name in scoutplan's registry."""

@@ -1,0 +1,27 @@
+"""Typed errors of scoutplan. All are ``ValueError`` subclasses so that callers that
+only know the standard library still catch bad input."""
+
+from __future__ import annotations
+
+
+class ScoutplanError(ValueError):
+    """Base class of every error scoutplan raises on bad input or misuse."""
+
+
+class MapError(ScoutplanError):
+    """A map is malformed: wrong shape, bad cost, unreadable or corrupt file."""
+
+
+class PlanningError(ScoutplanError):
+    """A planning request is invalid: start/goal outside the map or blocked, bad option."""
+
+
+class UnknownNameError(ScoutplanError, KeyError):
+    """A follower, method or scene kind was asked for by a name nobody registered."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class SceneError(ScoutplanError):
+    """A scene spec is malformed or names data that cannot be found."""

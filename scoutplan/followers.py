@@ -1,0 +1,265 @@
+"""The follower interface and the registry of follower planners.
+
+A follower planner turns ``(map, start, goal)`` into a :class:`PlanResult`. Implementations
+live outside this module (``planners/`` for the built-in ones, any package through the
+``scoutplan.followers`` entry point group) and are found by name, lazily, so that OMPL is
+imported only when an OMPL follower is asked for.
+"""
+
+from __future__ import annotations
+
+import abc
+import difflib
+import enum
+import importlib
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from importlib.metadata import entry_points
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .errors import PlanningError, UnknownNameError
+from .maps import GridMap, path_cost
+
+__all__ = [
+    "Capabilities",
+    "FollowerPlanner",
+    "PlanResult",
+    "PlanStatus",
+    "list_followers",
+    "make_follower",
+    "register_follower",
+]
+
+ENTRY_POINT_GROUP = "scoutplan.followers"
+
+
+class PlanStatus(enum.Enum):
+    """Outcome of one planning request."""
+
+    FOUND = "found"
+    """A path from start to goal was found; ``cost`` is finite."""
+    NOT_FOUND = "not_found"
+    """No path: proven unreachable (complete planners) or none found within the budget."""
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What a follower returns.
+
+    Attributes
+    ----------
+    status : PlanStatus
+    cost : float
+        ``path_cost(map, path)``: line integral of the cost along ``path`` (cost * m);
+        ``math.inf`` when NOT_FOUND.
+    path : numpy.ndarray, shape (N, 2)
+        World ``(x, y)`` from start to goal; shape (0, 2) when NOT_FOUND.
+    planning_time : float
+        Wall seconds spent in :meth:`FollowerPlanner.plan`.
+    info : Mapping
+        Planner-specific facts (expansions, iterations, the reason for NOT_FOUND, ...).
+    """
+
+    status: PlanStatus
+    cost: float
+    path: np.ndarray
+    planning_time: float = 0.0
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def found(self) -> bool:
+        """True if a path was found."""
+        return self.status is PlanStatus.FOUND
+
+    @classmethod
+    def not_found(cls, reason: str, **info: Any) -> PlanResult:
+        """A NOT_FOUND result with ``info["reason"] = reason``."""
+        return cls(PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), info={"reason": reason, **info})
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What a follower planner promises, as data the scout and experiments can read.
+
+    Attributes
+    ----------
+    optimal : bool
+        Returns the exact optimum of its own problem (e.g. grid A*); False for
+        asymptotically optimal planners (RRT*, PRM*).
+    complete : bool
+        NOT_FOUND is a proof that no path exists (not just an exhausted budget).
+    deterministic : bool
+        The same input gives the same path without a seed.
+    anytime : bool
+        Improves its answer with more time (takes ``time_limit``/``iterations``).
+    reuses_work : bool
+        Keeps state between calls on maps of the same geometry (e.g. a roadmap).
+    """
+
+    optimal: bool
+    complete: bool
+    deterministic: bool
+    anytime: bool = False
+    reuses_work: bool = False
+
+
+class FollowerPlanner(abc.ABC):
+    """Base class of every follower planner.
+
+    Subclasses implement :meth:`_plan` and set :attr:`capabilities`. :meth:`plan` checks
+    the request (start and goal inside the map, on traversable cells), times the call,
+    and scores the returned path with :func:`scoutplan.path_cost`, so every follower's
+    cost means the same thing.
+    """
+
+    name: ClassVar[str] = "follower"
+    capabilities: ClassVar[Capabilities]
+
+    def plan(
+        self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
+    ) -> PlanResult:
+        """Minimum-cost path from ``start`` to ``goal`` (world metres) on ``grid``.
+
+        Raises
+        ------
+        PlanningError
+            If ``grid`` is not a GridMap, or start/goal lie outside it or on blocked cells.
+        """
+        if not isinstance(grid, GridMap):
+            raise PlanningError(f"grid must be a GridMap, got {type(grid).__name__}")
+        sx, sy = _point(start, "start")
+        gx, gy = _point(goal, "goal")
+        grid.free_cell_of(sx, sy, "start")
+        grid.free_cell_of(gx, gy, "goal")
+        t0 = time.perf_counter()
+        path, info = self._plan(grid, (sx, sy), (gx, gy))
+        elapsed = time.perf_counter() - t0
+        if path is None:
+            return PlanResult(
+                PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), elapsed, dict(info)
+            )
+        path = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
+        return PlanResult(PlanStatus.FOUND, path_cost(grid, path), path, elapsed, dict(info))
+
+    @abc.abstractmethod
+    def _plan(
+        self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
+    ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
+        """Return ``(path or None, info)``; start and goal are already validated."""
+
+
+def _point(p: Any, what: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in p)
+    except (TypeError, ValueError):
+        raise PlanningError(f"{what} must be a pair of numbers (x, y), got {p!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise PlanningError(f"{what} ({x}, {y}) is not finite")
+    return x, y
+
+
+# -- registry ---------------------------------------------------------------------------
+Factory = Callable[..., FollowerPlanner]
+
+# name -> factory or "module:attribute" (imported on first use).
+_REGISTRY: dict[str, Factory | str] = {
+    "grid_astar": "planners.grid_astar:GridAStar",
+    "ompl_rrtstar": "planners.ompl_rrtstar:OMPLRRTStar",
+    "ompl_prmstar": "planners.ompl_prmstar:OMPLPRMStar",
+}
+_entry_points_loaded = False
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        _REGISTRY.setdefault(ep.name, ep.value)
+
+
+def register_follower(name: str, factory: Factory | str, *, overwrite: bool = False) -> None:
+    """Make a follower planner available to :func:`make_follower` under ``name``.
+
+    Parameters
+    ----------
+    name : str
+        lower_snake name, e.g. ``"my_dstar"``.
+    factory : callable or str
+        ``factory(**options) -> FollowerPlanner`` (a class works), or a lazy
+        ``"package.module:attribute"`` string imported on first use.
+    overwrite : bool
+        Replace an existing registration instead of raising.
+
+    Raises
+    ------
+    PlanningError
+        If the name is malformed or taken (and ``overwrite`` is False).
+    """
+    if not isinstance(name, str) or not name.isidentifier() or name.lower() != name:
+        raise PlanningError(f"follower name must be a lower_snake identifier, got {name!r}")
+    if not (callable(factory) or (isinstance(factory, str) and ":" in factory)):
+        raise PlanningError(
+            f"factory for {name!r} must be callable or a 'module:attribute' string"
+        )
+    _load_entry_points()
+    if name in _REGISTRY and not overwrite:
+        raise PlanningError(f"follower {name!r} is already registered (pass overwrite=True)")
+    _REGISTRY[name] = factory
+
+
+def list_followers() -> list[str]:
+    """Names of every registered follower (built-in and entry points), sorted."""
+    _load_entry_points()
+    return sorted(_REGISTRY)
+
+
+def _resolve(name: str) -> Factory:
+    _load_entry_points()
+    if name not in _REGISTRY:
+        close = difflib.get_close_matches(str(name), list(_REGISTRY), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise UnknownNameError(
+            f"unknown follower {name!r}{hint} (known: {', '.join(sorted(_REGISTRY))})"
+        )
+    factory = _REGISTRY[name]
+    if isinstance(factory, str):
+        module_name, _, attr = factory.partition(":")
+        try:
+            factory = getattr(importlib.import_module(module_name), attr)
+        except (ImportError, AttributeError) as e:
+            raise PlanningError(f"follower {name!r} cannot be loaded from {factory!r}: {e}") from e
+        _REGISTRY[name] = factory
+    return factory
+
+
+def make_follower(name: str, **options: Any) -> FollowerPlanner:
+    """Build the follower registered as ``name`` with its options.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unregistered name, with a "did you mean" suggestion.
+    PlanningError
+        For options the planner rejects (unknown names or bad values).
+
+    Examples
+    --------
+    >>> f = make_follower("grid_astar", corner_cutting=False)
+    >>> f.capabilities.optimal
+    True
+    """
+    factory = _resolve(name)
+    try:
+        follower = factory(**options)
+    except TypeError as e:
+        raise PlanningError(f"bad options for follower {name!r}: {e}") from None
+    if not isinstance(follower, FollowerPlanner):
+        raise PlanningError(f"factory for {name!r} returned {type(follower).__name__}, "
+                            "not a FollowerPlanner")
+    return follower

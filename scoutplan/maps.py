@@ -1,0 +1,350 @@
+"""Grid maps, world/cell coordinates and the one path-scoring function.
+
+Convention (the ROS OccupancyGrid one): cell ``[i, j]`` covers
+``x in [ox + j*r, ox + (j+1)*r)`` and ``y in [oy + i*r, oy + (i+1)*r)``, so the row index
+grows with ``y``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numba
+import numpy as np
+
+from .errors import MapError, PlanningError
+
+__all__ = ["GridMap", "path_cost"]
+
+# Points closer than this (in cells) to a grid line are treated as lying on it; this
+# absorbs the rounding of (x - ox) / r for border-aligned paths.
+_BORDER_EPS = 1e-9
+
+
+class GridMap:
+    """A 2D grid of follower costs with a traversability mask.
+
+    Parameters
+    ----------
+    cost : array_like, shape (H, W)
+        Follower cost per cell (cost per metre). Must be finite and > 0 on every
+        traversable cell; values on non-traversable cells are ignored (stored as inf).
+    traversable : array_like of bool, shape (H, W), optional
+        True where the follower may drive. Default: all True.
+    resolution : float
+        Cell side in metres, > 0.
+    origin : (float, float)
+        World ``(x, y)`` of the outer corner of cell ``[0, 0]``.
+
+    Raises
+    ------
+    MapError
+        On wrong shapes, a non-positive resolution, or a NaN/inf/non-positive cost on a
+        traversable cell. The message names the first offending cell.
+
+    Examples
+    --------
+    >>> m = GridMap(np.ones((2, 3)), resolution=0.5)
+    >>> m.shape, m.bounds
+    ((2, 3), (0.0, 0.0, 1.5, 1.0))
+    >>> m.cell_of(1.2, 0.1)
+    (0, 2)
+    """
+
+    __slots__ = ("cost", "traversable", "resolution", "origin")
+
+    def __init__(
+        self,
+        cost: Any,
+        traversable: Any = None,
+        resolution: float = 0.5,
+        origin: Sequence[float] = (0.0, 0.0),
+    ) -> None:
+        try:
+            c = np.array(cost, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise MapError(f"cost is not a numeric array: {e}") from None
+        if c.ndim != 2 or c.shape[0] < 1 or c.shape[1] < 1:
+            raise MapError(f"cost must be a non-empty 2D (H, W) array, got shape {c.shape}")
+        if traversable is None:
+            t = np.ones(c.shape, dtype=bool)
+        else:
+            t = np.asarray(traversable)
+            if t.shape != c.shape:
+                raise MapError(
+                    f"traversable has shape {t.shape} but cost has shape {c.shape}"
+                )
+            if t.dtype != np.bool_:
+                if not np.all((t == 0) | (t == 1)):
+                    raise MapError("traversable must be boolean (or 0/1)")
+                t = t.astype(bool)
+            else:
+                t = t.copy()
+        bad = t & ~(np.isfinite(c) & (c > 0))
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            raise MapError(
+                f"cost must be finite and > 0 on traversable cells; cell [{i}, {j}] has "
+                f"{c[i, j]!r} ({int(bad.sum())} such cells)"
+            )
+        try:
+            r = float(resolution)
+        except (TypeError, ValueError):
+            raise MapError(f"resolution must be a number, got {resolution!r}") from None
+        if not (math.isfinite(r) and r > 0):
+            raise MapError(f"resolution must be finite and > 0, got {resolution!r}")
+        try:
+            ox, oy = (float(v) for v in origin)
+        except (TypeError, ValueError):
+            raise MapError(f"origin must be two numbers (x, y), got {origin!r}") from None
+        if not (math.isfinite(ox) and math.isfinite(oy)):
+            raise MapError(f"origin must be finite, got {origin!r}")
+        c[~t] = np.inf
+        c.flags.writeable = False
+        t.flags.writeable = False
+        self.cost: np.ndarray = c
+        self.traversable: np.ndarray = t
+        self.resolution: float = r
+        self.origin: tuple[float, float] = (ox, oy)
+
+    # -- shape and extent -------------------------------------------------------------
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(H, W)``: rows (along y), columns (along x)."""
+        return self.cost.shape  # type: ignore[return-value]
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """World extent ``(xmin, ymin, xmax, ymax)`` in metres."""
+        h, w = self.shape
+        ox, oy = self.origin
+        return (ox, oy, ox + w * self.resolution, oy + h * self.resolution)
+
+    @property
+    def c_min(self) -> float:
+        """Smallest cost over traversable cells (inf if none is traversable)."""
+        return float(self.cost.min())
+
+    @property
+    def c_max(self) -> float:
+        """Largest cost over traversable cells (inf if none is traversable)."""
+        finite = self.cost[self.traversable]
+        return float(finite.max()) if finite.size else math.inf
+
+    # -- coordinates ------------------------------------------------------------------
+    def contains(self, x: float, y: float) -> bool:
+        """True if world point ``(x, y)`` lies in the map's half-open extent."""
+        xmin, ymin, xmax, ymax = self.bounds
+        return xmin <= x < xmax and ymin <= y < ymax
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """The ``(i, j)`` cell containing world point ``(x, y)``.
+
+        Raises
+        ------
+        PlanningError
+            If the point is not finite or lies outside the map.
+        """
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise PlanningError(f"point ({x}, {y}) is not finite")
+        if not self.contains(x, y):
+            xmin, ymin, xmax, ymax = self.bounds
+            raise PlanningError(
+                f"point ({x:g}, {y:g}) is outside the map "
+                f"[{xmin:g}, {xmax:g}) x [{ymin:g}, {ymax:g})"
+            )
+        h, w = self.shape
+        j = min(int((x - self.origin[0]) // self.resolution), w - 1)
+        i = min(int((y - self.origin[1]) // self.resolution), h - 1)
+        return i, j
+
+    def cell_center(self, i: int, j: int) -> tuple[float, float]:
+        """World ``(x, y)`` of the centre of cell ``[i, j]``."""
+        r = self.resolution
+        return (self.origin[0] + (j + 0.5) * r, self.origin[1] + (i + 0.5) * r)
+
+    def cells_to_world(self, cells: np.ndarray) -> np.ndarray:
+        """Centres of an ``(N, 2)`` array of ``(i, j)`` cells as ``(N, 2)`` world ``(x, y)``."""
+        cells = np.asarray(cells, dtype=np.float64).reshape(-1, 2)
+        r = self.resolution
+        return np.column_stack(
+            (self.origin[0] + (cells[:, 1] + 0.5) * r, self.origin[1] + (cells[:, 0] + 0.5) * r)
+        )
+
+    def world_to_cells(self, points: np.ndarray) -> np.ndarray:
+        """``(N, 2)`` world points to ``(N, 2)`` integer ``(i, j)`` (not bounds-checked)."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        r = self.resolution
+        j = np.floor((p[:, 0] - self.origin[0]) / r).astype(np.int64)
+        i = np.floor((p[:, 1] - self.origin[1]) / r).astype(np.int64)
+        return np.column_stack((i, j))
+
+    def free_cell_of(self, x: float, y: float, what: str = "point") -> tuple[int, int]:
+        """Like :meth:`cell_of`, but also require the cell to be traversable.
+
+        Raises
+        ------
+        PlanningError
+            Naming ``what`` (e.g. ``"start"``) if the point is outside or blocked.
+        """
+        try:
+            i, j = self.cell_of(x, y)
+        except PlanningError as e:
+            raise PlanningError(f"{what}: {e}") from None
+        if not self.traversable[i, j]:
+            raise PlanningError(f"{what} ({x:g}, {y:g}) is in blocked cell [{i}, {j}]")
+        return i, j
+
+    # -- derived maps -----------------------------------------------------------------
+    def replace(self, cost: Any = None, traversable: Any = None) -> GridMap:
+        """A new map with the same geometry and the given cost and/or traversability."""
+        return GridMap(
+            self.cost if cost is None else cost,
+            self.traversable if traversable is None else traversable,
+            self.resolution,
+            self.origin,
+        )
+
+    def same_geometry(self, other: GridMap) -> bool:
+        """True if ``other`` has the same shape, resolution and origin."""
+        return (
+            self.shape == other.shape
+            and self.resolution == other.resolution
+            and self.origin == other.origin
+        )
+
+    def __repr__(self) -> str:
+        h, w = self.shape
+        return (
+            f"GridMap({h}x{w}, resolution={self.resolution:g}, origin={self.origin}, "
+            f"traversable={self.traversable.mean():.1%})"
+        )
+
+
+# -- the path integral ------------------------------------------------------------------
+@numba.njit(cache=True)
+def _cell_cost(cost: np.ndarray, i: int, j: int) -> float:
+    h, w = cost.shape
+    if i < 0 or j < 0 or i >= h or j >= w:
+        return -1.0  # outside: not a neighbour
+    return cost[i, j]
+
+
+@numba.njit(cache=True)
+def _subsegment_cost(cost: np.ndarray, um: float, vm: float, eps: float) -> float:
+    """Cost per cell-length at the midpoint (um, vm) of a sub-segment (in cells)."""
+    ju = math.floor(um)
+    iv = math.floor(vm)
+    on_v_line = abs(um - round(um)) < eps  # runs along a vertical grid line
+    on_h_line = abs(vm - round(vm)) < eps
+    if on_v_line:
+        ju = int(round(um)) - 1
+    if on_h_line:
+        iv = int(round(vm)) - 1
+    # Candidate cells whose closure holds the sub-segment: 1 inside a cell, 2 on a border.
+    total = 0.0
+    n = 0
+    for di in range(2 if on_h_line else 1):
+        for dj in range(2 if on_v_line else 1):
+            c = _cell_cost(cost, iv + di, ju + dj)
+            if c < 0.0:
+                continue
+            total += c
+            n += 1
+    if n == 0:
+        return math.inf
+    return total / n
+
+
+@numba.njit(cache=True)
+def _path_cost_cells(cost: np.ndarray, uv: np.ndarray, eps: float) -> float:
+    """Line integral along a polyline given in continuous cell units (u=col, v=row)."""
+    total = 0.0
+    for s in range(uv.shape[0] - 1):
+        u0, v0 = uv[s, 0], uv[s, 1]
+        u1, v1 = uv[s + 1, 0], uv[s + 1, 1]
+        du, dv = u1 - u0, v1 - v0
+        seg_len = math.hypot(du, dv)
+        if seg_len == 0.0:
+            continue
+        # Parameters t in (0, 1) where the segment crosses a grid line.
+        nu = 0
+        if du != 0.0:
+            nu = int(math.floor(max(u0, u1)) - math.ceil(min(u0, u1))) + 1
+        nv = 0
+        if dv != 0.0:
+            nv = int(math.floor(max(v0, v1)) - math.ceil(min(v0, v1))) + 1
+        ts = np.empty(max(nu, 0) + max(nv, 0) + 2)
+        ts[0] = 0.0
+        k = 1
+        if du != 0.0:
+            start = math.ceil(min(u0, u1))
+            for q in range(max(nu, 0)):
+                ts[k] = (start + q - u0) / du
+                k += 1
+        if dv != 0.0:
+            start = math.ceil(min(v0, v1))
+            for q in range(max(nv, 0)):
+                ts[k] = (start + q - v0) / dv
+                k += 1
+        ts[k] = 1.0
+        k += 1
+        tt = np.sort(ts[:k])
+        for q in range(k - 1):
+            ta = min(max(tt[q], 0.0), 1.0)
+            tb = min(max(tt[q + 1], 0.0), 1.0)
+            if tb - ta <= 1e-15:
+                continue
+            tm = 0.5 * (ta + tb)
+            c = _subsegment_cost(cost, u0 + tm * du, v0 + tm * dv, eps)
+            if c == math.inf:
+                return math.inf
+            total += (tb - ta) * seg_len * c
+    return total
+
+
+def path_cost(grid: GridMap, path: Any) -> float:
+    """Exact line integral of the piecewise-constant cost along a polyline.
+
+    The polyline is split where it crosses grid lines; each piece is charged the cost of
+    the cell it runs through times its length. A piece that runs along a cell border is
+    charged the mean cost of the (one or two) map cells on either side. Passing through
+    a single corner or border point costs nothing extra. This is the scoring function of
+    every follower: grid A*'s edge cost ``r*d*(C[a]+C[b])/2`` is exactly this integral
+    along the centre-to-centre segment.
+
+    Parameters
+    ----------
+    grid : GridMap
+    path : array_like, shape (N, 2)
+        World ``(x, y)`` vertices in metres.
+
+    Returns
+    -------
+    float
+        Cost times metres; ``math.inf`` if any piece of positive length runs through a
+        non-traversable cell or outside the map; 0.0 for fewer than two vertices.
+
+    Raises
+    ------
+    PlanningError
+        If ``path`` is not an (N, 2) array of finite numbers.
+
+    Examples
+    --------
+    >>> m = GridMap([[1.0, 3.0]], resolution=1.0)
+    >>> path_cost(m, [(0.5, 0.5), (1.5, 0.5)])   # half a cell of 1, half of 3
+    2.0
+    """
+    p = np.asarray(path, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise PlanningError(f"path must be an (N, 2) array of (x, y), got shape {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise PlanningError("path contains NaN or infinite coordinates")
+    if p.shape[0] < 2:
+        return 0.0
+    r = grid.resolution
+    uv = np.column_stack(((p[:, 0] - grid.origin[0]) / r, (p[:, 1] - grid.origin[1]) / r))
+    return float(_path_cost_cells(grid.cost, uv, _BORDER_EPS)) * r
