@@ -2,14 +2,28 @@
 
 from __future__ import annotations
 
+import copy
+import difflib
 import enum
 import math
-from dataclasses import dataclass, field
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["EpisodeResult", "EpisodeStatus", "scout"]
+from .errors import PlanningError
+from .followers import FollowerPlanner, make_follower
+from .knowledge import PartialMap
+from .scenes import Scene
+from .scout.gains import GainContext, GainStrategy, Scorer, make_gain, summed_area, window_sums
+from .scout.motion import MotionModel
+from .scout.sensor import Camera
+from .scout.tree import TreeConfig, ViewpointTree
+from .verdict import FollowerSide, Verdict
+
+__all__ = ["EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config", "scout"]
 
 
 class EpisodeStatus(enum.Enum):
@@ -117,7 +131,373 @@ def _json_float(x: float) -> float | str:
     return "inf" if math.isinf(x) else float(x)
 
 
-def scout(scene: Any, method: str = "path_aware", follower: Any = "grid_astar", seed: int = 0,
-          **options: Any) -> EpisodeResult:
-    """Run one scouting episode (being implemented; see issue 4)."""
-    raise NotImplementedError("scout() is being implemented")
+@dataclass(frozen=True)
+class ScoutConfig:
+    """Settings of the scout and its planner (defaults: the paper's and the authors').
+
+    Attributes
+    ----------
+    motion : MotionModel
+        v_max 10 m/s (paper), a_max 3 m/s^2 (our choice; the paper gives none).
+    camera : Camera
+        20 m altitude, 90 deg FoV (40 x 40 m footprint), 2 Hz.
+    tree : TreeConfig
+        The authors' tree settings.
+    switch_rule : {"paper", "goal_seen"}
+        See :class:`scoutplan.verdict.FollowerSide`.
+    c_min, c_max : float or None
+        A-priori follower cost bounds; None takes them from the true map (the paper
+        assumes the range of C_F is known).
+    opt_rtol : float or None
+        Relative tolerance for "the feasible path is optimal" (tau_opt). None: 1e-9 for
+        followers that are exactly optimal, 1e-2 for asymptotically optimal ones.
+    max_time : float
+        Safety cap on simulated scout seconds when no budget is given.
+    """
+
+    motion: MotionModel = field(default_factory=MotionModel)
+    camera: Camera = field(default_factory=Camera)
+    tree: TreeConfig = field(default_factory=TreeConfig)
+    switch_rule: str = "paper"
+    c_min: float | None = None
+    c_max: float | None = None
+    opt_rtol: float | None = None
+    max_time: float = 36000.0
+
+    def __post_init__(self) -> None:
+        if self.switch_rule not in ("paper", "goal_seen"):
+            raise PlanningError(
+                f"switch_rule must be 'paper' or 'goal_seen', got {self.switch_rule!r}"
+            )
+        if not (math.isfinite(self.max_time) and self.max_time > 0):
+            raise PlanningError(f"max_time must be > 0, got {self.max_time!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["footprint_m"] = self.camera.footprint
+        return d
+
+
+_CONFIG_FIELDS = {
+    "v_max": ("motion", "v_max"),
+    "a_max": ("motion", "a_max"),
+    "altitude": ("camera", "altitude"),
+    "fov_deg": ("camera", "fov_deg"),
+    "frame_rate": ("camera", "frame_rate"),
+    **{f: ("tree", f) for f in TreeConfig.__dataclass_fields__},
+}
+
+
+def make_config(**options: Any) -> ScoutConfig:
+    """A :class:`ScoutConfig` from flat keyword options (``v_max=8, rewire_k=20, ...``).
+
+    Raises
+    ------
+    PlanningError
+        For an unknown option name (with a suggestion) or a bad value.
+    """
+    groups: dict[str, dict[str, Any]] = {"motion": {}, "camera": {}, "tree": {}}
+    top: dict[str, Any] = {}
+    top_fields = set(ScoutConfig.__dataclass_fields__) - set(groups)
+    for key, value in options.items():
+        if key in _CONFIG_FIELDS:
+            g, f = _CONFIG_FIELDS[key]
+            groups[g][f] = value
+        elif key in top_fields:
+            top[key] = value
+        else:
+            known = sorted(set(_CONFIG_FIELDS) | top_fields)
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise PlanningError(f"unknown scout option {key!r}{hint}")
+    try:
+        return ScoutConfig(
+            motion=MotionModel(**groups["motion"]),
+            camera=Camera(**groups["camera"]),
+            tree=TreeConfig(**groups["tree"]),
+            **top,
+        )
+    except TypeError as e:
+        raise PlanningError(f"bad scout option: {e}") from None
+
+
+def scout(
+    scene: Scene,
+    method: str = "path_aware",
+    follower: str | FollowerPlanner = "grid_astar",
+    seed: int = 0,
+    *,
+    follower_options: dict[str, Any] | None = None,
+    budget: float | None = None,
+    config: ScoutConfig | None = None,
+    progress: Callable[[float, float, str], None] | None = None,
+    **options: Any,
+) -> EpisodeResult:
+    """Run one scouting episode (the paper's Alg. 1) and return its result.
+
+    Parameters
+    ----------
+    scene : Scene
+        The true map, start and goal.
+    method : str
+        Gain strategy: ``path_aware`` (the paper's) or a baseline, see
+        :func:`scoutplan.scout.gains.list_methods`.
+    follower : str or FollowerPlanner
+        A registered follower name (built twice: one instance for the optimistic, one for
+        the feasible problem, one more for the full-map reference), or a factory-built
+        instance's name is used through :func:`make_follower` with ``follower_options``.
+    seed : int
+        Seeds the viewpoint sampling and the follower (when it takes a seed).
+    follower_options : dict, optional
+        Options for :func:`scoutplan.make_follower`.
+    budget : float, optional
+        Scout time budget in simulated seconds; BUDGET_EXHAUSTED when it runs out.
+    config : ScoutConfig, optional
+        Scout settings; or give them flat as ``**options`` (``v_max=8``, ``a_max=2``...).
+    progress : callable, optional
+        ``progress(sim_time, coverage, mode)`` called after each flight segment (the CLI
+        prints from it; the algorithm itself never prints).
+
+    Returns
+    -------
+    EpisodeResult
+
+    Raises
+    ------
+    PlanningError, UnknownNameError
+        On a bad method, follower, option, budget or seed.
+    """
+    wall0 = time.perf_counter()
+    if config is None:
+        config = make_config(**options)
+    elif options:
+        raise PlanningError("give scout options either as config= or as keywords, not both")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
+    if budget is not None and not (isinstance(budget, (int, float)) and budget > 0):
+        raise PlanningError(f"budget must be a number of seconds > 0, got {budget!r}")
+    gain = make_gain(method)
+    follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
+    truth = scene.grid
+    truth.free_cell_of(*scene.start, "scene start")
+    truth.free_cell_of(*scene.goal, "scene goal")
+
+    timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
+               "reference_s": 0.0}
+    t0 = time.perf_counter()
+    reference_follower = make()
+    reference = reference_follower.plan(truth, scene.start, scene.goal)
+    timings["reference_s"] = time.perf_counter() - t0
+    optimal_cost = reference.cost
+    caps = reference_follower.capabilities
+    rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if caps.optimal else 1e-2)
+
+    c_min = config.c_min if config.c_min is not None else truth.c_min
+    c_max = config.c_max if config.c_max is not None else truth.c_max
+    partial = PartialMap(truth)
+    side = FollowerSide(partial, scene.start, scene.goal, make(), make(), c_min, c_max,
+                        config.switch_rule)
+    rng = np.random.default_rng(seed)
+    cam, motion = config.camera, config.motion
+    tree = ViewpointTree(scene.start, truth.bounds, motion.flight_time, config.tree)
+    planner = _Planner(tree, gain, partial, cam, scene.goal, rng, timings)
+    frame_dt = 1.0 / cam.frame_rate
+    limit = budget if budget is not None else config.max_time
+
+    history: list[dict[str, Any]] = []
+    frames: list[tuple[float, float, float]] = []
+    scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
+    tau_first: float | None = None
+    tau_opt: float | None = None
+
+    def take_frame(t: float, x: float, y: float) -> Verdict | None:
+        nonlocal tau_first, tau_opt
+        ts = time.perf_counter()
+        new = partial.reveal(*cam.window(x, y, truth.origin, truth.resolution, truth.shape))
+        timings["sensing_s"] += time.perf_counter() - ts
+        frames.append((t, x, y))
+        verdict = side.update(new)
+        ub = side.upper_bound
+        if tau_first is None and math.isfinite(ub):
+            tau_first = t
+        if tau_opt is None and ub <= optimal_cost * (1.0 + rtol):
+            tau_opt = t
+        history.append({
+            "t": t,
+            "coverage": partial.coverage,
+            "ub": ub if math.isfinite(ub) else None,
+            "lb": side.lower_bound,
+            "optimistic_cost": side.optimistic.cost if side.optimistic.found else None,
+            "mode": side.mode.value,
+        })
+        return verdict
+
+    t = 0.0
+    pos = np.asarray(scene.start, dtype=np.float64)
+    verdict = take_frame(0.0, *scene.start)
+    next_frame = frame_dt  # frames run on a global clock at the camera's rate
+    while verdict is None and t < limit:
+        target = planner.step(side.optimistic_cells)
+        goal_pos = tree.pos[target].copy()
+        dist = float(np.hypot(*(goal_pos - pos)))
+        duration = float(motion.flight_time(dist))
+        direction = (goal_pos - pos) / dist if dist > 0 else np.zeros(2)
+        end = min(t + duration, limit)
+        frame_times = np.arange(next_frame, end + 1e-9, frame_dt)
+        for ft, sk in zip(frame_times, motion.progress(dist, frame_times - t), strict=True):
+            p = pos + direction * sk
+            scout_path.append((float(ft), float(p[0]), float(p[1])))
+            verdict = take_frame(float(ft), float(p[0]), float(p[1]))
+            if verdict is not None:
+                t, pos = float(ft), p
+                break
+        if verdict is not None:
+            break
+        if len(frame_times):
+            next_frame = float(frame_times[-1]) + frame_dt
+        if t + duration > limit:  # the budget ends mid-segment
+            pos = pos + direction * float(motion.progress(dist, np.array([limit - t]))[0])
+            t = limit
+            scout_path.append((t, float(pos[0]), float(pos[1])))
+            break
+        t += duration
+        pos = goal_pos
+        scout_path.append((t, float(pos[0]), float(pos[1])))
+        tree.reroot(target)
+        if progress is not None:
+            progress(t, partial.coverage, side.mode.value)
+
+    status = EpisodeStatus.BUDGET_EXHAUSTED
+    if verdict is Verdict.OPTIMAL:
+        status = EpisodeStatus.OPTIMAL
+    elif verdict is Verdict.INFEASIBLE:
+        status = EpisodeStatus.INFEASIBLE
+    tau_term = t if verdict is not None else None
+    timings["follower_s"] = side.plan_time
+    timings["optimistic_plans"] = float(side.n_optimistic_plans)
+    timings["feasible_plans"] = float(side.n_feasible_plans)
+    feasible = side.feasible
+    return EpisodeResult(
+        scene=scene.name,
+        method=method,
+        follower=follower_name,
+        seed=int(seed),
+        status=status,
+        tau_first=tau_first,
+        tau_opt=tau_opt,
+        tau_term=tau_term,
+        coverage=partial.coverage,
+        follower_cost=side.upper_bound,
+        optimal_cost=optimal_cost,
+        follower_path=feasible.path if feasible is not None else np.empty((0, 2)),
+        optimistic_path=side.optimistic.path,
+        scout_path=np.asarray(scout_path),
+        frames=np.asarray(frames),
+        history=history,
+        sim_time_s=t,
+        wall_time_s=time.perf_counter() - wall0,
+        timings=timings,
+        config={**config.to_dict(), "c_min": c_min, "c_max": c_max, "opt_rtol": rtol,
+                "budget": budget},
+    )
+
+
+def _follower_maker(
+    follower: str | FollowerPlanner, options: dict[str, Any], seed: int
+) -> tuple[str, Callable[[], FollowerPlanner]]:
+    """A name and a zero-argument factory of fresh, identically configured followers."""
+    if isinstance(follower, FollowerPlanner):
+        if options:
+            raise PlanningError("follower_options apply to a follower name, not an instance")
+        return follower.name, lambda: copy.deepcopy(follower)
+    if not isinstance(follower, str):
+        raise PlanningError(f"follower must be a name or a FollowerPlanner, got {follower!r}")
+    opts = dict(options)
+    probe = make_follower(follower, **opts)  # fail early on a bad name or option
+    fields = getattr(getattr(probe, "options", None), "__dataclass_fields__", {})
+    if "seed" in fields and "seed" not in opts:
+        opts["seed"] = seed
+    return follower, lambda: make_follower(follower, **opts)
+
+
+class _Planner:
+    """One step of the scout's IPP: re-score the tree, grow it, pick the next segment."""
+
+    def __init__(self, tree: ViewpointTree, gain: GainStrategy, partial: PartialMap,
+                 camera: Camera, goal: tuple[float, float], rng: np.random.Generator,
+                 timings: dict[str, float]) -> None:
+        self.tree, self.gain, self.partial, self.camera = tree, gain, partial, camera
+        self.goal, self.rng, self.timings = goal, rng, timings
+        truth = partial.truth
+        # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
+        step = tree.config.min_node_distance
+        xmin, ymin, xmax, ymax = truth.bounds
+        xs = np.arange(xmin + step / 2, xmax, step)
+        ys = np.arange(ymin + step / 2, ymax, step)
+        self._lattice = np.array([(x, y) for y in ys for x in xs])
+        self._lattice_windows = self.windows(self._lattice)
+
+    def windows(self, points: np.ndarray) -> np.ndarray:
+        t = self.partial.truth
+        return np.array(
+            [self.camera.window(x, y, t.origin, t.resolution, t.shape) for x, y in points],
+            dtype=np.int64,
+        ).reshape(-1, 4)
+
+    def step(self, optimistic_cells: np.ndarray) -> int:
+        tree, timings = self.tree, self.timings
+        tg = time.perf_counter()
+        score = self.gain.prepare(GainContext(self.partial, optimistic_cells, self.goal))
+        unexplored_table = summed_area((~self.partial.explored).astype(np.float64))
+        n = tree.n
+        windows = self.windows(tree.pos[:n])
+        tree.closed[:n] |= window_sums(unexplored_table, windows) == 0
+        tree.gain[:n] = np.where(tree.closed[:n], 0.0, score(windows))
+        tree.gain[tree.root] = 0.0
+        timings["gains_s"] += time.perf_counter() - tg
+
+        tt = time.perf_counter()
+        tree.evaluate()
+        xmin, ymin, xmax, ymax = self.partial.truth.bounds
+        for _ in range(tree.config.samples_per_step):
+            if tree.n >= tree.config.max_nodes:
+                break
+            steered = tree.steer(self.rng.uniform((xmin, ymin), (xmax, ymax)))
+            if steered is None:
+                continue
+            p, near = steered
+            w = self.windows(p[None, :])
+            g = 0.0 if window_sums(unexplored_table, w)[0] == 0 else float(score(w)[0])
+            v = tree.add(p, tree.best_parent(p, g, near), g)
+            tree.rewire_through(v)
+        tree.evaluate()
+        scores = tree.scores()
+        children = np.flatnonzero(tree.parent[: tree.n] == tree.root)
+        if children.size and scores[children].max() > 0.0:
+            best = scores[children].max()
+            ties = children[scores[children] == best]
+            target = int(ties[self.rng.integers(len(ties))])
+        else:
+            target = self._fallback(score, unexplored_table)
+        timings["tree_s"] += time.perf_counter() - tt
+        return target
+
+    def _fallback(self, score: Scorer, unexplored_table: np.ndarray) -> int:
+        """No node sees anything: head for the best lattice viewpoint (gain per flight
+        second), one extension range at a time. This keeps the scout complete (Prop. 5)
+        however unlucky the sampling; if the method's gain is zero everywhere, plain
+        exploration gain decides."""
+        tree = self.tree
+        gains = score(self._lattice_windows)
+        if gains.max() <= 0.0:
+            gains = window_sums(unexplored_table, self._lattice_windows)
+        root = tree.pos[tree.root]
+        d = np.hypot(*(self._lattice - root).T)
+        value = gains / tree.flight_time(np.maximum(d, 1e-9))
+        k = int(np.argmax(value))
+        target = self._lattice[k]
+        rng_ = tree.config.extension_range
+        if d[k] > rng_:
+            target = root + (target - root) * (rng_ / d[k])
+        g = float(score(self.windows(target[None, :]))[0])
+        return tree.add(target, tree.root, g)

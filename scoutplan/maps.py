@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import MapError, PlanningError
 
-__all__ = ["GridMap", "path_cost"]
+__all__ = ["GridMap", "path_cells", "path_cost"]
 
 # Points closer than this (in cells) to a grid line are treated as lying on it; this
 # absorbs the rounding of (x - ox) / r for border-aligned paths.
@@ -108,6 +108,20 @@ class GridMap:
         self.traversable: np.ndarray = t
         self.resolution: float = r
         self.origin: tuple[float, float] = (ox, oy)
+
+    @classmethod
+    def _trusted(
+        cls, cost: np.ndarray, traversable: np.ndarray, resolution: float,
+        origin: tuple[float, float],
+    ) -> GridMap:
+        """Wrap arrays the library built itself (cost already inf off ``traversable``)
+        without validating or copying: the scout builds two views per update."""
+        m = cls.__new__(cls)
+        cost.flags.writeable = False
+        traversable.flags.writeable = False
+        m.cost, m.traversable = cost, traversable
+        m.resolution, m.origin = float(resolution), (float(origin[0]), float(origin[1]))
+        return m
 
     # -- shape and extent -------------------------------------------------------------
     @property
@@ -259,42 +273,46 @@ def _subsegment_cost(cost: np.ndarray, um: float, vm: float, eps: float) -> floa
 
 
 @numba.njit(cache=True)
+def _crossings(u0: float, v0: float, u1: float, v1: float) -> np.ndarray:
+    """Sorted parameters t in [0, 1] where segment (u0,v0)->(u1,v1) meets grid lines,
+    with 0 and 1 included (cell units: u = column, v = row)."""
+    du, dv = u1 - u0, v1 - v0
+    nu = 0
+    if du != 0.0:
+        nu = max(int(math.floor(max(u0, u1)) - math.ceil(min(u0, u1))) + 1, 0)
+    nv = 0
+    if dv != 0.0:
+        nv = max(int(math.floor(max(v0, v1)) - math.ceil(min(v0, v1))) + 1, 0)
+    ts = np.empty(nu + nv + 2)
+    ts[0] = 0.0
+    k = 1
+    if nu > 0:
+        start = math.ceil(min(u0, u1))
+        for q in range(nu):
+            ts[k] = min(max((start + q - u0) / du, 0.0), 1.0)
+            k += 1
+    if nv > 0:
+        start = math.ceil(min(v0, v1))
+        for q in range(nv):
+            ts[k] = min(max((start + q - v0) / dv, 0.0), 1.0)
+            k += 1
+    ts[k] = 1.0
+    return np.sort(ts)
+
+
+@numba.njit(cache=True)
 def _path_cost_cells(cost: np.ndarray, uv: np.ndarray, eps: float) -> float:
     """Line integral along a polyline given in continuous cell units (u=col, v=row)."""
     total = 0.0
     for s in range(uv.shape[0] - 1):
         u0, v0 = uv[s, 0], uv[s, 1]
-        u1, v1 = uv[s + 1, 0], uv[s + 1, 1]
-        du, dv = u1 - u0, v1 - v0
+        du, dv = uv[s + 1, 0] - u0, uv[s + 1, 1] - v0
         seg_len = math.hypot(du, dv)
         if seg_len == 0.0:
             continue
-        # Parameters t in (0, 1) where the segment crosses a grid line.
-        nu = 0
-        if du != 0.0:
-            nu = int(math.floor(max(u0, u1)) - math.ceil(min(u0, u1))) + 1
-        nv = 0
-        if dv != 0.0:
-            nv = int(math.floor(max(v0, v1)) - math.ceil(min(v0, v1))) + 1
-        ts = np.empty(max(nu, 0) + max(nv, 0) + 2)
-        ts[0] = 0.0
-        k = 1
-        if du != 0.0:
-            start = math.ceil(min(u0, u1))
-            for q in range(max(nu, 0)):
-                ts[k] = (start + q - u0) / du
-                k += 1
-        if dv != 0.0:
-            start = math.ceil(min(v0, v1))
-            for q in range(max(nv, 0)):
-                ts[k] = (start + q - v0) / dv
-                k += 1
-        ts[k] = 1.0
-        k += 1
-        tt = np.sort(ts[:k])
-        for q in range(k - 1):
-            ta = min(max(tt[q], 0.0), 1.0)
-            tb = min(max(tt[q + 1], 0.0), 1.0)
+        tt = _crossings(u0, v0, uv[s + 1, 0], uv[s + 1, 1])
+        for q in range(tt.size - 1):
+            ta, tb = tt[q], tt[q + 1]
             if tb - ta <= 1e-15:
                 continue
             tm = 0.5 * (ta + tb)
@@ -303,6 +321,66 @@ def _path_cost_cells(cost: np.ndarray, uv: np.ndarray, eps: float) -> float:
                 return math.inf
             total += (tb - ta) * seg_len * c
     return total
+
+
+@numba.njit(cache=True)
+def _polyline_cells(shape: tuple[int, int], uv: np.ndarray, eps: float) -> np.ndarray:
+    """Flat indices (i*W + j) of the in-map cells a polyline runs through.
+
+    A cell counts if a piece of positive length lies in it (or on its border); touching a
+    single corner point does not count. May contain repeats."""
+    h, w = shape
+    out = []
+    for s in range(uv.shape[0] - 1):
+        u0, v0 = uv[s, 0], uv[s, 1]
+        du, dv = uv[s + 1, 0] - u0, uv[s + 1, 1] - v0
+        if du == 0.0 and dv == 0.0:
+            continue
+        tt = _crossings(u0, v0, uv[s + 1, 0], uv[s + 1, 1])
+        for q in range(tt.size - 1):
+            if tt[q + 1] - tt[q] <= 1e-15:
+                continue
+            tm = 0.5 * (tt[q] + tt[q + 1])
+            um = u0 + tm * du
+            vm = v0 + tm * dv
+            j0 = math.floor(um)
+            i0 = math.floor(vm)
+            nj = 1
+            ni = 1
+            if abs(um - round(um)) < eps:
+                j0 = int(round(um)) - 1
+                nj = 2
+            if abs(vm - round(vm)) < eps:
+                i0 = int(round(vm)) - 1
+                ni = 2
+            for di in range(ni):
+                for dj in range(nj):
+                    i = i0 + di
+                    j = j0 + dj
+                    if 0 <= i < h and 0 <= j < w:
+                        out.append(i * w + j)
+    res = np.empty(len(out), dtype=np.int64)
+    for k in range(len(out)):
+        res[k] = out[k]
+    return res
+
+
+def path_cells(grid: GridMap, path: Any) -> np.ndarray:
+    """The cells a world polyline runs through, as sorted unique flat indices ``i*W + j``.
+
+    A single vertex (or a zero-length path) gives the cell that contains it. Cells
+    touched only at a corner point are not included: they do not enter ``path_cost``.
+    """
+    p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    h, w = grid.shape
+    r = grid.resolution
+    uv = np.column_stack(((p[:, 0] - grid.origin[0]) / r, (p[:, 1] - grid.origin[1]) / r))
+    flat = _polyline_cells((h, w), uv, _BORDER_EPS) if len(uv) > 1 else np.empty(0, np.int64)
+    if flat.size == 0 and len(uv) > 0:
+        ij = np.floor(uv[:, ::-1]).astype(np.int64)
+        ok = (ij[:, 0] >= 0) & (ij[:, 0] < h) & (ij[:, 1] >= 0) & (ij[:, 1] < w)
+        flat = ij[ok, 0] * w + ij[ok, 1]
+    return np.unique(flat)
 
 
 def path_cost(grid: GridMap, path: Any) -> float:

@@ -1,0 +1,1 @@
+"""The scout: motion, camera, the sampled IPP tree and its gain strategies."""

@@ -1,0 +1,65 @@
+"""The scout's downward camera: a square footprint on the ground."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import PlanningError
+
+__all__ = ["Camera"]
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A downward camera at constant altitude taking frames at a fixed rate.
+
+    Attributes
+    ----------
+    altitude : float
+        Flight height above ground, m (paper: 20).
+    fov_deg : float
+        Full field of view, degrees, the same along both image axes (paper: 90).
+    frame_rate : float
+        Frames per second along the flight (authors: 2 Hz), one frame also at the start.
+
+    A cell is observed when its centre lies inside the axis-aligned square footprint of
+    side ``2 * altitude * tan(fov / 2)`` centred below the scout (40 m in the paper).
+    Observations are exact: the cell's true cost and traversability are revealed.
+    """
+
+    altitude: float = 20.0
+    fov_deg: float = 90.0
+    frame_rate: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.altitude) and self.altitude > 0):
+            raise PlanningError(f"altitude must be > 0, got {self.altitude!r}")
+        if not (0 < self.fov_deg < 180):
+            raise PlanningError(f"fov_deg must be in (0, 180), got {self.fov_deg!r}")
+        if not (math.isfinite(self.frame_rate) and self.frame_rate > 0):
+            raise PlanningError(f"frame_rate must be > 0, got {self.frame_rate!r}")
+
+    @property
+    def footprint(self) -> float:
+        """Side of the square footprint on the ground, m."""
+        # Rounded so that 90 degrees at 20 m is exactly 40 m, not 39.99999999999999.
+        return round(2.0 * self.altitude * math.tan(math.radians(self.fov_deg) / 2.0), 9)
+
+    def window(
+        self, x: float, y: float, origin: tuple[float, float], resolution: float,
+        shape: tuple[int, int],
+    ) -> tuple[int, int, int, int]:
+        """Cell index window ``(i0, i1, j0, j1)`` (half-open) observed from ``(x, y)``.
+
+        Cells whose centres ``ox + (j + 0.5) r`` lie within ``[x - F/2, x + F/2]``.
+        """
+        half = 0.5 * self.footprint
+        h, w = shape
+        ox, oy = origin
+        r = resolution
+        j0 = max(math.ceil((x - half - ox) / r - 0.5), 0)
+        j1 = min(math.floor((x + half - ox) / r - 0.5) + 1, w)
+        i0 = max(math.ceil((y - half - oy) / r - 0.5), 0)
+        i1 = min(math.floor((y + half - oy) / r - 0.5) + 1, h)
+        return i0, max(i1, i0), j0, max(j1, j0)

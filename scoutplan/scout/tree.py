@@ -1,0 +1,239 @@
+"""The sampled tree of viewpoints of the scout's informative path planner.
+
+After Schmid et al., "An Efficient Sampling-based Method for Online Informative Path
+Planning in Unknown Environments", RA-L 2020 (ethz-asl/mav_active_3d_planning), as the
+scouting paper uses it: nodes are viewpoints with a gain, edges cost flight time, the
+value of a node is accumulated gain over accumulated cost from the root, a node's score
+is the best value over itself and its descendants, and the scout flies to the root child
+with the best score. The tree persists across steps: the reached child becomes the root
+and the old root hangs below it, so other branches stay reachable.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PlanningError
+
+__all__ = ["TreeConfig", "ViewpointTree"]
+
+
+@dataclass(frozen=True)
+class TreeConfig:
+    """Tree settings (the authors' values, in metres at 0.5 m/cell).
+
+    Attributes
+    ----------
+    extension_range : float
+        A new node is at most this far from its nearest node (m). Authors: 40.
+    rewire_range : float
+        Parents are chosen among nodes this close (m). Authors: 41.
+    rewire_k : int
+        ... and at most this many nearest ones. Authors: 30.
+    min_node_distance : float
+        No new node closer than this to an existing node (m). Authors: 8.
+    samples_per_step : int
+        Samples drawn before each flight segment.
+    max_nodes : int
+        The tree stops growing at this size (the map is covered long before).
+    """
+
+    extension_range: float = 40.0
+    rewire_range: float = 41.0
+    rewire_k: int = 30
+    min_node_distance: float = 8.0
+    samples_per_step: int = 30
+    max_nodes: int = 5000
+
+    def __post_init__(self) -> None:
+        for name in ("extension_range", "rewire_range", "min_node_distance"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise PlanningError(f"{name} must be a finite number > 0, got {v!r}")
+        for name in ("rewire_k", "samples_per_step", "max_nodes"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 1):
+                raise PlanningError(f"{name} must be an integer >= 1, got {v!r}")
+
+
+class ViewpointTree:
+    """Viewpoints with gains, flight-time edges and value-maximising parents.
+
+    Parameters
+    ----------
+    root : (float, float)
+        The scout's position, world metres.
+    bounds : (xmin, ymin, xmax, ymax)
+        Where viewpoints may be sampled (the scout may fly over the whole map).
+    flight_time : callable
+        ``flight_time(distance) -> seconds`` of one edge.
+    config : TreeConfig
+    """
+
+    def __init__(self, root, bounds, flight_time, config: TreeConfig) -> None:
+        self.config = config
+        self.bounds = bounds
+        self.flight_time = flight_time
+        cap = 256
+        self.pos = np.zeros((cap, 2))
+        self.parent = np.full(cap, -1, dtype=np.int64)
+        self.edge = np.zeros(cap)  # flight time from the parent
+        self.gain = np.zeros(cap)
+        self.closed = np.zeros(cap, dtype=bool)  # nothing left to see: gain stays 0
+        self.n = 1
+        self.root = 0
+        self.pos[0] = root
+        self.acc_gain = np.zeros(1)
+        self.acc_cost = np.zeros(1)
+
+    # -- structure --------------------------------------------------------------------
+    def _grow_arrays(self) -> None:
+        cap = 2 * len(self.pos)
+        for name in ("pos", "parent", "edge", "gain", "closed"):
+            old = getattr(self, name)
+            new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
+            if name == "parent":
+                new[:] = -1
+            new[: len(old)] = old
+            setattr(self, name, new)
+
+    def _order(self) -> np.ndarray:
+        """Nodes in breadth-first order from the root (parents before children)."""
+        parent = self.parent[: self.n]
+        children: list[list[int]] = [[] for _ in range(self.n)]
+        for v in range(self.n):
+            p = parent[v]
+            if p >= 0:
+                children[p].append(v)
+        order = [self.root]
+        k = 0
+        while k < len(order):
+            order.extend(children[order[k]])
+            k += 1
+        return np.asarray(order, dtype=np.int64)
+
+    def evaluate(self) -> None:
+        """Recompute accumulated gain and cost from the root for every node."""
+        order = self._order()
+        ag = np.zeros(self.n)
+        ac = np.zeros(self.n)
+        par = self.parent
+        for v in order[1:]:
+            p = par[v]
+            ag[v] = ag[p] + self.gain[v]
+            ac[v] = ac[p] + self.edge[v]
+        self.acc_gain, self.acc_cost, self._bfs = ag, ac, order
+
+    def values(self) -> np.ndarray:
+        """Value of each node: accumulated gain / accumulated cost (0 at the root)."""
+        v = np.zeros(self.n)
+        nz = self.acc_cost > 0
+        v[nz] = self.acc_gain[nz] / self.acc_cost[nz]
+        return v
+
+    def scores(self) -> np.ndarray:
+        """Best value over each node and its descendants."""
+        best = self.values()
+        par = self.parent
+        for v in self._bfs[::-1]:  # children before parents
+            p = par[v]
+            if p >= 0 and best[v] > best[p]:
+                best[p] = best[v]
+        return best
+
+    # -- growth -----------------------------------------------------------------------
+    def add(self, pos, parent: int, gain: float) -> int:
+        """Append a node below ``parent``; returns its index."""
+        if self.n == len(self.pos):
+            self._grow_arrays()
+        v = self.n
+        self.n += 1
+        self.pos[v] = pos
+        self.parent[v] = parent
+        self.edge[v] = self.flight_time(float(np.hypot(*(self.pos[v] - self.pos[parent]))))
+        self.gain[v] = gain
+        self.closed[v] = False
+        self.acc_gain = np.append(self.acc_gain, self.acc_gain[parent] + gain)
+        self.acc_cost = np.append(self.acc_cost, self.acc_cost[parent] + self.edge[v])
+        return v
+
+    def steer(self, sample: np.ndarray) -> tuple[np.ndarray, int] | None:
+        """Clip a sample to the extension range of its nearest node, or None if it lands
+        within ``min_node_distance`` of an existing node."""
+        cfg = self.config
+        d = np.hypot(*(self.pos[: self.n] - sample).T)
+        near = int(np.argmin(d))
+        if d[near] > cfg.extension_range:
+            sample = self.pos[near] + (sample - self.pos[near]) * (cfg.extension_range / d[near])
+            d = np.hypot(*(self.pos[: self.n] - sample).T)
+        if d.min() < cfg.min_node_distance:
+            return None
+        return sample, near
+
+    def best_parent(self, pos: np.ndarray, gain: float, fallback: int) -> int:
+        """The parent, among the ``rewire_k`` nearest within ``rewire_range``, that gives
+        a new node at ``pos`` the best value (accumulated gain / accumulated cost)."""
+        cfg = self.config
+        d = np.hypot(*(self.pos[: self.n] - pos).T)
+        cand = np.flatnonzero(d <= cfg.rewire_range)
+        if cand.size == 0:
+            return fallback
+        if cand.size > cfg.rewire_k:
+            cand = cand[np.argsort(d[cand], kind="stable")[: cfg.rewire_k]]
+        cost = self.acc_cost[cand] + self.flight_time(d[cand])
+        val = (self.acc_gain[cand] + gain) / cost
+        return int(cand[np.argmax(val)])
+
+    def rewire_through(self, v: int) -> int:
+        """Re-hang near nodes below ``v`` where that raises their value; returns how many.
+
+        A node is never re-hung below one of its own descendants (that would cut the tree).
+        """
+        cfg = self.config
+        d = np.hypot(*(self.pos[: self.n] - self.pos[v]).T)
+        cand = np.flatnonzero((d <= cfg.rewire_range) & (np.arange(self.n) != v))
+        if cand.size > cfg.rewire_k:
+            cand = cand[np.argsort(d[cand], kind="stable")[: cfg.rewire_k]]
+        ancestors = set()
+        a = v
+        while a >= 0:
+            ancestors.add(a)
+            a = self.parent[a]
+        moved = 0
+        for q in cand:
+            if q in ancestors or q == self.root:
+                continue
+            t = self.flight_time(float(d[q]))
+            new_val = (self.acc_gain[v] + self.gain[q]) / (self.acc_cost[v] + t)
+            old_val = self.acc_gain[q] / self.acc_cost[q] if self.acc_cost[q] > 0 else 0.0
+            if new_val > old_val:
+                self.parent[q] = v
+                self.edge[q] = t
+                self.acc_gain[q] = self.acc_gain[v] + self.gain[q]
+                self.acc_cost[q] = self.acc_cost[v] + t
+                moved += 1
+        return moved
+
+    # -- moving the root --------------------------------------------------------------
+    def path_to(self, v: int) -> list[int]:
+        """Nodes from the root's child down to ``v``."""
+        path = []
+        while v != self.root and v >= 0:
+            path.append(v)
+            v = self.parent[v]
+        return path[::-1]
+
+    def reroot(self, v: int) -> None:
+        """Make ``v`` (a child of the root) the root; the old root becomes its child."""
+        if self.parent[v] != self.root:
+            raise PlanningError(f"node {v} is not a child of the root")
+        old = self.root
+        self.parent[old] = v
+        self.edge[old] = self.edge[v]
+        self.parent[v] = -1
+        self.edge[v] = 0.0
+        self.gain[v] = 0.0  # the scout is there: its view is taken
+        self.root = v

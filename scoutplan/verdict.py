@@ -1,0 +1,179 @@
+"""The follower side of an episode: optimistic and feasible paths, bounds, mode switch and
+the termination verdict (the paper's Section IV and the checks of Alg. 1)."""
+
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .followers import FollowerPlanner, PlanResult
+from .knowledge import PartialMap
+from .maps import path_cells, path_cost
+
+__all__ = ["FollowerSide", "Mode", "Verdict"]
+
+
+class Mode(enum.Enum):
+    """What unknown cells cost in the optimistic map."""
+
+    C_MAX = "c_max"  # find *a* feasible path first: unknown is expensive
+    C_MIN = "c_min"  # then prove optimality: the optimistic cost is a lower bound
+
+
+class Verdict(enum.Enum):
+    OPTIMAL = "optimal"
+    INFEASIBLE = "infeasible"
+
+
+@dataclass
+class FollowerSide:
+    """Keeps the optimistic and feasible paths current as cells are revealed.
+
+    Parameters
+    ----------
+    partial : PartialMap
+    start, goal : (float, float)
+    optimistic_follower, feasible_follower : FollowerPlanner
+        Two instances of the same planner, so that each can reuse its own work between
+        calls (its maps change little from one update to the next).
+    c_min, c_max : float
+        The a-priori bounds of the follower cost (the paper's C_F range).
+    switch_rule : {"paper", "goal_seen"}
+        When to switch from c_max to c_min: when the c_max optimistic path lies in
+        explored space (the paper), or when the goal cell is first seen (the authors' code).
+
+    Notes
+    -----
+    Re-planning is skipped when the revealed cells cannot change the answer; this is exact
+    for an optimal follower:
+
+    * optimistic: a revealed cell changes the optimistic map only if its true cost differs
+      from ``c``. A cell dearer than ``c`` (or blocked) off the current path cannot make
+      another path better than the current one, whose cost is unchanged; only a cell
+      cheaper than ``c`` anywhere, or a changed cell on the path, can change the optimum.
+      In c_min mode no cell is cheaper than c_min.
+    * feasible: the feasible map changes only when a traversable cell is revealed, and no
+      feasible path exists while the start or goal cell is unexplored.
+    """
+
+    partial: PartialMap
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    optimistic_follower: FollowerPlanner
+    feasible_follower: FollowerPlanner
+    c_min: float
+    c_max: float
+    switch_rule: str = "paper"
+    mode: Mode = Mode.C_MAX
+    optimistic: PlanResult | None = None
+    optimistic_cells: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    feasible: PlanResult | None = None
+    n_optimistic_plans: int = 0
+    n_feasible_plans: int = 0
+    plan_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        truth = self.partial.truth
+        self._start_cell = truth.cell_of(*self.start)
+        self._goal_cell = truth.cell_of(*self.goal)
+
+    @property
+    def c(self) -> float:
+        """Cost of unknown cells in the optimistic map now."""
+        return self.c_max if self.mode is Mode.C_MAX else self.c_min
+
+    @property
+    def upper_bound(self) -> float:
+        """Cost of the feasible path (inf while none exists)."""
+        return self.feasible.cost if self.feasible is not None and self.feasible.found else math.inf
+
+    @property
+    def lower_bound(self) -> float | None:
+        """Cost of the c_min optimistic path (None in c_max mode, where it bounds nothing)."""
+        if self.mode is Mode.C_MIN and self.optimistic is not None:
+            return self.optimistic.cost
+        return None
+
+    # -- planning -----------------------------------------------------------------------
+    def _plan(self, follower: FollowerPlanner, grid) -> PlanResult:
+        t0 = time.perf_counter()
+        res = follower.plan(grid, self.start, self.goal)
+        self.plan_time += time.perf_counter() - t0
+        return res
+
+    def _replan_optimistic(self) -> None:
+        self.optimistic = self._plan(self.optimistic_follower, self.partial.optimistic(self.c))
+        self.n_optimistic_plans += 1
+        if self.optimistic.found:
+            self.optimistic_cells = path_cells(self.partial.truth, self.optimistic.path)
+        else:
+            self.optimistic_cells = np.empty(0, np.int64)
+
+    def _replan_feasible(self) -> None:
+        ex = self.partial.explored
+        if not (ex[self._start_cell] and ex[self._goal_cell]):
+            return  # no feasible path can exist yet
+        res = self._plan(self.feasible_follower, self.partial.feasible())
+        self.n_feasible_plans += 1
+        # A sampling-based follower may return a worse path than it found before on a
+        # smaller explored set; the old path stays feasible, so keep the better one.
+        if res.found and (self.feasible is None or res.cost < self.upper_bound):
+            self.feasible = res
+        elif self.feasible is None:
+            self.feasible = res
+
+    def _optimistic_may_change(self, new_cells: np.ndarray) -> bool:
+        if self.optimistic is None:
+            return True
+        if new_cells.size == 0:
+            return False
+        truth = self.partial.truth
+        c = self.c
+        costs = truth.cost[new_cells[:, 0], new_cells[:, 1]]  # inf where blocked
+        if (costs < c).any():
+            return True
+        changed = costs != c
+        if not changed.any():
+            return False
+        flat = new_cells[changed, 0] * truth.shape[1] + new_cells[changed, 1]
+        return bool(np.isin(flat, self.optimistic_cells, assume_unique=False).any())
+
+    def update(self, new_cells: np.ndarray) -> Verdict | None:
+        """Take the newly revealed ``(i, j)`` cells into account; return a verdict or None.
+
+        Follows Alg. 1: no optimistic path -> INFEASIBLE (Prop. 2); the optimistic path
+        lies in explored space -> switch c_max to c_min, or OPTIMAL (Cor. 1) in c_min mode.
+        """
+        truth = self.partial.truth
+        if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
+            self._replan_feasible()
+        if self._optimistic_may_change(new_cells):
+            self._replan_optimistic()
+        if (
+            self.mode is Mode.C_MAX
+            and self.switch_rule == "goal_seen"
+            and self.partial.explored[self._goal_cell]
+        ):
+            self.mode = Mode.C_MIN
+            self._replan_optimistic()
+        while True:
+            if not self.optimistic.found:
+                return Verdict.INFEASIBLE
+            if not self.partial.explored.reshape(-1)[self.optimistic_cells].all():
+                return None
+            if self.mode is Mode.C_MAX:
+                self.mode = Mode.C_MIN
+                self._replan_optimistic()
+                continue
+            # The c_min optimistic path is fully explored, hence feasible and optimal.
+            if self.optimistic.cost < self.upper_bound:
+                self.feasible = self.optimistic
+            return Verdict.OPTIMAL
+
+    def true_cost(self, path: np.ndarray) -> float:
+        """Cost of a path on the true map."""
+        return path_cost(self.partial.truth, path)
