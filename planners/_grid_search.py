@@ -27,25 +27,11 @@ _CLOSED = -2  # expanded
 
 
 @numba.njit(cache=True)
-def astar(
-    cost: np.ndarray,
-    si: int,
-    sj: int,
-    gi: int,
-    gj: int,
-    corner_cutting: bool,
-    resolution: float,
-    h_cost: float,
-) -> tuple[float, np.ndarray, int]:
-    """A* from cell (si, sj) to (gi, gj) on a cost grid (inf = blocked).
-
-    ``h_cost`` must not exceed the smallest cost per metre on the grid (c_min); the
-    heuristic ``resolution * h_cost * octile(cell, goal)`` is then admissible and
-    consistent, because every edge costs at least ``resolution * d * c_min``. With
-    ``h_cost = 0`` this is Dijkstra's algorithm.
-
-    Returns ``(cost, path cells (N, 2) as (i, j), expansions)``; cost is inf and the
-    path empty when the goal is unreachable.
+def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
+    """Best-first search from (si, sj). Stops when (gi, gj) is expanded; gi < 0 floods
+    every reachable cell (Dijkstra). The heuristic is ``hfield[i, j]`` when ``hfield`` is
+    non-empty (inf prunes the cell: the goal is unreachable from it), else the octile
+    distance times ``resolution * h_cost``. Works on a padded copy: index (i+1)*(W+2)+j+1.
     """
     h, w = cost.shape
     W = w + 2
@@ -54,6 +40,7 @@ def astar(
     for i in range(h):
         for j in range(w):
             pc[(i + 1) * W + j + 1] = cost[i, j]
+    use_field = hfield.size > 0
     g = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     pos = np.full(n, _NEW, dtype=np.int64)  # heap index, or _NEW / _CLOSED
@@ -61,17 +48,19 @@ def astar(
     for k in range(8):
         off[k] = _DI[k] * W + _DJ[k]
     hk = np.empty(n)  # heap keys f = g + h
+    hg = np.empty(n)  # tie-break: larger g first (deeper nodes end plateaus of equal f)
     hn = np.empty(n, dtype=np.int64)  # heap nodes
     start = (si + 1) * W + sj + 1
-    goal = (gi + 1) * W + gj + 1
+    goal = (gi + 1) * W + gj + 1 if gi >= 0 else -1
     gI = gi + 1
     gJ = gj + 1
-    hs = resolution * h_cost
+    hs = resolution * h_cost if gi >= 0 else 0.0
     hd = hs * (SQRT2 - 1.0)
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     g[start] = 0.0
     hk[0] = 0.0
+    hg[0] = 0.0
     hn[0] = start
     pos[start] = 0
     size = 1
@@ -82,22 +71,27 @@ def astar(
         size -= 1
         if size > 0:  # move the last entry to the root and sift it down
             lk = hk[size]
+            lg = hg[size]
             ln = hn[size]
             k = 0
             while True:
                 c = 2 * k + 1
                 if c >= size:
                     break
-                if c + 1 < size and hk[c + 1] < hk[c]:
+                if c + 1 < size and (
+                    hk[c + 1] < hk[c] or (hk[c + 1] == hk[c] and hg[c + 1] > hg[c])
+                ):
                     c += 1
-                if hk[c] < lk:
+                if hk[c] < lk or (hk[c] == lk and hg[c] > lg):
                     hk[k] = hk[c]
+                    hg[k] = hg[c]
                     hn[k] = hn[c]
                     pos[hn[k]] = k
                     k = c
                 else:
                     break
             hk[k] = lk
+            hg[k] = lg
             hn[k] = ln
             pos[ln] = k
         expansions += 1
@@ -123,28 +117,68 @@ def astar(
                     continue
                 ng = gc + diag_r * (cc + cn)
             if ng < g[nb]:
-                g[nb] = ng
-                parent[nb] = node
                 ni = nb // W
                 nj = nb - ni * W
-                a = abs(ni - gI)
-                b = abs(nj - gJ)
-                f = ng + (hs * a + hd * b if a > b else hs * b + hd * a)
+                if use_field:
+                    hv = hfield[ni - 1, nj - 1]
+                    if hv == np.inf:
+                        continue
+                    f = ng + hv
+                else:
+                    a = abs(ni - gI)
+                    b = abs(nj - gJ)
+                    f = ng + (hs * a + hd * b if a > b else hs * b + hd * a)
+                g[nb] = ng
+                parent[nb] = node
                 if p == _NEW:
                     p = size
                     size += 1
                 while p > 0:  # sift up (new entry or decreased key)
                     q = (p - 1) >> 1
-                    if f < hk[q]:
+                    if f < hk[q] or (f == hk[q] and ng > hg[q]):
                         hk[p] = hk[q]
+                        hg[p] = hg[q]
                         hn[p] = hn[q]
                         pos[hn[p]] = p
                         p = q
                     else:
                         break
                 hk[p] = f
+                hg[p] = ng
                 hn[p] = nb
                 pos[nb] = p
+    return g, parent, pos, expansions
+
+
+@numba.njit(cache=True)
+def astar(
+    cost: np.ndarray,
+    si: int,
+    sj: int,
+    gi: int,
+    gj: int,
+    corner_cutting: bool,
+    resolution: float,
+    h_cost: float,
+    hfield: np.ndarray,
+) -> tuple[float, np.ndarray, int]:
+    """A* from cell (si, sj) to (gi, gj) on a cost grid (inf = blocked).
+
+    Heuristic: ``hfield`` (H, W) when non-empty, which must be consistent, e.g. the exact
+    cost-to-goal on a map whose costs are elementwise <= ``cost`` (see
+    :func:`cost_to_go`); else ``resolution * h_cost * octile(cell, goal)`` with ``h_cost``
+    at most the grid's smallest cost (c_min), admissible and consistent because every
+    edge costs at least ``resolution * d * c_min``. ``h_cost = 0`` gives Dijkstra.
+
+    Returns ``(cost, path cells (N, 2) as (i, j), expansions)``; cost is inf and the
+    path empty when the goal is unreachable.
+    """
+    g, parent, pos, expansions = _search(
+        cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield
+    )
+    W = cost.shape[1] + 2
+    start = (si + 1) * W + sj + 1
+    goal = (gi + 1) * W + gj + 1
     if pos[goal] != _CLOSED:
         return np.inf, np.empty((0, 2), dtype=np.int64), expansions
     length = 1
@@ -159,3 +193,220 @@ def astar(
         cells[k, 1] = node % W - 1
         node = parent[node]
     return g[goal], cells, expansions
+
+
+@numba.njit(cache=True)
+def cost_to_go(
+    cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float
+) -> np.ndarray:
+    """Exact cost from every cell to (gi, gj), shape (H, W) (inf where unreachable).
+
+    Edge costs and the corner rule are symmetric, so one Dijkstra flood from the goal
+    gives it. On any map whose costs are elementwise >= ``cost`` (blocked cells included)
+    this field is a consistent A* heuristic: every edge there costs at least as much, and
+    every diagonal allowed there is allowed here.
+    """
+    g, _, _, _ = _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0,
+                         np.empty((0, 0)))
+    h, w = cost.shape
+    W = w + 2
+    out = np.empty((h, w))
+    for i in range(h):
+        for j in range(w):
+            out[i, j] = g[(i + 1) * W + j + 1]
+    return out
+
+
+NO_FIELD = np.empty((0, 0))
+
+
+@numba.njit(cache=True)
+def flood_from(
+    cost: np.ndarray, si: int, sj: int, corner_cutting: bool, resolution: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact cost from (si, sj) to every cell and the shortest-path parents (flat
+    indices ``i*W + j``, -1 at the start and on unreached cells), both shape (H, W)."""
+    g, parent, _, _ = _search(cost, si, sj, -1, -1, corner_cutting, resolution, 0.0,
+                              np.empty((0, 0)))
+    h, w = cost.shape
+    W = w + 2
+    dist = np.empty((h, w))
+    par = np.full((h, w), -1, dtype=np.int64)
+    for i in range(h):
+        for j in range(w):
+            k = (i + 1) * W + j + 1
+            dist[i, j] = g[k]
+            p = parent[k]
+            if p >= 0:
+                par[i, j] = (p // W - 1) * w + (p % W - 1)
+    return dist, par
+
+
+@numba.njit(cache=True)
+def _edge(cost, i, j, ni, nj, corner_cutting, half_r, diag_r):
+    """Cost of the step (i, j) -> (ni, nj) between 8-neighbours (inf if not allowed)."""
+    h, w = cost.shape
+    if ni < 0 or nj < 0 or ni >= h or nj >= w:
+        return np.inf
+    a = cost[i, j]
+    b = cost[ni, nj]
+    if a == np.inf or b == np.inf:
+        return np.inf
+    if i != ni and j != nj:
+        if not corner_cutting and (cost[i, nj] == np.inf or cost[ni, j] == np.inf):
+            return np.inf
+        return diag_r * (a + b)
+    return half_r * (a + b)
+
+
+@numba.njit(cache=True)
+def repair_decrease(
+    cost: np.ndarray,
+    dist: np.ndarray,
+    parent: np.ndarray,
+    changed: np.ndarray,
+    corner_cutting: bool,
+    resolution: float,
+) -> int:
+    """Update an exact start-rooted field in place after cell costs *decreased*.
+
+    ``dist``/``parent`` (from :func:`flood_from` or an earlier repair) were exact on a map
+    whose costs were elementwise >= ``cost``; ``changed`` (K, 2) lists the cells whose
+    cost went down (newly traversable included). Only decreases propagate, so Dijkstra
+    seeded with the changed cells and their neighbours, relaxing outwards, visits just
+    the cells whose distance improves (Ramalingam & Reps 1996, insertion case). A cell
+    becoming traversable can also enable a diagonal between two of its neighbours; both
+    ends are seeds, so that edge is relaxed too. Returns the number of improved cells.
+    """
+    h, w = cost.shape
+    n = h * w
+    half_r = 0.5 * resolution
+    diag_r = half_r * SQRT2
+    pos = np.full(n, _NEW, dtype=np.int64)
+    hk = np.empty(n)
+    hn = np.empty(n, dtype=np.int64)
+    size = 0
+    flat = dist.reshape(-1)
+    par = parent.reshape(-1)
+    # Seeds: changed cells and their neighbours, with the best distance over any edge.
+    for c in range(changed.shape[0]):
+        ci, cj = changed[c, 0], changed[c, 1]
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                xi, xj = ci + di, cj + dj
+                if xi < 0 or xj < 0 or xi >= h or xj >= w or cost[xi, xj] == np.inf:
+                    continue
+                x = xi * w + xj
+                if pos[x] != _NEW:
+                    continue
+                best = flat[x]
+                bp = -1
+                for k in range(8):
+                    yi, yj = xi + _DI[k], xj + _DJ[k]
+                    if yi < 0 or yj < 0 or yi >= h or yj >= w:
+                        continue
+                    gy = flat[yi * w + yj]
+                    if gy == np.inf:
+                        continue
+                    e = _edge(cost, yi, yj, xi, xj, corner_cutting, half_r, diag_r)
+                    if gy + e < best:
+                        best = gy + e
+                        bp = yi * w + yj
+                pos[x] = -3  # seen as a seed
+                if bp >= 0:
+                    flat[x] = best
+                    par[x] = bp
+                    # push
+                    p = size
+                    size += 1
+                    while p > 0:
+                        q = (p - 1) >> 1
+                        if best < hk[q]:
+                            hk[p] = hk[q]
+                            hn[p] = hn[q]
+                            pos[hn[p]] = p
+                            p = q
+                        else:
+                            break
+                    hk[p] = best
+                    hn[p] = x
+                    pos[x] = p
+    for x in range(n):  # seeds that did not improve are ordinary again
+        if pos[x] == -3:
+            pos[x] = _NEW
+    improved = 0
+    while size > 0:
+        x = hn[0]
+        pos[x] = _NEW
+        size -= 1
+        if size > 0:
+            lk = hk[size]
+            ln = hn[size]
+            k = 0
+            while True:
+                c = 2 * k + 1
+                if c >= size:
+                    break
+                if c + 1 < size and hk[c + 1] < hk[c]:
+                    c += 1
+                if hk[c] < lk:
+                    hk[k] = hk[c]
+                    hn[k] = hn[c]
+                    pos[hn[k]] = k
+                    k = c
+                else:
+                    break
+            hk[k] = lk
+            hn[k] = ln
+            pos[ln] = k
+        improved += 1
+        xi = x // w
+        xj = x - xi * w
+        gx = flat[x]
+        for k in range(8):
+            zi, zj = xi + _DI[k], xj + _DJ[k]
+            e = _edge(cost, xi, xj, zi, zj, corner_cutting, half_r, diag_r)
+            if e == np.inf:
+                continue
+            z = zi * w + zj
+            ng = gx + e
+            if ng < flat[z]:
+                flat[z] = ng
+                par[z] = x
+                p = pos[z]
+                if p == _NEW:
+                    p = size
+                    size += 1
+                while p > 0:
+                    q = (p - 1) >> 1
+                    if ng < hk[q]:
+                        hk[p] = hk[q]
+                        hn[p] = hn[q]
+                        pos[hn[p]] = p
+                        p = q
+                    else:
+                        break
+                hk[p] = ng
+                hn[p] = z
+                pos[z] = p
+    return improved
+
+
+@numba.njit(cache=True)
+def walk_parents(parent: np.ndarray, si: int, sj: int, gi: int, gj: int) -> np.ndarray:
+    """Cells (N, 2) from the start to (gi, gj) along a parent field (flat indices)."""
+    w = parent.shape[1]
+    par = parent.reshape(-1)
+    start = si * w + sj
+    node = gi * w + gj
+    length = 1
+    while node != start:
+        node = par[node]
+        length += 1
+    cells = np.empty((length, 2), dtype=np.int64)
+    node = gi * w + gj
+    for k in range(length - 1, -1, -1):
+        cells[k, 0] = node // w
+        cells[k, 1] = node % w
+        node = par[node]
+    return cells

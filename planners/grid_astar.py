@@ -12,7 +12,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps import GridMap
 
-from ._grid_search import astar
+from ._grid_search import NO_FIELD, astar, cost_to_go, flood_from, repair_decrease, walk_parents
 
 __all__ = ["GridAStar", "GridAStarOptions"]
 
@@ -52,20 +52,104 @@ class GridAStar(FollowerPlanner):
     """
 
     name = "grid_astar"
-    capabilities = Capabilities(optimal=True, complete=True, deterministic=True)
+    capabilities = Capabilities(
+        optimal=True, complete=True, deterministic=True, reuses_work=True
+    )
+    _MAX_FIELDS = 2
 
     def __init__(self, corner_cutting: bool = False) -> None:
         self.options = GridAStarOptions(corner_cutting=corner_cutting)
+        # Cost-to-goal fields from hint_lower_bound: (base cost, goal cell, field).
+        self._fields: list[tuple[np.ndarray, tuple[int, int], np.ndarray]] = []
+        # A start-rooted shortest-path tree kept exact across decrease-only changes:
+        # (base cost, start cell, dist, parent).
+        self._tree: tuple[np.ndarray, tuple[int, int], np.ndarray, np.ndarray] | None = None
+        # Cost arrays of the last few queries, to notice a decrease-only stream.
+        self._recent: list[tuple[np.ndarray, tuple[int, int]]] = []
+
+    def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
+        """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
+
+        Any later query map whose costs are elementwise >= ``grid``'s (checked on every
+        query, so a wrong hint costs time, never optimality) then searches with a
+        heuristic that is exact on ``grid``: far fewer expansions than the octile one
+        when costs vary. The scout hints the map with every unknown cell at c_min, which
+        bounds all its later optimistic and feasible maps from below.
+        """
+        gi, gj = grid.free_cell_of(*goal, "goal")
+        field = cost_to_go(grid.cost, gi, gj, self.options.corner_cutting, grid.resolution)
+        self._fields.insert(0, (grid.cost, (gi, gj), field))
+        del self._fields[self._MAX_FIELDS :]
+
+    def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
+        for base, cell, field in self._fields:
+            if cell == goal_cell and base.shape == grid.cost.shape and (
+                base is grid.cost or bool((grid.cost >= base).all())
+            ):
+                return field
+        return NO_FIELD
+
+    _MAX_CHANGED = 0.1  # a "small change": at most this fraction of cells fell
+
+    def _decrease_only(self, base: np.ndarray, cost: np.ndarray) -> np.ndarray | None:
+        """Cells (K, 2) where ``cost`` < ``base`` if no cell rose and few fell, else None.
+
+        A large decrease (e.g. a map whose unknown cells are free, after one where they
+        were blocked) improves almost every cell: a goal-directed A* is cheaper then."""
+        if base.shape != cost.shape or not bool((cost <= base).all()):
+            return None
+        changed = np.argwhere(cost < base)
+        return changed if len(changed) <= self._MAX_CHANGED * cost.size else None
+    _MAX_TREE_OPEN = 0.6  # build a tree only on maps with at most this fraction open
+
+    def _from_tree(self, grid: GridMap, start_cell, goal_cell):
+        """Answer from the start-rooted tree, repairing or building it when the query
+        continues a decrease-only stream (the scout's feasible maps only gain cells)."""
+        cost = grid.cost
+        cc = self.options.corner_cutting
+        if self._tree is not None and self._tree[1] == start_cell:
+            base, _, dist, parent = self._tree
+            if base is cost:
+                changed = np.empty((0, 2), np.int64)
+            else:
+                changed = self._decrease_only(base, cost)
+            if changed is not None:
+                improved = repair_decrease(cost, dist, parent, changed, cc, grid.resolution)
+                self._tree = (cost, start_cell, dist, parent)
+                return dist, parent, {"search": "repair", "expansions": int(improved)}
+        # Start a tree only where a flood is cheap: most cells blocked, as on the scout's
+        # feasible maps (unknown = blocked). A decrease near the start of a mostly open
+        # map improves every cell behind it, so there a fresh A* is cheaper than repair.
+        if np.isfinite(cost).mean() > self._MAX_TREE_OPEN:
+            return None
+        for base, cell in self._recent:
+            if cell == start_cell and self._decrease_only(base, cost) is not None:
+                dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
+                self._tree = (cost, start_cell, dist, parent)
+                return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
+        return None
 
     def _plan(
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
     ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
         si, sj = grid.cell_of(*start)
         gi, gj = grid.cell_of(*goal)
+        tree = self._from_tree(grid, (si, sj), (gi, gj))
+        self._recent.insert(0, (grid.cost, (si, sj)))
+        del self._recent[3:]
+        if tree is not None:
+            dist, parent, info = tree
+            if not np.isfinite(dist[gi, gj]):
+                return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
+            info["graph_cost"] = float(dist[gi, gj])
+            return grid.cells_to_world(walk_parents(parent, si, sj, gi, gj)), info
+        field = self._heuristic(grid, (gi, gj))
         cost, cells, expansions = astar(
-            grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution, grid.c_min
+            grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution,
+            grid.c_min, field,
         )
-        info = {"expansions": int(expansions), "graph_cost": float(cost)}
+        info = {"expansions": int(expansions), "graph_cost": float(cost),
+                "search": "astar", "heuristic": "field" if field.size else "octile"}
         if not np.isfinite(cost):
             return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
         return grid.cells_to_world(cells), info

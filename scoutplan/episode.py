@@ -295,8 +295,11 @@ def scout(
     c_min = config.c_min if config.c_min is not None else truth.c_min
     c_max = config.c_max if config.c_max is not None else truth.c_max
     partial = PartialMap(truth)
-    side = FollowerSide(partial, scene.start, scene.goal, make(), make(), c_min, c_max,
-                        config.switch_rule)
+    # One follower instance for both problems: what it learns from one (grid A*'s
+    # cost-to-go field, a PRM* roadmap) serves the other.
+    follower_instance = make()
+    side = FollowerSide(partial, scene.start, scene.goal, follower_instance, follower_instance,
+                        c_min, c_max, config.switch_rule)
     rng = np.random.default_rng(seed)
     cam, motion = config.camera, config.motion
     tree = ViewpointTree(scene.start, truth.bounds, motion.flight_time, config.tree)
@@ -334,6 +337,7 @@ def scout(
 
     t = 0.0
     pos = np.asarray(scene.start, dtype=np.float64)
+    side.prepare(cam.window(*scene.start, truth.origin, truth.resolution, truth.shape))
     verdict = take_frame(0.0, *scene.start)
     next_frame = frame_dt  # frames run on a global clock at the camera's rate
     while verdict is None and t < limit:
@@ -343,6 +347,7 @@ def scout(
         duration = float(motion.flight_time(dist))
         direction = (goal_pos - pos) / dist if dist > 0 else np.zeros(2)
         end = min(t + duration, limit)
+        side.prepare(_sweep_window(cam, truth, pos, goal_pos))
         frame_times = np.arange(next_frame, end + 1e-9, frame_dt)
         for ft, sk in zip(frame_times, motion.progress(dist, frame_times - t), strict=True):
             p = pos + direction * sk
@@ -376,6 +381,7 @@ def scout(
     timings["follower_s"] = side.plan_time
     timings["optimistic_plans"] = float(side.n_optimistic_plans)
     timings["feasible_plans"] = float(side.n_feasible_plans)
+    timings["lower_bound_hints"] = float(side.n_hints)
     feasible = side.feasible
     return EpisodeResult(
         scene=scene.name,
@@ -400,6 +406,13 @@ def scout(
         config={**config.to_dict(), "c_min": c_min, "c_max": c_max, "opt_rtol": rtol,
                 "budget": budget},
     )
+
+
+def _sweep_window(cam: Camera, grid, a: np.ndarray, b: np.ndarray) -> tuple[int, int, int, int]:
+    """Bounding cell window of every footprint along the straight flight a -> b."""
+    wa = cam.window(float(a[0]), float(a[1]), grid.origin, grid.resolution, grid.shape)
+    wb = cam.window(float(b[0]), float(b[1]), grid.origin, grid.resolution, grid.shape)
+    return (min(wa[0], wb[0]), max(wa[1], wb[1]), min(wa[2], wb[2]), max(wa[3], wb[3]))
 
 
 def _follower_maker(

@@ -78,7 +78,9 @@ class PlanResult:
     @classmethod
     def not_found(cls, reason: str, **info: Any) -> PlanResult:
         """A NOT_FOUND result with ``info["reason"] = reason``."""
-        return cls(PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), info={"reason": reason, **info})
+        return cls(
+            PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), info={"reason": reason, **info}
+        )
 
 
 @dataclass(frozen=True)
@@ -144,6 +146,13 @@ class FollowerPlanner(abc.ABC):
             )
         path = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
         return PlanResult(PlanStatus.FOUND, path_cost(grid, path), path, elapsed, dict(info))
+
+    def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
+        """Optional speed hint: later query maps will likely have costs elementwise >=
+        ``grid``'s (same geometry, same goal). A follower may precompute from it (grid A*
+        keeps the exact cost-to-goal as its heuristic) but must still return the optimum
+        of each query if the promise fails. The default ignores the hint."""
+        return None
 
     @abc.abstractmethod
     def _plan(

@@ -12,7 +12,7 @@ import numpy as np
 
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
-from .maps import path_cells, path_cost
+from .maps import GridMap, path_cells, path_cost
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 
@@ -74,7 +74,9 @@ class FollowerSide:
     feasible: PlanResult | None = None
     n_optimistic_plans: int = 0
     n_feasible_plans: int = 0
+    n_hints: int = 0
     plan_time: float = 0.0
+    _hinted_mode: Mode | None = None
 
     def __post_init__(self) -> None:
         truth = self.partial.truth
@@ -104,6 +106,41 @@ class FollowerSide:
         res = follower.plan(grid, self.start, self.goal)
         self.plan_time += time.perf_counter() - t0
         return res
+
+    def prepare(self, window: tuple[int, int, int, int]) -> None:
+        """Before a flight segment whose camera can only reveal cells in ``window``
+        (i0, i1, j0, j1): give the follower a map that bounds the coming query maps from
+        below (:meth:`FollowerPlanner.hint_lower_bound`), so it can speed them up.
+
+        In c_max mode that is the c_max map with the unknown cells of the window at
+        c_min; in c_min mode the c_min map itself bounds every later map (costs only
+        rise as cells are revealed), so it is re-hinted only when the last search needed
+        many expansions, i.e. when the revealed costs made the old bound loose.
+        """
+        follower = self.optimistic_follower
+        if self.mode is Mode.C_MAX:
+            cost = np.where(self.partial.explored, self.partial.truth.cost, self.c_max)
+            i0, i1, j0, j1 = window
+            sub = cost[i0:i1, j0:j1]
+            sub[~self.partial.explored[i0:i1, j0:j1]] = self.c_min
+            trav = ~self.partial.explored | self.partial.truth.traversable
+            t = self.partial.truth
+            self._hint(follower, GridMap._trusted(cost, trav, t.resolution, t.origin))
+        elif self._cmin_hint_stale():
+            self._hint(follower, self.partial.optimistic(self.c_min))
+
+    def _hint(self, follower: FollowerPlanner, grid: GridMap) -> None:
+        t0 = time.perf_counter()
+        follower.hint_lower_bound(grid, self.goal)
+        self.plan_time += time.perf_counter() - t0
+        self.n_hints += 1
+        self._hinted_mode = self.mode
+
+    def _cmin_hint_stale(self) -> bool:
+        if self._hinted_mode is not Mode.C_MIN or self.optimistic is None:
+            return True
+        expansions = self.optimistic.info.get("expansions")
+        return expansions is not None and expansions > 20 * max(len(self.optimistic.path), 50)
 
     def _replan_optimistic(self) -> None:
         self.optimistic = self._plan(self.optimistic_follower, self.partial.optimistic(self.c))
@@ -158,21 +195,24 @@ class FollowerSide:
             and self.switch_rule == "goal_seen"
             and self.partial.explored[self._goal_cell]
         ):
-            self.mode = Mode.C_MIN
-            self._replan_optimistic()
+            self._switch_to_c_min()
         while True:
             if not self.optimistic.found:
                 return Verdict.INFEASIBLE
             if not self.partial.explored.reshape(-1)[self.optimistic_cells].all():
                 return None
             if self.mode is Mode.C_MAX:
-                self.mode = Mode.C_MIN
-                self._replan_optimistic()
+                self._switch_to_c_min()
                 continue
             # The c_min optimistic path is fully explored, hence feasible and optimal.
             if self.optimistic.cost < self.upper_bound:
                 self.feasible = self.optimistic
             return Verdict.OPTIMAL
+
+    def _switch_to_c_min(self) -> None:
+        self.mode = Mode.C_MIN
+        self._hint(self.optimistic_follower, self.partial.optimistic(self.c_min))
+        self._replan_optimistic()
 
     def true_cost(self, path: np.ndarray) -> float:
         """Cost of a path on the true map."""
