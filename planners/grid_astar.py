@@ -16,6 +16,8 @@ from ._grid_search import NO_FIELD, astar, cost_to_go, flood_from, repair_decrea
 
 __all__ = ["GridAStar", "GridAStarOptions"]
 
+_Key = tuple[tuple[int, int], float]  # (cell, resolution)
+
 
 @dataclass(frozen=True)
 class GridAStarOptions:
@@ -59,13 +61,15 @@ class GridAStar(FollowerPlanner):
 
     def __init__(self, corner_cutting: bool = False) -> None:
         self.options = GridAStarOptions(corner_cutting=corner_cutting)
-        # Cost-to-goal fields from hint_lower_bound: (base cost, goal cell, field).
-        self._fields: list[tuple[np.ndarray, tuple[int, int], np.ndarray]] = []
+        # Cached work is keyed by (cell, resolution): distances scale with the resolution,
+        # so equal cost arrays at another resolution must not share them.
+        # Cost-to-goal fields from hint_lower_bound: (base cost, (goal cell, r), field).
+        self._fields: list[tuple[np.ndarray, _Key, np.ndarray]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
-        # (base cost, start cell, dist, parent).
-        self._tree: tuple[np.ndarray, tuple[int, int], np.ndarray, np.ndarray] | None = None
+        # (base cost, (start cell, r), dist, parent).
+        self._tree: tuple[np.ndarray, _Key, np.ndarray, np.ndarray] | None = None
         # Cost arrays of the last few queries, to notice a decrease-only stream.
-        self._recent: list[tuple[np.ndarray, tuple[int, int]]] = []
+        self._recent: list[tuple[np.ndarray, _Key]] = []
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -78,12 +82,12 @@ class GridAStar(FollowerPlanner):
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
         field = cost_to_go(grid.cost, gi, gj, self.options.corner_cutting, grid.resolution)
-        self._fields.insert(0, (grid.cost, (gi, gj), field))
+        self._fields.insert(0, (grid.cost, ((gi, gj), grid.resolution), field))
         del self._fields[self._MAX_FIELDS :]
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
         for base, cell, field in self._fields:
-            if cell == goal_cell and base.shape == grid.cost.shape and (
+            if cell == (goal_cell, grid.resolution) and base.shape == grid.cost.shape and (
                 base is grid.cost or bool((grid.cost >= base).all())
             ):
                 return field
@@ -107,7 +111,8 @@ class GridAStar(FollowerPlanner):
         continues a decrease-only stream (the scout's feasible maps only gain cells)."""
         cost = grid.cost
         cc = self.options.corner_cutting
-        if self._tree is not None and self._tree[1] == start_cell:
+        key = (start_cell, grid.resolution)
+        if self._tree is not None and self._tree[1] == key:
             base, _, dist, parent = self._tree
             if base is cost:
                 changed = np.empty((0, 2), np.int64)
@@ -115,7 +120,7 @@ class GridAStar(FollowerPlanner):
                 changed = self._decrease_only(base, cost)
             if changed is not None:
                 improved = repair_decrease(cost, dist, parent, changed, cc, grid.resolution)
-                self._tree = (cost, start_cell, dist, parent)
+                self._tree = (cost, key, dist, parent)
                 return dist, parent, {"search": "repair", "expansions": int(improved)}
         # Start a tree only where a flood is cheap: most cells blocked, as on the scout's
         # feasible maps (unknown = blocked). A decrease near the start of a mostly open
@@ -123,9 +128,9 @@ class GridAStar(FollowerPlanner):
         if np.isfinite(cost).mean() > self._MAX_TREE_OPEN:
             return None
         for base, cell in self._recent:
-            if cell == start_cell and self._decrease_only(base, cost) is not None:
+            if cell == key and self._decrease_only(base, cost) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
-                self._tree = (cost, start_cell, dist, parent)
+                self._tree = (cost, key, dist, parent)
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
@@ -135,7 +140,7 @@ class GridAStar(FollowerPlanner):
         si, sj = grid.cell_of(*start)
         gi, gj = grid.cell_of(*goal)
         tree = self._from_tree(grid, (si, sj), (gi, gj))
-        self._recent.insert(0, (grid.cost, (si, sj)))
+        self._recent.insert(0, (grid.cost, ((si, sj), grid.resolution)))
         del self._recent[3:]
         if tree is not None:
             dist, parent, info = tree

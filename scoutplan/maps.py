@@ -87,7 +87,7 @@ class GridMap:
             i, j = np.argwhere(bad)[0]
             raise MapError(
                 f"cost must be finite and > 0 on traversable cells; cell [{i}, {j}] has "
-                f"{c[i, j]!r} ({int(bad.sum())} such cells)"
+                f"{float(c[i, j])!r} ({int(bad.sum())} such cells)"
             )
         try:
             r = float(resolution)
@@ -253,6 +253,10 @@ def _subsegment_cost(cost: np.ndarray, um: float, vm: float, eps: float) -> floa
     iv = math.floor(vm)
     on_v_line = abs(um - round(um)) < eps  # runs along a vertical grid line
     on_h_line = abs(vm - round(vm)) < eps
+    if on_v_line and on_h_line:
+        # A piece centred on a grid corner is at most 2*sqrt(2)*eps long: the rounded
+        # image of a path passing through the corner point, which costs nothing.
+        return 0.0
     if on_v_line:
         ju = int(round(um)) - 1
     if on_h_line:
@@ -313,7 +317,9 @@ def _path_cost_cells(cost: np.ndarray, uv: np.ndarray, eps: float) -> float:
         tt = _crossings(u0, v0, uv[s + 1, 0], uv[s + 1, 1])
         for q in range(tt.size - 1):
             ta, tb = tt[q], tt[q + 1]
-            if tb - ta <= 1e-15:
+            # Slivers up to eps cells long are rounding artefacts of a vertex or crossing
+            # on a grid line (e.g. two crossings of one corner): they cost nothing.
+            if (tb - ta) * seg_len <= eps:
                 continue
             tm = 0.5 * (ta + tb)
             c = _subsegment_cost(cost, u0 + tm * du, v0 + tm * dv, eps)
@@ -337,8 +343,9 @@ def _polyline_cells(shape: tuple[int, int], uv: np.ndarray, eps: float) -> np.nd
         if du == 0.0 and dv == 0.0:
             continue
         tt = _crossings(u0, v0, uv[s + 1, 0], uv[s + 1, 1])
+        seg_len = math.hypot(du, dv)
         for q in range(tt.size - 1):
-            if tt[q + 1] - tt[q] <= 1e-15:
+            if (tt[q + 1] - tt[q]) * seg_len <= eps:  # sliver: see _path_cost_cells
                 continue
             tm = 0.5 * (tt[q] + tt[q + 1])
             um = u0 + tm * du
@@ -351,6 +358,8 @@ def _polyline_cells(shape: tuple[int, int], uv: np.ndarray, eps: float) -> np.nd
                 j0 = int(round(um)) - 1
                 nj = 2
             if abs(vm - round(vm)) < eps:
+                if nj == 2:  # centred on a corner: a corner passage (_subsegment_cost)
+                    continue
                 i0 = int(round(vm)) - 1
                 ni = 2
             for di in range(ni):
@@ -389,9 +398,14 @@ def path_cost(grid: GridMap, path: Any) -> float:
     The polyline is split where it crosses grid lines; each piece is charged the cost of
     the cell it runs through times its length. A piece that runs along a cell border is
     charged the mean cost of the (one or two) map cells on either side. Passing through
-    a single corner or border point costs nothing extra. This is the scoring function of
-    every follower: grid A*'s edge cost ``r*d*(C[a]+C[b])/2`` is exactly this integral
-    along the centre-to-centre segment.
+    a single corner or border point costs nothing extra (so a diagonal step between two
+    cells that touch at a corner never sees the other two cells). This is the scoring
+    function of every follower: grid A*'s edge cost ``r*d*(C[a]+C[b])/2`` is exactly this
+    integral along the centre-to-centre segment.
+
+    Floating-point tolerance: a piece within 1e-9 cells of a grid line counts as on it,
+    and slivers at most 1e-9 cells long (the rounded image of a crossing through a corner
+    or of a vertex on a grid line) are dropped.
 
     Parameters
     ----------
