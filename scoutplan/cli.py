@@ -1,0 +1,335 @@
+"""The ``scoutplan`` command: ``run``, ``sweep``, ``plot``, ``list``.
+
+Bad input (unknown scene, method or follower, a bad file or option) exits with code 2
+and one line on stderr naming the problem; no partial output file is ever left.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from .errors import ScoutplanError
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+# The methods of the contract, listed when the scout package cannot be imported.
+_CONTRACT_METHODS = ("cost_aware", "exploration", "frontier_cost", "goal_aware", "path_aware")
+
+
+class _UsageError(Exception):
+    """Bad command-line input: reported as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but an error is one line on stderr (no usage block) and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+def _err(line: str) -> None:
+    sys.stderr.write(" ".join(str(line).split()) + "\n")
+    sys.stderr.flush()
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed must be an integer >= 0, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"seed must be an integer >= 0, got {text!r}")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
+    return v
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return v
+
+
+def _key_value(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` with VALUE read as a YAML scalar (5 -> int, 0.5, true, text)."""
+    import yaml
+
+    key, eq, value = text.partition("=")
+    if not eq or not key.strip():
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        parsed = yaml.safe_load(value) if value.strip() else ""
+    except yaml.YAMLError:
+        parsed = value
+    if isinstance(parsed, (dict, list)):
+        parsed = value  # only scalars; keep the text as given
+    return key.strip(), parsed
+
+
+def _options(pairs: Sequence[tuple[str, Any]] | None, flag: str) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in pairs or []:
+        if k in out:
+            raise _UsageError(f"{flag} {k} is given twice")
+        out[k] = v
+    return out
+
+
+def _build_parser() -> _Parser:
+    p = _Parser(prog="scoutplan", description="Cooperative scout-follower planning: a scout "
+                "drone explores unknown terrain so a rover finds its minimum-cost path.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                           metavar="{run,sweep,plot,list}")
+
+    r = sub.add_parser("run", help="one scouting episode -> JSON",
+                       description="Run one scouting episode and write its result as JSON.")
+    r.add_argument("--scene", default="default",
+                   help="scene spec (default: %(default)s; see 'scoutplan list scenes')")
+    r.add_argument("--method", default="path_aware", help="scout gain (default: %(default)s)")
+    r.add_argument("--follower", default="grid_astar",
+                   help="follower planner (default: %(default)s)")
+    r.add_argument("--seed", type=_seed, default=0, help="seed (default: %(default)s)")
+    r.add_argument("--maps-dir", help="folder of the authors' maps (paper: scenes; "
+                   "default: $SCOUTPLAN_MAPS)")
+    r.add_argument("--out", required=True, metavar="FILE.json", help="result file")
+    r.add_argument("--plot", metavar="FILE.png", help="also draw the episode")
+    r.add_argument("--budget", type=_positive_float, metavar="SECONDS",
+                   help="scout time budget (simulated seconds)")
+    r.add_argument("--follower-option", type=_key_value, action="append", metavar="KEY=VALUE",
+                   help="follower option, repeatable (e.g. time_limit=5)")
+    r.add_argument("--scout-option", type=_key_value, action="append", metavar="KEY=VALUE",
+                   help="scout option, repeatable (e.g. v_max=8, a_max=2)")
+    r.add_argument("--no-arrays", action="store_true",
+                   help="leave paths, frames and the trajectory out of the JSON")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+    s = sub.add_parser("sweep", help="every combination of a YAML config -> result folder",
+                       description="Run a sweep config; re-running resumes.")
+    s.add_argument("config", metavar="CONFIG.yaml")
+    s.add_argument("--out", required=True, metavar="DIR", help="result folder")
+    s.add_argument("--jobs", type=_positive_int, help="worker processes (default: CPUs)")
+    s.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler address, or 'local' (needs dask.distributed)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+    pl = sub.add_parser("plot", help="figures from a result folder or one run's JSON",
+                        description="Draw the paper's figures from a sweep folder, or one "
+                        "episode from its JSON.")
+    pl.add_argument("source", metavar="DIR_OR_JSON")
+    pl.add_argument("--out", metavar="FIGDIR", help="output folder (default: DIR/figures, "
+                    "or beside the JSON)")
+    pl.add_argument("--maps-dir", help="folder of the authors' maps (to redraw paper: scenes)")
+
+    ls = sub.add_parser("list", help="names of followers, methods or scene kinds")
+    ls.add_argument("what", choices=["followers", "methods", "scenes"])
+    ls.add_argument("--maps-dir", help="also list the paper: maps in this folder")
+    return p
+
+
+# -- commands ---------------------------------------------------------------------------
+def _cmd_run(a: argparse.Namespace) -> int:
+    from .episode import scout
+    from .scenes import load_scene
+    from .sweep import to_jsonable, write_json_atomic
+
+    out = Path(a.out)
+    if out.exists() and out.is_dir():
+        raise _UsageError(f"--out {out} is a folder, not a file")
+    follower_options = _options(a.follower_option, "--follower-option")
+    scout_options = _options(a.scout_option, "--scout-option")
+    _check_run_names(a.method, a.follower, follower_options, scout_options)
+    # Progress starts only once the input is known good: a bad-input failure stays a
+    # single line on stderr.
+    t0 = time.perf_counter()
+    scene = load_scene(a.scene, maps_dir=a.maps_dir)
+    say = (lambda _line: None) if a.quiet else _err
+    h, w = scene.grid.shape
+    say(f"scene {scene.name}: {w}x{h} cells at {scene.grid.resolution:g} m, start "
+        f"({scene.start[0]:g}, {scene.start[1]:g}), goal ({scene.goal[0]:g}, "
+        f"{scene.goal[1]:g}) [{time.perf_counter() - t0:.1f} s]")
+    last = [time.perf_counter()]
+
+    def progress(sim_t: float, coverage: float, mode: str) -> None:
+        now = time.perf_counter()
+        if now - last[0] >= 2.0:  # a line every couple of seconds is plenty
+            last[0] = now
+            say(f"  scouting: t={sim_t:7.1f} s  coverage {coverage:5.1%}  mode {mode}")
+
+    say(f"scouting with {a.method}, follower {a.follower}, seed {a.seed}"
+        + (f", budget {a.budget:g} s" if a.budget else ""))
+    result = scout(scene, method=a.method, follower=a.follower, seed=a.seed,
+                   follower_options=follower_options, budget=a.budget,
+                   progress=None if a.quiet else progress, **scout_options)
+    record = result.to_dict(arrays=not a.no_arrays)
+    if a.scene.strip().lower() == "default":
+        record["scene_alias"] = "default"
+    record = to_jsonable(record)
+    write_json_atomic(out, record)
+
+    def fmt(v: Any) -> str:
+        return "never" if v is None else f"{v:.1f} s"
+
+    def cost(v: Any) -> str:
+        return str(v) if isinstance(v, str) else f"{v:.6g}"
+
+    print(f"{record['status']}: tau_first {fmt(record['tau_first'])}, tau_opt "
+          f"{fmt(record['tau_opt'])}, tau_term {fmt(record['tau_term'])}, coverage "
+          f"{record['coverage']:.1%}, follower cost {cost(record['follower_cost'])}, "
+          f"optimum {cost(record['optimal_cost'])} -> {out}")
+    if a.plot:
+        if a.no_arrays:
+            say("--plot needs the arrays; drawing without paths and explored area")
+        from .plotting import plot_episode
+
+        png = plot_episode(record, scene, a.plot)
+        say(f"episode drawn -> {png}")
+    return EXIT_OK
+
+
+def _check_run_names(method: str, follower: str, follower_options: dict[str, Any],
+                     scout_options: dict[str, Any]) -> None:
+    """Fail fast on a bad method, follower or option, before any scene is built."""
+    from .followers import make_follower
+
+    try:
+        from .scout.gains import make_gain
+    except ImportError:
+        pass
+    else:
+        make_gain(method)
+    make_follower(follower, **follower_options)
+    try:
+        from .episode import make_config
+    except ImportError:
+        return
+    make_config(**scout_options)
+
+
+def _cmd_sweep(a: argparse.Namespace) -> int:
+    from .sweep import load_config, run_sweep
+
+    cfg = load_config(a.config)
+    summary = run_sweep(cfg, a.out, jobs=a.jobs, scheduler=a.scheduler,
+                        progress=None if a.quiet else _err)
+    if summary.failed:
+        _err(f"{len(summary.failed)} run(s) failed (details in {Path(a.out) / 'errors'}); "
+             "re-run the same command to retry them")
+        return EXIT_FAILED
+    if not a.quiet:
+        _err(f"sweep complete: {summary.total} runs in {a.out} ({summary.done} new)")
+    return EXIT_OK
+
+
+def _cmd_plot(a: argparse.Namespace) -> int:
+    import json
+
+    from .plotting import plot_episode, plot_results
+
+    src = Path(a.source)
+    if src.is_dir():
+        written = plot_results(src, a.out)
+        for p in written:
+            print(p)
+        return EXIT_OK
+    if not src.is_file():
+        raise _UsageError(f"no such result folder or file {src}")
+    try:
+        record = json.loads(src.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise _UsageError(f"{src}: not a readable JSON result ({e})") from None
+    if not isinstance(record, dict) or "scene" not in record:
+        raise _UsageError(f"{src}: not a scoutplan run result (no 'scene')")
+    from .scenes import load_scene
+
+    scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir)
+    out = Path(a.out) / f"{src.stem}.png" if a.out else src.with_suffix(".png")
+    print(plot_episode(record, scene, out))
+    return EXIT_OK
+
+
+def _cmd_list(a: argparse.Namespace) -> int:
+    if a.what == "followers":
+        from .followers import list_followers
+
+        names = list_followers()
+    elif a.what == "methods":
+        try:
+            from .scout.gains import list_methods
+        except ImportError:
+            _err("note: scoutplan.scout.gains is not available; listing the documented "
+                 "methods")
+            names = list(_CONTRACT_METHODS)
+        else:
+            names = list(list_methods())
+    else:
+        from .scenes import DEFAULT_SCENE, list_paper_maps, list_scene_kinds, scene_kind_help
+
+        names = [scene_kind_help(k) for k in list_scene_kinds()]
+        names.append(f"default  the built-in scene: {DEFAULT_SCENE}")
+        maps_dir = a.maps_dir or os.environ.get("SCOUTPLAN_MAPS")
+        papers = list_paper_maps(maps_dir) if maps_dir else []
+        if papers:
+            names.extend(f"paper:{n}" for n in papers)
+    for n in names:
+        print(n)
+    return EXIT_OK
+
+
+_COMMANDS = {"run": _cmd_run, "sweep": _cmd_sweep, "plot": _cmd_plot, "list": _cmd_list}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``scoutplan`` command; returns the exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 on success, 1 if some sweep runs failed, 2 on bad input (one line on stderr),
+        130 on Ctrl-C.
+    """
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(list(argv) if argv is not None else None)
+        return _COMMANDS[args.command](args)
+    except _UsageError as e:
+        _err(f"error: {e}")
+        return EXIT_USAGE
+    except (ScoutplanError, ValueError) as e:
+        _err(f"error: {e}")
+        return EXIT_USAGE
+    except OSError as e:  # unwritable --out and the like: still bad input, one line
+        _err(f"error: {e.filename or ''}: {e.strerror or e}")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        _err("interrupted")
+        return 130
+
+
+if __name__ == "__main__":  # python -m scoutplan.cli
+    sys.exit(main())

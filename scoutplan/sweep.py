@@ -1,0 +1,692 @@
+"""Sweeps: every (scene, method, follower instance, seed) of a YAML config, resumable.
+
+A config (see ``docs/interface.md``)::
+
+    scenes: [paper:map_112, "mars:1?gradient=high"]
+    maps_dir: ../shared/data/scouting-ipp-maps      # optional
+    methods: [path_aware, goal_aware]
+    followers:                                      # instance id -> plugin and options
+      astar: {plugin: grid_astar}
+      rrt_5s: {plugin: ompl_rrtstar, time_limit: 5}
+    seeds: [0, 1, 2]
+    budget: 1200             # optional: scout seconds per episode
+    scout_options: {}        # optional: flat scout options (v_max, a_max, ...)
+    arrays: true             # optional: keep paths and frames in each run file
+
+Results: ``DIR/config.json`` (the resolved config) and one file per finished run,
+``DIR/runs/<scene>__<method>__<follower_id>__<seed>.json``. A run file appears only by
+an atomic rename of a complete temporary file, so a killed sweep loses at most the runs
+in flight, never leaves a partial file, and re-running skips what is there. Runs are
+computed by worker processes (or Dask workers) and written by the parent alone.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import hashlib
+import json
+import math
+import os
+import re
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import SceneError, ScoutplanError
+
+__all__ = [
+    "RunSpec",
+    "SweepConfig",
+    "SweepSummary",
+    "load_config",
+    "load_runs",
+    "run_key",
+    "run_sweep",
+    "to_jsonable",
+    "validate_config",
+    "write_json_atomic",
+]
+
+_KEYS = ("scenes", "maps_dir", "methods", "followers", "seeds", "budget", "scout_options",
+         "arrays")
+_REQUIRED = ("scenes", "methods", "followers", "seeds")
+_NAME_RE = re.compile(r"^[A-Za-z0-9_.=-]+$")
+_MAX_STEM = 80  # longer scene names are cut and suffixed with a hash
+
+Progress = Callable[[str], None]
+
+
+# -- JSON -------------------------------------------------------------------------------
+def to_jsonable(obj: Any) -> Any:
+    """``obj`` with NumPy types made plain and non-finite floats made JSON-safe.
+
+    ``inf``/``-inf`` become the strings ``"inf"``/``"-inf"`` (as ``EpisodeResult`` writes
+    costs) and NaN becomes ``None``, so that the file is strict JSON.
+    """
+    if isinstance(obj, Mapping):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if math.isnan(x):
+            return None
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        return x
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
+    """Write ``obj`` as JSON to ``path`` so that no partial file ever exists there.
+
+    The text goes to a temporary file in the same folder (created if missing), is
+    flushed to disk, then renamed over ``path`` (``os.replace`` is atomic on POSIX and
+    Windows). On any error the temporary file is removed.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return target
+
+
+# -- config -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepConfig:
+    """A validated sweep config.
+
+    Attributes
+    ----------
+    scenes, methods : tuple of str
+    followers : dict
+        Instance id -> ``{"plugin": name, **options}``.
+    seeds : tuple of int
+    maps_dir : str or None
+        Absolute folder of the authors' maps.
+    budget : float or None
+        Scout seconds per episode.
+    scout_options : dict
+        Flat scout options passed to :func:`scoutplan.episode.scout`.
+    arrays : bool
+        Keep paths, frames and the scout trajectory in each run file.
+    """
+
+    scenes: tuple[str, ...]
+    methods: tuple[str, ...]
+    followers: dict[str, dict[str, Any]]
+    seeds: tuple[int, ...]
+    maps_dir: str | None = None
+    budget: float | None = None
+    scout_options: dict[str, Any] = field(default_factory=dict)
+    arrays: bool = True
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved config as written to ``DIR/config.json``."""
+        return {
+            "scenes": list(self.scenes), "maps_dir": self.maps_dir,
+            "methods": list(self.methods),
+            "followers": {k: dict(v) for k, v in self.followers.items()},
+            "seeds": list(self.seeds), "budget": self.budget,
+            "scout_options": dict(self.scout_options), "arrays": self.arrays,
+        }
+
+    def runs(self) -> list[RunSpec]:
+        """Every combination, scene-major (so a worker's scene cache is reused)."""
+        return [
+            RunSpec(s, m, fid, self.followers[fid]["plugin"],
+                    {k: v for k, v in self.followers[fid].items() if k != "plugin"}, seed)
+            for s in self.scenes for fid in self.followers for m in self.methods
+            for seed in self.seeds
+        ]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One episode of a sweep."""
+
+    scene: str
+    method: str
+    follower_id: str
+    plugin: str
+    follower_options: dict[str, Any]
+    seed: int
+
+    @property
+    def key(self) -> str:
+        """File stem ``<scene>__<method>__<follower_id>__<seed>`` (names sanitised)."""
+        return run_key(self.scene, self.method, self.follower_id, self.seed)
+
+
+def _sanitise(name: str) -> str:
+    s = re.sub(r"[^A-Za-z0-9_.=-]+", "_", name).strip("_.") or "scene"
+    if len(s) > _MAX_STEM:
+        digest = hashlib.sha1(name.encode()).hexdigest()[:8]
+        s = f"{s[: _MAX_STEM - 9]}-{digest}"
+    return s
+
+
+def run_key(scene: str, method: str, follower_id: str, seed: int) -> str:
+    """The file stem of a run: ``<scene>__<method>__<follower_id>__<seed>``.
+
+    Examples
+    --------
+    >>> run_key("mars:1?gradient=high", "path_aware", "astar", 3)
+    'mars_1_gradient=high__path_aware__astar__3'
+    """
+    return f"{_sanitise(scene)}__{method}__{follower_id}__{int(seed)}"
+
+
+def _fail(where: str, problem: str) -> ValueError:
+    return ValueError(f"{where}: {problem}")
+
+
+def _hint(key: str, known: Iterable[str]) -> str:
+    close = difflib.get_close_matches(key, list(known), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _str_list(raw: Any, key: str, where: str) -> tuple[str, ...]:
+    if isinstance(raw, str):
+        raw = [raw]
+    if not isinstance(raw, list) or not raw:
+        raise _fail(where, f"{key!r} must be a non-empty list")
+    out = []
+    for i, v in enumerate(raw):
+        if not isinstance(v, str) or not v.strip():
+            raise _fail(where, f"{key}[{i}] must be a non-empty string, got {v!r}")
+        out.append(v.strip())
+    dup = sorted({v for v in out if out.count(v) > 1})
+    if dup:
+        raise _fail(where, f"{key!r} lists {dup[0]!r} twice")
+    return tuple(out)
+
+
+def _known_methods() -> list[str] | None:
+    try:
+        from .scout.gains import list_methods
+    except ImportError:  # the scout package may be absent in a partial install
+        return None
+    return list(list_methods())
+
+
+def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
+                    where: str = "config", check_scenes: bool = True) -> SweepConfig:
+    """Check a parsed config mapping and resolve it.
+
+    Parameters
+    ----------
+    raw : mapping
+        The parsed YAML.
+    base_dir : path, optional
+        The config file's folder: a relative ``maps_dir`` is looked up in the working
+        directory first, then there.
+    where : str
+        Prefix of error messages (the config file's name).
+    check_scenes : bool
+        Build every scene once, so a bad spec fails before any run starts.
+
+    Raises
+    ------
+    ValueError, SceneError
+        With one line naming the bad key (and a "did you mean" for misspelt keys,
+        methods and followers).
+    """
+    from .followers import list_followers, make_follower
+    from .scenes import load_scene
+
+    if not isinstance(raw, Mapping):
+        raise _fail(where, "a sweep config must be a YAML mapping of scenes, methods, "
+                    "followers, seeds")
+    for key in raw:
+        if key not in _KEYS:
+            raise _fail(where, f"unknown key {key!r}{_hint(str(key), _KEYS)} "
+                        f"(known: {', '.join(_KEYS)})")
+    for key in _REQUIRED:
+        if key not in raw:
+            raise _fail(where, f"missing key {key!r}")
+
+    scenes = _str_list(raw["scenes"], "scenes", where)
+    stems: dict[str, str] = {}
+    for s in scenes:
+        stem = _sanitise(s)
+        if stem in stems:
+            raise _fail(where, f"scenes {stems[stem]!r} and {s!r} give the same file name "
+                        f"{stem!r}; write one of them differently")
+        stems[stem] = s
+
+    methods = _str_list(raw["methods"], "methods", where)
+    known = _known_methods()
+    for m in methods:
+        if known is not None and m not in known:
+            raise _fail(where, f"methods: unknown method {m!r}{_hint(m, known)} "
+                        f"(known: {', '.join(known)})")
+        if not _NAME_RE.match(m):
+            raise _fail(where, f"methods: {m!r} is not a plain name")
+
+    followers_raw = raw["followers"]
+    if not isinstance(followers_raw, Mapping) or not followers_raw:
+        raise _fail(where, "'followers' must be a non-empty mapping of instance id -> "
+                    "{plugin: NAME, options...}")
+    followers: dict[str, dict[str, Any]] = {}
+    for fid, spec in followers_raw.items():
+        fid = str(fid)
+        if not _NAME_RE.match(fid) or "__" in fid:
+            raise _fail(where, f"followers: instance id {fid!r} must be a plain name "
+                        "(letters, digits, _ . - =, no '__')")
+        if isinstance(spec, str):  # shorthand: `astar: grid_astar`
+            spec = {"plugin": spec}
+        if not isinstance(spec, Mapping) or "plugin" not in spec:
+            raise _fail(where, f"followers.{fid} must be a mapping with a 'plugin' key")
+        plugin = spec["plugin"]
+        names = list_followers()
+        if plugin not in names:
+            raise _fail(where, f"followers.{fid}.plugin: unknown follower {plugin!r}"
+                        f"{_hint(str(plugin), names)} (known: {', '.join(names)})")
+        opts = {str(k): v for k, v in spec.items() if k != "plugin"}
+        try:
+            make_follower(plugin, **opts)
+        except ScoutplanError as e:
+            raise _fail(where, f"followers.{fid}: {_one_line(e)}") from None
+        followers[fid] = {"plugin": plugin, **opts}
+
+    seeds_raw = raw["seeds"]
+    if not isinstance(seeds_raw, list) or not seeds_raw:
+        raise _fail(where, "'seeds' must be a non-empty list of integers >= 0")
+    for i, s in enumerate(seeds_raw):
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise _fail(where, f"seeds[{i}] must be an integer >= 0, got {s!r}")
+    if len(set(seeds_raw)) != len(seeds_raw):
+        raise _fail(where, "'seeds' lists a seed twice")
+    seeds = tuple(int(s) for s in seeds_raw)
+
+    maps_dir = None
+    if raw.get("maps_dir") is not None:
+        maps_dir = _resolve_dir(str(raw["maps_dir"]), base_dir, where)
+
+    budget = raw.get("budget")
+    if budget is not None:
+        if isinstance(budget, bool) or not isinstance(budget, (int, float)) or \
+                not (math.isfinite(budget) and budget > 0):
+            raise _fail(where, f"'budget' must be a number of seconds > 0, got {budget!r}")
+        budget = float(budget)
+    scout_options = raw.get("scout_options") or {}
+    if not isinstance(scout_options, Mapping):
+        raise _fail(where, "'scout_options' must be a mapping")
+    scout_options = {str(k): v for k, v in scout_options.items()}
+    if scout_options:
+        try:
+            from .episode import make_config
+        except ImportError:
+            pass
+        else:
+            try:
+                make_config(**scout_options)
+            except ScoutplanError as e:
+                raise _fail(where, f"scout_options: {_one_line(e)}") from None
+    arrays = raw.get("arrays", True)
+    if not isinstance(arrays, bool):
+        raise _fail(where, f"'arrays' must be true or false, got {arrays!r}")
+
+    if check_scenes:
+        for i, s in enumerate(scenes):
+            try:
+                load_scene(s, maps_dir=maps_dir)
+            except SceneError as e:
+                raise SceneError(f"{where}: scenes[{i}]: {e}") from None
+    return SweepConfig(scenes, methods, followers, seeds, maps_dir, budget, scout_options,
+                       arrays)
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+def _resolve_dir(d: str, base_dir: str | os.PathLike[str] | None, where: str) -> str:
+    p = Path(os.path.expanduser(d))
+    candidates = [p] if p.is_absolute() else [Path.cwd() / p] + (
+        [Path(base_dir) / p] if base_dir is not None else [])
+    for c in candidates:
+        if c.is_dir():
+            return str(c.resolve())
+    looked = " or ".join(str(c) for c in candidates)
+    raise _fail(where, f"maps_dir {d!r} is not a folder (looked for {looked})")
+
+
+def load_config(path: str | os.PathLike[str]) -> SweepConfig:
+    """Read and validate a sweep config YAML file (see :func:`validate_config`)."""
+    import yaml
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no such config file {p}")
+    try:
+        raw = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise ValueError(f"{p}: not a readable YAML file ({_one_line(e)})") from None
+    return validate_config(raw, base_dir=p.parent, where=p.name)
+
+
+# -- running ----------------------------------------------------------------------------
+@dataclass
+class SweepSummary:
+    """What a call of :func:`run_sweep` did."""
+
+    total: int
+    skipped: int
+    done: int
+    failed: list[str] = field(default_factory=list)
+    out_dir: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """True when every run of the config has a result file."""
+        return not self.failed and self.skipped + self.done == self.total
+
+
+@functools.lru_cache(maxsize=4)
+def _scene(spec: str, maps_dir: str | None) -> Any:
+    from .scenes import load_scene
+
+    return load_scene(spec, maps_dir=maps_dir)
+
+
+def run_one(task: dict[str, Any]) -> dict[str, Any]:
+    """Run one episode of a sweep (in a worker) and return its record or the error.
+
+    Returns ``{"key", "record"}`` on success, ``{"key", "error"}`` on failure; never
+    raises, so one bad run cannot stop the others.
+    """
+    from .episode import scout
+
+    key = task["key"]
+    try:
+        scene = _scene(task["scene"], task["maps_dir"])
+        result = scout(scene, method=task["method"], follower=task["plugin"],
+                       seed=task["seed"], follower_options=dict(task["follower_options"]),
+                       budget=task["budget"], **task["scout_options"])
+        record = result.to_dict(arrays=task["arrays"])
+        # The config's scene string (not an alias's expansion) identifies the run.
+        record.update(scene=task["scene"], follower_id=task["follower_id"],
+                      follower_options=dict(task["follower_options"]), run_key=key)
+        return {"key": key, "record": to_jsonable(record)}
+    except Exception as e:  # reported per run; the sweep goes on
+        return {"key": key, "error": f"{type(e).__name__}: {_one_line(e)}",
+                "traceback": traceback.format_exc()}
+
+
+def _finished(runs_dir: Path) -> set[str]:
+    """Stems of the complete run files (an unreadable one does not count)."""
+    done = set()
+    for p in runs_dir.glob("*.json"):
+        try:
+            with p.open(encoding="utf-8") as f:
+                d = json.load(f)
+        except (OSError, ValueError):
+            continue
+        if isinstance(d, dict) and "status" in d:
+            done.add(p.stem)
+    return done
+
+
+def _check_same_config(out: Path, cfg: SweepConfig) -> None:
+    """Refuse to mix runs of different settings under the same names in one folder."""
+    path = out / "config.json"
+    if not path.is_file():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return
+    new = to_jsonable(cfg.to_dict())
+    for key in ("budget", "scout_options", "arrays"):
+        if old.get(key) != new.get(key):
+            raise ValueError(f"{out} holds a sweep with {key}={old.get(key)!r}, not "
+                             f"{new.get(key)!r}; use another --out folder")
+    for fid, spec in (old.get("followers") or {}).items():
+        if fid in new["followers"] and new["followers"][fid] != spec:
+            raise ValueError(f"{out} holds follower {fid!r} as {spec}, not "
+                             f"{new['followers'][fid]}; use another id or --out folder")
+
+
+class _Lock:
+    """An exclusive lock on ``DIR/.lock`` so two sweeps never write the same folder."""
+
+    def __init__(self, out: Path) -> None:
+        self.path = out / ".lock"
+        self.fd: int | None = None
+
+    def __enter__(self) -> _Lock:
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: no lock, the atomic writes still hold
+            return self
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(self.fd)
+            self.fd = None
+            raise ValueError(f"another sweep is running on {self.path.parent}") from None
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.fd is not None:
+            os.close(self.fd)  # closing releases the flock
+            self.fd = None
+
+
+def _fmt_s(s: float) -> str:
+    s = max(int(round(s)), 0)
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else \
+        (f"{s // 60}m{s % 60:02d}s" if s >= 60 else f"{s}s")
+
+
+def _fmt_t(v: Any) -> str:
+    return "-" if v is None else f"{float(v):.1f}s"
+
+
+def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.PathLike[str],
+              *, jobs: int | None = None, scheduler: str | None = None,
+              progress: Progress | None = None) -> SweepSummary:
+    """Run every unfinished combination of a sweep config into ``out_dir``.
+
+    Parameters
+    ----------
+    config : SweepConfig or path
+        A validated config, or the path of its YAML file.
+    out_dir : path
+        Result folder; created if missing. Finished runs already in it are skipped.
+    jobs : int, optional
+        Local worker processes (default: the number of CPUs; 1 runs in this process).
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``), or ``"local"`` for a local
+        Dask cluster of ``jobs`` workers; needs ``dask.distributed``.
+    progress : callable, optional
+        Receives one line of text per finished run (done/total, status, ETA).
+
+    Returns
+    -------
+    SweepSummary
+
+    Raises
+    ------
+    ValueError
+        For a bad config, a folder holding a different sweep, a sweep already running
+        on the folder, or a missing Dask.
+    """
+    cfg = config if isinstance(config, SweepConfig) else load_config(config)
+    say: Progress = progress or (lambda _line: None)
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder")
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    with _Lock(out):
+        _check_same_config(out, cfg)
+        for stray in runs_dir.glob(".*.tmp"):  # left by a killed sweep; never complete
+            stray.unlink(missing_ok=True)
+        write_json_atomic(out / "config.json", cfg.to_dict())
+        specs = cfg.runs()
+        finished = _finished(runs_dir)
+        todo = [s for s in specs if s.key not in finished]
+        summary = SweepSummary(len(specs), len(specs) - len(todo), 0, out_dir=str(out))
+        say(f"sweep {out}: {summary.total} runs, {summary.skipped} already done, "
+            f"{len(todo)} to go")
+        if not todo:
+            return summary
+        tasks = [{"key": s.key, "scene": s.scene, "method": s.method,
+                  "follower_id": s.follower_id, "plugin": s.plugin,
+                  "follower_options": s.follower_options, "seed": s.seed,
+                  "maps_dir": cfg.maps_dir, "budget": cfg.budget,
+                  "scout_options": cfg.scout_options, "arrays": cfg.arrays} for s in todo]
+        t0 = time.perf_counter()
+        errors_dir = out / "errors"
+        for n, res in enumerate(_execute(tasks, jobs, scheduler), start=1):
+            key = res["key"]
+            if "record" in res:
+                write_json_atomic(runs_dir / f"{key}.json", res["record"])
+                (errors_dir / f"{key}.txt").unlink(missing_ok=True)
+                summary.done += 1
+                r = res["record"]
+                what = (f"{r['status']} tau1={_fmt_t(r['tau_first'])} "
+                        f"tau*={_fmt_t(r['tau_opt'])} tau_end={_fmt_t(r['tau_term'])}")
+            else:
+                errors_dir.mkdir(exist_ok=True)
+                (errors_dir / f"{key}.txt").write_text(res.get("traceback", res["error"]),
+                                                       encoding="utf-8")
+                summary.failed.append(key)
+                what = f"FAILED {res['error']}"
+            elapsed = time.perf_counter() - t0
+            eta = elapsed / n * (len(tasks) - n)
+            say(f"[{summary.skipped + n}/{summary.total}] {key}: {what}  "
+                f"(elapsed {_fmt_s(elapsed)}, ETA {_fmt_s(eta)})")
+        return summary
+
+
+def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | None
+             ) -> Iterator[dict[str, Any]]:
+    """Results of ``run_one`` over ``tasks`` in completion order."""
+    if scheduler:
+        yield from _execute_dask(tasks, jobs, scheduler)
+        return
+    n = jobs if jobs is not None else (os.cpu_count() or 1)
+    n = min(n, len(tasks))
+    if n <= 1:
+        for t in tasks:
+            yield run_one(t)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # forkserver: workers fork from a clean single-threaded server (safer than fork with
+    # BLAS/numba threads, faster than spawn); fall back where it does not exist.
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if ctx.get_start_method() == "forkserver":
+        ctx.set_forkserver_preload(["scoutplan.sweep", "scoutplan.episode"])
+    pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
+    futures = {pool.submit(run_one, t): t for t in tasks}
+    clean = False
+    try:
+        for fut in as_completed(futures):
+            try:
+                yield fut.result()
+            except Exception as e:  # a worker died (e.g. killed by the OS)
+                yield {"key": futures[fut]["key"],
+                       "error": f"worker failed: {type(e).__name__}: {_one_line(e)}"}
+        clean = True
+    finally:
+        # On an interrupt, drop queued runs instead of waiting for all of them.
+        pool.shutdown(wait=clean, cancel_futures=not clean)
+
+
+def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
+                  ) -> Iterator[dict[str, Any]]:
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ValueError("--scheduler needs dask.distributed "
+                         "(pip install 'dask[distributed]')") from None
+    if address == "local":
+        cluster = LocalCluster(n_workers=jobs or (os.cpu_count() or 1), threads_per_worker=1,
+                               processes=True)
+        client = Client(cluster)
+    else:
+        cluster = None
+        try:
+            client = Client(address, timeout=30)
+        except OSError as e:
+            raise ValueError(f"cannot reach the Dask scheduler {address!r}: "
+                             f"{_one_line(e)}") from None
+    try:
+        futures = [client.submit(run_one, t, key=f"scoutplan-{t['key']}", pure=False)
+                   for t in tasks]
+        for fut in as_completed(futures):
+            yield fut.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+# -- reading results --------------------------------------------------------------------
+def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """Every complete run record of a result folder (``runs/*.json`` and ``runs.jsonl``).
+
+    Raises
+    ------
+    ValueError
+        If the folder holds no runs.
+    """
+    out = Path(out_dir)
+    runs: list[dict[str, Any]] = []
+    for p in sorted((out / "runs").glob("*.json")):
+        try:
+            d = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(d, dict) and "status" in d:
+            runs.append(d)
+    jsonl = out / "runs.jsonl"
+    if jsonl.is_file():
+        for line in jsonl.read_text(encoding="utf-8").splitlines():
+            try:
+                d = json.loads(line)
+            except ValueError:
+                continue  # a torn last line of a killed writer
+            if isinstance(d, dict) and "status" in d:
+                runs.append(d)
+    if not runs:
+        raise ValueError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
+    return runs
