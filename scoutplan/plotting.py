@@ -149,10 +149,11 @@ def plot_episode(result: Mapping[str, Any], scene: Any, out_png: str | os.PathLi
          label="optimistic path")
     line("follower_path", slice(0, 2), color="white", lw=3.2)
     line("follower_path", slice(0, 2), color="black", lw=1.8, label="feasible path")
+    # Not clipped: start and goal often sit in a corner cell.
     ax.plot(*scene.start, marker="D", ms=9, color="white", mec="black", ls="none",
-            label="start")
+            label="start", clip_on=False, zorder=5)
     ax.plot(*scene.goal, marker="X", ms=11, color="white", mec="black", ls="none",
-            label="goal")
+            label="goal", clip_on=False, zorder=5)
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_xlabel("x [m]")

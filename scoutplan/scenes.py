@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -576,7 +577,8 @@ def _file(spec: str, path: Path) -> Scene:
 # metres across, ~250 rocks with a median of ~30 m^2 and a few of >1000 m^2).
 _SOIL_FEATURE_M = 45.0
 _ROCK_R_MIN_M, _ROCK_R_MAX_M, _ROCK_ALPHA = 1.5, 18.0, 1.6
-_SOIL_BLEND_M = 1.5  # width of the soil transitions (3 cells at 0.5 m, as the authors')
+_ROCK_FIELD_AREA_M2, _ROCK_FIELD_SPREAD_M, _ROCK_CLUSTERED = 6400.0, 15.0, 0.6
+_SOIL_BLEND_M = 8.0  # soil transitions: a third of map_112's cells hold blended costs
 _CLEARANCE_M = 6.0  # no rock within this distance of start and goal
 _CORNER_M = 4.0  # start/goal this far from their corners, like the authors' (4, 4) m
 
@@ -586,7 +588,8 @@ def _soil_costs(rng: np.random.Generator, shape: tuple[int, int], resolution: fl
     """Three soils of cost C_MIN * ratio**(k/2), k = 0, 1, 2, in smooth patches.
 
     Costs form the paper's exponential set (30/60/120 for ratio 4); patch boundaries
-    are blended over ~1.5 m as in the authors' maps.
+    are blended over ~8 m, so that about a third of the cells hold intermediate costs,
+    as in the authors' maps.
     """
     field = np.zeros(shape)
     for feature_m, weight in ((_SOIL_FEATURE_M, 1.0), (_SOIL_FEATURE_M / 3.0, 0.35)):
@@ -625,28 +628,53 @@ def _place_rocks(rng: np.random.Generator, blocked: np.ndarray, keep_free: np.nd
     count = int(blocked.sum())
     r_min = max(_ROCK_R_MIN_M / resolution, 1.0)
     r_max = max(_ROCK_R_MAX_M / resolution, r_min)
+    # Rock fields cluster (ejecta, outcrops), as in the authors' maps: a share of the
+    # rocks scatters around a few field centres, the rest anywhere.
+    n_fields = max(int(round(h * w * resolution**2 / _ROCK_FIELD_AREA_M2)), 1)
+    fields = rng.random((n_fields, 2)) * (h, w)
+    spread = _ROCK_FIELD_SPREAD_M / resolution
     while count < target:
         # A batch of radii (truncated Pareto): many pebbles, a few large boulders.
         u = rng.random(256)
         radii = r_min * (1.0 - u * (1.0 - (r_min / r_max) ** _ROCK_ALPHA)) ** (-1.0 / _ROCK_ALPHA)
-        cy, cx = rng.random(256) * h, rng.random(256) * w
+        near = fields[rng.integers(n_fields, size=256)] + rng.normal(0.0, spread, (256, 2))
+        anywhere = rng.random((256, 2)) * (h, w)
+        centre = np.where((rng.random(256) < _ROCK_CLUSTERED)[:, None], near, anywhere)
+        cy, cx = centre[:, 0], centre[:, 1]
         squash = rng.uniform(0.5, 1.0, 256)
         angle = rng.uniform(0.0, math.pi, 256)
-        for r, y0, x0, q, a in zip(radii, cy, cx, squash, angle, strict=True):
-            i0, i1 = max(int(y0 - r) - 1, 0), min(int(y0 + r) + 2, h)
-            j0, j1 = max(int(x0 - r) - 1, 0), min(int(x0 + r) + 2, w)
-            if i0 >= i1 or j0 >= j1:
-                continue
-            yy = np.arange(i0, i1)[:, None] + 0.5 - y0
-            xx = np.arange(j0, j1)[None, :] + 0.5 - x0
-            ca, sa = math.cos(a), math.sin(a)
-            u1, v1 = ca * xx + sa * yy, (-sa * xx + ca * yy) / q
-            rock = (u1 * u1 + v1 * v1 <= r * r) & ~keep_free[i0:i1, j0:j1]
-            win = blocked[i0:i1, j0:j1]
-            count += int((rock & ~win).sum())
-            win |= rock
-            if count >= target:
-                return
+        count = _paint_rocks(blocked, keep_free, cy, cx, radii, squash, angle, count, target)
+
+
+@numba.njit(cache=True)
+def _paint_rocks(blocked: np.ndarray, keep_free: np.ndarray, cy: np.ndarray, cx: np.ndarray,
+                 radii: np.ndarray, squash: np.ndarray, angle: np.ndarray, count: int,
+                 target: int) -> int:
+    """Rasterise rotated ellipses into ``blocked`` until ``count`` reaches ``target``.
+
+    Compiled: a full-size scene places about a thousand rocks, which costs ~0.1 s as
+    NumPy slices and ~1 ms here.
+    """
+    h, w = blocked.shape
+    for k in range(radii.shape[0]):
+        r, y0, x0 = radii[k], cy[k], cx[k]
+        ca, sa, q = math.cos(angle[k]), math.sin(angle[k]), squash[k]
+        i0, i1 = max(int(y0 - r) - 1, 0), min(int(y0 + r) + 2, h)
+        j0, j1 = max(int(x0 - r) - 1, 0), min(int(x0 + r) + 2, w)
+        for i in range(i0, i1):
+            yy = i + 0.5 - y0
+            for j in range(j0, j1):
+                if blocked[i, j] or keep_free[i, j]:
+                    continue
+                xx = j + 0.5 - x0
+                u = ca * xx + sa * yy
+                v = (-sa * xx + ca * yy) / q
+                if u * u + v * v <= r * r:
+                    blocked[i, j] = True
+                    count += 1
+        if count >= target:
+            return count
+    return count
 
 
 def _disc(shape: tuple[int, int], cx: float, cy: float, radius: float) -> np.ndarray:

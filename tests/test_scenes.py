@@ -79,14 +79,18 @@ def test_mars_full_size_matches_the_paper_scene_geometry():
 @pytest.mark.parametrize("gradient, ratio", [("low", 2.0), ("medium", 4.0), ("high", 8.0),
                                              ("3", 3.0)])
 def test_mars_soils_follow_the_cost_gradient(gradient, ratio):
-    s = load_scene(f"mars:1?gradient={gradient}&obstacles=0&{SMALL}")
+    s = load_scene(f"mars:1?gradient={gradient}&obstacles=0")
     cost = s.grid.cost
     assert s.grid.traversable.all()
     assert math.isclose(cost.min(), C_MIN) and math.isclose(cost.max(), C_MIN * ratio)
-    # Three soils C_MIN * ratio**(k/2), each a sizeable share of the scene.
+    # Three soils C_MIN * ratio**(k/2), each a sizeable share of the scene ...
+    pure = np.zeros(cost.shape, dtype=bool)
     for k in range(3):
-        share = np.isclose(cost, C_MIN * ratio ** (k / 2)).mean()
-        assert share > 0.15, (k, share)
+        soil = np.isclose(cost, C_MIN * ratio ** (k / 2))
+        assert soil.mean() > 0.1, (k, soil.mean())
+        pure |= soil
+    # ... with blended borders between them, like the authors' maps (a third of map_112).
+    assert 0.15 < 1.0 - pure.mean() < 0.5
 
 
 @pytest.mark.parametrize("fraction", [0.0, 0.1, 0.326])
