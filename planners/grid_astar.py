@@ -134,6 +134,21 @@ class GridAStar(FollowerPlanner):
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
+    def support_cells(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
+        """The path's cells and, without corner cutting, the two cells beside every
+        diagonal step: a diagonal is valid only while both are traversable."""
+        cells = grid.world_to_cells(path)
+        h, w = grid.shape
+        flat = cells[:, 0] * w + cells[:, 1]
+        if not self.options.corner_cutting and len(cells) > 1:
+            a, b = cells[:-1], cells[1:]
+            diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+            a, b = a[diag], b[diag]
+            flat = np.concatenate(
+                (flat, a[:, 0] * w + b[:, 1], b[:, 0] * w + a[:, 1])
+            )
+        return np.unique(flat)
+
     def _plan(
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
     ) -> tuple[np.ndarray | None, Mapping[str, Any]]:

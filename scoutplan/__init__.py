@@ -13,12 +13,19 @@ from .followers import (
     make_follower,
     register_follower,
 )
-from .maps import GridMap, path_cost
+from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
+from .maps import GridMap, path_cells, path_cost
+from .mapio import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
+from .scenes import Scene, list_scene_kinds, load_scene, make_scene
+from .scout.gains import list_methods, register_method
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "AuthorsMap",
     "Capabilities",
+    "EpisodeResult",
+    "EpisodeStatus",
     "FollowerPlanner",
     "GridMap",
     "MapError",
@@ -28,8 +35,22 @@ __all__ = [
     "SceneError",
     "ScoutplanError",
     "UnknownNameError",
+    "Scene",
+    "ScoutConfig",
     "list_followers",
+    "list_methods",
+    "list_scene_kinds",
+    "load_authors_map",
+    "load_map",
+    "load_scene",
+    "make_config",
     "make_follower",
+    "make_scene",
+    "path_cells",
     "path_cost",
+    "read_ros_occupancy",
     "register_follower",
+    "register_method",
+    "save_npz",
+    "scout",
 ]

@@ -323,7 +323,7 @@ def scout(
         ub = side.upper_bound
         if tau_first is None and math.isfinite(ub):
             tau_first = t
-        if tau_opt is None and ub <= optimal_cost * (1.0 + rtol):
+        if tau_opt is None and math.isfinite(ub) and ub <= optimal_cost * (1.0 + rtol):
             tau_opt = t
         history.append({
             "t": t,

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .errors import PlanningError, UnknownNameError
-from .maps import GridMap, path_cost
+from .maps import GridMap, path_cells, path_cost
 
 __all__ = [
     "Capabilities",
@@ -146,6 +146,15 @@ class FollowerPlanner(abc.ABC):
             )
         path = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
         return PlanResult(PlanStatus.FOUND, path_cost(grid, path), path, elapsed, dict(info))
+
+    def support_cells(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
+        """Flat indices ``i*W + j`` of the cells whose cost and traversability a path of
+        this follower depends on: the cells it runs through, plus any cell its motion
+        rules look at (grid A* without corner cutting: both cells beside a diagonal step).
+
+        The scout declares a path feasible only when all of these are explored.
+        """
+        return path_cells(grid, path)
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Optional speed hint: later query maps will likely have costs elementwise >=

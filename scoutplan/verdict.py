@@ -12,7 +12,7 @@ import numpy as np
 
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
-from .maps import GridMap, path_cells, path_cost
+from .maps import GridMap, path_cost
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 
@@ -146,7 +146,9 @@ class FollowerSide:
         self.optimistic = self._plan(self.optimistic_follower, self.partial.optimistic(self.c))
         self.n_optimistic_plans += 1
         if self.optimistic.found:
-            self.optimistic_cells = path_cells(self.partial.truth, self.optimistic.path)
+            self.optimistic_cells = self.optimistic_follower.support_cells(
+                self.partial.truth, self.optimistic.path
+            )
         else:
             self.optimistic_cells = np.empty(0, np.int64)
 
