@@ -3,6 +3,7 @@
 The whole public API is re-exported here; see ``__all__``.
 """
 
+from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
 from .errors import MapError, PlanningError, SceneError, ScoutplanError, UnknownNameError
 from .followers import (
     Capabilities,
@@ -13,9 +14,8 @@ from .followers import (
     make_follower,
     register_follower,
 )
-from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
-from .maps import GridMap, path_cells, path_cost
 from .mapio import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
+from .maps import GridMap, path_cells, path_cost
 from .scenes import Scene, list_scene_kinds, load_scene, make_scene
 from .scout.gains import list_methods, register_method
 
