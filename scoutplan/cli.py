@@ -184,6 +184,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
     record = result.to_dict(arrays=not a.no_arrays)
     if a.scene.strip().lower() == "default":
         record["scene_alias"] = "default"
+    if a.maps_dir:  # lets `scoutplan plot run.json` rebuild a paper: scene
+        record["maps_dir"] = str(Path(a.maps_dir).resolve())
     record = to_jsonable(record)
     write_json_atomic(out, record)
 
@@ -262,7 +264,7 @@ def _cmd_plot(a: argparse.Namespace) -> int:
         raise _UsageError(f"{src}: not a scoutplan run result (no 'scene')")
     from .scenes import load_scene
 
-    scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir)
+    scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir or record.get("maps_dir"))
     out = Path(a.out) / f"{src.stem}.png" if a.out else src.with_suffix(".png")
     print(plot_episode(record, scene, out))
     return EXIT_OK

@@ -437,6 +437,8 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
         # The config's scene string (not an alias's expansion) identifies the run.
         record.update(scene=task["scene"], follower_id=task["follower_id"],
                       follower_options=dict(task["follower_options"]), run_key=key)
+        if task["maps_dir"]:  # lets `scoutplan plot RUN.json` rebuild a paper: scene
+            record["maps_dir"] = task["maps_dir"]
         return {"key": key, "record": to_jsonable(record)}
     except Exception as e:  # reported per run; the sweep goes on
         return {"key": key, "error": f"{type(e).__name__}: {_one_line(e)}",

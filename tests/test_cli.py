@@ -148,3 +148,19 @@ def test_installed_command_exits_2_without_traceback(tmp_path):
     p = subprocess.run([sys.executable, "-m", "scoutplan.cli"], capture_output=True,
                        text=True, env=env, timeout=120)
     assert p.returncode == 2 and p.stderr.strip().count("\n") == 0
+
+
+def test_paper_closed_box_run_and_replot(capsys, tmp_path, maps_dir: Path, monkeypatch):
+    # The authors' closed box: infeasibility is proven after exploring a small part.
+    monkeypatch.delenv("SCOUTPLAN_MAPS", raising=False)
+    out = tmp_path / "116.json"
+    code, _, err = run_cli(capsys, "run", "--scene", "paper:map_116", "--maps-dir",
+                           str(maps_dir), "--out", str(out), "-q")
+    assert code == 0, err
+    d = json.loads(out.read_text())
+    assert d["status"] == "INFEASIBLE" and d["tau_first"] is None
+    assert d["coverage"] < 0.5
+    # The run remembers its maps folder, so it can be redrawn without --maps-dir.
+    code, _, err = run_cli(capsys, "plot", str(out))
+    assert code == 0, err
+    assert out.with_suffix(".png").is_file()

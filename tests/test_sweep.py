@@ -265,3 +265,12 @@ def test_sweep_command(tmp_path, capsys):
     assert main(["plot", str(out)]) == 0
     assert {"cost_ratio.png", "coverage.png", "taus.png", "summary.md"} <= \
         {p.name for p in (out / "figures").iterdir()}
+
+
+def test_sweep_on_a_local_dask_cluster(tmp_path):
+    pytest.importorskip("dask.distributed")
+    cfg = validate_config({**CONFIG, "scenes": [TINY], "methods": ["path_aware"],
+                           "followers": {"astar": "grid_astar"}, "seeds": [0, 1]})
+    s = run_sweep(cfg, tmp_path / "out", jobs=1, scheduler="local")
+    assert (s.done, s.failed) == (2, [])
+    assert len(run_files(tmp_path / "out")) == 2
