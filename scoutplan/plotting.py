@@ -15,12 +15,13 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")  # files only; never a window
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+# Figures are made with matplotlib.figure.Figure, not pyplot: they render with Agg
+# straight to files, leave the user's backend and pyplot state alone, and are safe to
+# build from several threads.
 
 __all__ = [
     "explored_mask",
@@ -59,8 +60,6 @@ def _save(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    finally:
-        plt.close(fig)
     return target
 
 
@@ -127,9 +126,10 @@ def plot_episode(result: Mapping[str, Any], scene: Any, out_png: str | os.PathLi
     grid = scene.grid
     xmin, ymin, xmax, ymax = grid.bounds
     extent = (xmin, xmax, ymin, ymax)
-    fig, ax = plt.subplots(figsize=(9, 9 * (ymax - ymin) / max(xmax - xmin, 1e-9) + 1.0))
+    fig = Figure(figsize=(9, 9 * (ymax - ymin) / max(xmax - xmin, 1e-9) + 1.0))
+    ax = fig.subplots()
     cost = np.where(grid.traversable, grid.cost, np.nan)
-    cmap = plt.get_cmap("RdYlGn_r").with_extremes(bad="#1b1b1b")  # obstacles dark
+    cmap = colormaps["RdYlGn_r"].with_extremes(bad="#1b1b1b")  # obstacles dark
     finite = cost[np.isfinite(cost)]
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     im = ax.imshow(cost, origin="lower", extent=extent, cmap=cmap, vmin=vmin,
@@ -287,7 +287,7 @@ def _count(items: Iterable[Any]) -> dict[str, int]:
 def _line_styles(keys: Sequence[tuple[str, str]]) -> dict[tuple[str, str], dict[str, Any]]:
     methods = sorted({m for m, _ in keys}, key=_method_key)
     followers = sorted({f for _, f in keys})
-    colors = plt.get_cmap("tab10")
+    colors = colormaps["tab10"]
     dashes = ["-", "--", ":", "-."]
     return {(m, f): {"color": colors(methods.index(m) % 10),
                      "ls": dashes[followers.index(f) % len(dashes)]} for m, f in keys}
@@ -299,8 +299,10 @@ def _plot_curves(runs: Sequence[Mapping[str, Any]], fig_dir: Path) -> list[Path]
                   key=lambda k: (_method_key(k[0]), k[1]))
     styles = _line_styles(keys)
     several = len({f for _, f in keys}) > 1
-    figs = {name: plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.2), squeeze=False)
-            for name in ("cost_ratio", "coverage")}
+    figs = {}
+    for name in ("cost_ratio", "coverage"):
+        fig = Figure(figsize=(5.5 * len(scenes), 4.2))
+        figs[name] = (fig, fig.subplots(1, len(scenes), squeeze=False))
     for col, scene in enumerate(scenes):
         sub = [r for r in runs if str(r.get("scene")) == scene]
         tgrid = np.linspace(0.0, max((_end_time(r) for r in sub), default=1.0) or 1.0, 500)
@@ -359,8 +361,8 @@ def _plot_taus(runs: Sequence[Mapping[str, Any]], fig_dir: Path) -> Path:
     keys = sorted(group_runs(runs, ("method", "follower")),
                   key=lambda k: (_method_key(k[0]), k[1]))
     several = len({f for _, f in keys}) > 1
-    fig, axes = plt.subplots(1, len(panels), figsize=(1.2 + 1.3 * len(keys) * len(panels) + 2,
-                                                      4.2), squeeze=False)
+    fig = Figure(figsize=(1.2 + 1.3 * len(keys) * len(panels) + 2, 4.2))
+    axes = fig.subplots(1, len(panels), squeeze=False)
     width = 0.27
     for col, panel in enumerate(panels):
         ax = axes[0, col]
@@ -372,7 +374,7 @@ def _plot_taus(runs: Sequence[Mapping[str, Any]], fig_dir: Path) -> Path:
             means = np.array([s[0] for s in stats])
             stds = np.array([s[1] for s in stats])
             ax.bar(x + (k - 1) * width, np.nan_to_num(means), width, yerr=np.nan_to_num(stds),
-                   capsize=2, label=label, color=plt.get_cmap("viridis")(k / 2.5))
+                   capsize=2, label=label, color=colormaps["viridis"](k / 2.5))
             for xi, (_m, _, n) in zip(x, stats, strict=True):
                 if n == 0:  # never reached: say so instead of a zero-height bar
                     ax.text(xi + (k - 1) * width, 0, "N/A", rotation=90, ha="center",
