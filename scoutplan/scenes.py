@@ -44,6 +44,7 @@ __all__ = [
     "list_scene_kinds",
     "load_scene",
     "make_scene",
+    "parse_spec",
     "scene_kind_help",
 ]
 
