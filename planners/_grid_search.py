@@ -410,3 +410,37 @@ def walk_parents(parent: np.ndarray, si: int, sj: int, gi: int, gj: int) -> np.n
         cells[k, 1] = node % w
         node = par[node]
     return cells
+
+
+@numba.njit(cache=True)
+def decreased_cells(base: np.ndarray, cost: np.ndarray, max_changed: int) -> np.ndarray:
+    """Cells (K, 2) where ``cost < base``, if no cell has ``cost > base`` and at most
+    ``max_changed`` fell; else an array of shape (0, 3) as the "no" answer. One pass,
+    stopping at the first rise (the scout asks this of every query)."""
+    h, w = cost.shape
+    out = np.empty((max_changed, 2), dtype=np.int64)
+    k = 0
+    for i in range(h):
+        for j in range(w):
+            c = cost[i, j]
+            b = base[i, j]
+            if c > b:
+                return np.empty((0, 3), dtype=np.int64)
+            if c < b:
+                if k == max_changed:
+                    return np.empty((0, 3), dtype=np.int64)
+                out[k, 0] = i
+                out[k, 1] = j
+                k += 1
+    return out[:k].copy()
+
+
+@numba.njit(cache=True)
+def dominates(cost: np.ndarray, base: np.ndarray) -> bool:
+    """True if ``cost >= base`` everywhere (stops at the first cell where it is not)."""
+    h, w = cost.shape
+    for i in range(h):
+        for j in range(w):
+            if cost[i, j] < base[i, j]:
+                return False
+    return True

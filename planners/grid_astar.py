@@ -12,7 +12,16 @@ from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps import GridMap
 
-from ._grid_search import NO_FIELD, astar, cost_to_go, flood_from, repair_decrease, walk_parents
+from ._grid_search import (
+    NO_FIELD,
+    astar,
+    cost_to_go,
+    decreased_cells,
+    dominates,
+    flood_from,
+    repair_decrease,
+    walk_parents,
+)
 
 __all__ = ["GridAStar", "GridAStarOptions"]
 
@@ -88,7 +97,7 @@ class GridAStar(FollowerPlanner):
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
         for base, cell, field in self._fields:
             if cell == (goal_cell, grid.resolution) and base.shape == grid.cost.shape and (
-                base is grid.cost or bool((grid.cost >= base).all())
+                base is grid.cost or dominates(grid.cost, base)
             ):
                 return field
         return NO_FIELD
@@ -100,10 +109,11 @@ class GridAStar(FollowerPlanner):
 
         A large decrease (e.g. a map whose unknown cells are free, after one where they
         were blocked) improves almost every cell: a goal-directed A* is cheaper then."""
-        if base.shape != cost.shape or not bool((cost <= base).all()):
+        if base.shape != cost.shape:
             return None
-        changed = np.argwhere(cost < base)
-        return changed if len(changed) <= self._MAX_CHANGED * cost.size else None
+        changed = decreased_cells(base, cost, int(self._MAX_CHANGED * cost.size))
+        return changed if changed.shape[1] == 2 else None
+
     _MAX_TREE_OPEN = 0.6  # build a tree only on maps with at most this fraction open
 
     def _from_tree(self, grid: GridMap, start_cell, goal_cell):
