@@ -26,6 +26,65 @@ _NEW = -1  # never reached
 _CLOSED = -2  # expanded
 
 
+@numba.njit(cache=True, inline="always")
+def _before(ka: float, ga: float, kb: float, gb: float) -> bool:
+    """Heap order: smaller key first; on equal keys the larger g (a deeper node), which
+    ends plateaus of equal f sooner."""
+    return ka < kb or (ka == kb and ga > gb)
+
+
+@numba.njit(cache=True, inline="always")
+def _sift_up(hk, hg, hn, pos, p, key, g, node):
+    """Place ``node`` with ``(key, g)`` at heap slot ``p`` or above (insert or decrease)."""
+    while p > 0:
+        q = (p - 1) >> 1
+        if _before(key, g, hk[q], hg[q]):
+            hk[p] = hk[q]
+            hg[p] = hg[q]
+            hn[p] = hn[q]
+            pos[hn[p]] = p
+            p = q
+        else:
+            break
+    hk[p] = key
+    hg[p] = g
+    hn[p] = node
+    pos[node] = p
+
+
+@numba.njit(cache=True, inline="always")
+def _pop(hk, hg, hn, pos, size, popped_mark):
+    """Remove the heap's first node; mark it ``popped_mark`` in ``pos``. Returns
+    ``(node, new size)``."""
+    node = hn[0]
+    pos[node] = popped_mark
+    size -= 1
+    if size > 0:  # move the last entry to the root and sift it down
+        lk = hk[size]
+        lg = hg[size]
+        ln = hn[size]
+        k = 0
+        while True:
+            c = 2 * k + 1
+            if c >= size:
+                break
+            if c + 1 < size and _before(hk[c + 1], hg[c + 1], hk[c], hg[c]):
+                c += 1
+            if _before(hk[c], hg[c], lk, lg):
+                hk[k] = hk[c]
+                hg[k] = hg[c]
+                hn[k] = hn[c]
+                pos[hn[k]] = k
+                k = c
+            else:
+                break
+        hk[k] = lk
+        hg[k] = lg
+        hn[k] = ln
+        pos[ln] = k
+    return node, size
+
+
 @numba.njit(cache=True)
 def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
     """Best-first search from (si, sj). Stops when (gi, gj) is expanded; gi < 0 floods
@@ -66,34 +125,7 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
     size = 1
     expansions = 0
     while size > 0:
-        node = hn[0]
-        pos[node] = _CLOSED
-        size -= 1
-        if size > 0:  # move the last entry to the root and sift it down
-            lk = hk[size]
-            lg = hg[size]
-            ln = hn[size]
-            k = 0
-            while True:
-                c = 2 * k + 1
-                if c >= size:
-                    break
-                if c + 1 < size and (
-                    hk[c + 1] < hk[c] or (hk[c + 1] == hk[c] and hg[c + 1] > hg[c])
-                ):
-                    c += 1
-                if hk[c] < lk or (hk[c] == lk and hg[c] > lg):
-                    hk[k] = hk[c]
-                    hg[k] = hg[c]
-                    hn[k] = hn[c]
-                    pos[hn[k]] = k
-                    k = c
-                else:
-                    break
-            hk[k] = lk
-            hg[k] = lg
-            hn[k] = ln
-            pos[ln] = k
+        node, size = _pop(hk, hg, hn, pos, size, _CLOSED)
         expansions += 1
         if node == goal:
             break
@@ -133,20 +165,7 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
                 if p == _NEW:
                     p = size
                     size += 1
-                while p > 0:  # sift up (new entry or decreased key)
-                    q = (p - 1) >> 1
-                    if f < hk[q] or (f == hk[q] and ng > hg[q]):
-                        hk[p] = hk[q]
-                        hg[p] = hg[q]
-                        hn[p] = hn[q]
-                        pos[hn[p]] = p
-                        p = q
-                    else:
-                        break
-                hk[p] = f
-                hg[p] = ng
-                hn[p] = nb
-                pos[nb] = p
+                _sift_up(hk, hg, hn, pos, p, f, ng, nb)
     return g, parent, pos, expansions
 
 
@@ -283,7 +302,8 @@ def repair_decrease(
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     pos = np.full(n, _NEW, dtype=np.int64)
-    hk = np.empty(n)
+    hk = np.empty(n)  # keys: the distance itself
+    hg = np.empty(n)
     hn = np.empty(n, dtype=np.int64)
     size = 0
     flat = dist.reshape(-1)
@@ -316,49 +336,14 @@ def repair_decrease(
                 if bp >= 0:
                     flat[x] = best
                     par[x] = bp
-                    # push
-                    p = size
+                    _sift_up(hk, hg, hn, pos, size, best, best, x)
                     size += 1
-                    while p > 0:
-                        q = (p - 1) >> 1
-                        if best < hk[q]:
-                            hk[p] = hk[q]
-                            hn[p] = hn[q]
-                            pos[hn[p]] = p
-                            p = q
-                        else:
-                            break
-                    hk[p] = best
-                    hn[p] = x
-                    pos[x] = p
     for x in range(n):  # seeds that did not improve are ordinary again
         if pos[x] == -3:
             pos[x] = _NEW
     improved = 0
     while size > 0:
-        x = hn[0]
-        pos[x] = _NEW
-        size -= 1
-        if size > 0:
-            lk = hk[size]
-            ln = hn[size]
-            k = 0
-            while True:
-                c = 2 * k + 1
-                if c >= size:
-                    break
-                if c + 1 < size and hk[c + 1] < hk[c]:
-                    c += 1
-                if hk[c] < lk:
-                    hk[k] = hk[c]
-                    hn[k] = hn[c]
-                    pos[hn[k]] = k
-                    k = c
-                else:
-                    break
-            hk[k] = lk
-            hn[k] = ln
-            pos[ln] = k
+        x, size = _pop(hk, hg, hn, pos, size, _NEW)  # final: never improves again
         improved += 1
         xi = x // w
         xj = x - xi * w
@@ -377,18 +362,7 @@ def repair_decrease(
                 if p == _NEW:
                     p = size
                     size += 1
-                while p > 0:
-                    q = (p - 1) >> 1
-                    if ng < hk[q]:
-                        hk[p] = hk[q]
-                        hn[p] = hn[q]
-                        pos[hn[p]] = p
-                        p = q
-                    else:
-                        break
-                hk[p] = ng
-                hn[p] = z
-                pos[z] = p
+                _sift_up(hk, hg, hn, pos, p, ng, ng, z)
     return improved
 
 
