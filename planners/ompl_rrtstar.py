@@ -1,0 +1,222 @@
+"""RRT* on the cost map through OMPL (registered as ``ompl_rrtstar``)."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from scoutplan.followers import Capabilities
+from scoutplan.maps import GridMap
+
+from .ompl_base import (
+    OMPLFollower,
+    OMPLOptions,
+    _check_bool,
+    _check_number,
+    make_map_problem,
+    ompl_modules,
+    ompl_seed,
+)
+
+__all__ = ["OMPLRRTStar", "RRTStarOptions"]
+
+# How often (s) the termination condition samples the best cost for info["trace"].
+_TRACE_PERIOD = 0.01
+
+
+@dataclass(frozen=True)
+class RRTStarOptions(OMPLOptions):
+    """Options of :class:`OMPLRRTStar`; names follow OMPL's RRTstar parameters.
+
+    Inherits ``time_limit`` (s), ``iterations``, ``seed``, ``simplify``, ``guard`` and
+    ``guard_timeout`` from :class:`~planners.ompl_base.OMPLOptions`.
+
+    Attributes
+    ----------
+    range : float or None
+        Longest motion added to the tree, metres (> 0). None: OMPL's default, 20% of the
+        diagonal of the map's bounds.
+    goal_bias : float
+        Probability in [0, 1] of sampling the goal state. Default 0.05 (OMPL's).
+    rewire_factor : float
+        Multiplier (> 0) of the rewiring radius or neighbour count over its theoretical
+        minimum. Default 1.1 (OMPL's).
+    use_k_nearest : bool
+        Rewire among the k nearest (OMPL's default, with the conservative
+        ``k = 2^(d+1) e (1 + 1/d) log n``) instead of within a radius. Default False: on
+        the paper's 640x480 map with 10 s the radius version ran ~6x more iterations per
+        second (each neighbour costs one Python callback) and found its first path ~7x
+        sooner, ending at a lower cost.
+    delay_collision_checking : bool
+        Check motions only for the neighbour being connected (OMPL's default, True).
+    informed : bool
+        Use InformedRRTstar (Gammell et al. 2014): after the first solution, sample only
+        where a better path can lie (by rejection on the ``distance * c_min``
+        heuristic). Default False (plain RRT*).
+    """
+
+    range: float | None = None
+    goal_bias: float = 0.05
+    rewire_factor: float = 1.1
+    use_k_nearest: bool = False
+    delay_collision_checking: bool = True
+    informed: bool = False
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_number("range", self.range, low=0.0, low_open=True, none_ok=True)
+        _check_number("goal_bias", self.goal_bias, low=0.0, low_open=False, none_ok=False)
+        if self.goal_bias > 1.0:
+            from scoutplan.errors import PlanningError
+
+            raise PlanningError(f"goal_bias must be in [0, 1], got {self.goal_bias!r}")
+        _check_number("rewire_factor", self.rewire_factor, low=0.0, low_open=True, none_ok=False)
+        _check_bool("use_k_nearest", self.use_k_nearest)
+        _check_bool("delay_collision_checking", self.delay_collision_checking)
+        _check_bool("informed", self.informed)
+
+
+class OMPLRRTStar(OMPLFollower):
+    """RRT* (Karaman & Frazzoli 2011) from OMPL (Sucan, Moll & Kavraki 2012) on a cost map.
+
+    The state space is the map's world rectangle; a state is valid on a traversable cell;
+    a motion is valid iff the line integral of the cost along it is finite, and its cost
+    is that integral (the same function :func:`scoutplan.path_cost` computes, evaluated
+    by one compiled call per motion); the cost-to-go heuristic is straight-line
+    distance times the map's smallest cost. So the cost OMPL minimises is the cost the
+    result reports (before the optional shortcutting, which only lowers it).
+
+    Every call runs OMPL in a fresh worker process (see :mod:`planners.ompl_base`):
+    a hang or crash returns NOT_FOUND with ``info["guard"]``, and the same seed with an
+    iteration budget gives the same path in any process. Asymptotically optimal, not
+    complete: NOT_FOUND means no path was found within the budget.
+
+    Parameters
+    ----------
+    **options
+        See :class:`RRTStarOptions`.
+
+    Notes
+    -----
+    ``info`` holds ``seed``, ``iterations``, ``tree_size`` (vertices of the final tree),
+    ``solve_time`` (s), ``ompl_cost`` (the cost
+    of OMPL's path, before shortcutting), ``first_solution_time`` (s, or None) and
+    ``trace``: ``[[t, best_cost], ...]`` whenever the best cost improved.
+    """
+
+    name = "ompl_rrtstar"
+    capabilities = Capabilities(optimal=False, complete=False, deterministic=False, anytime=True)
+    options_class = RRTStarOptions
+
+    def __init__(self, **options: Any) -> None:
+        self.options: RRTStarOptions = RRTStarOptions(**options)
+
+    def _plan(
+        self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
+    ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
+        seed = self._call_seed()
+        payload = {
+            "cost": grid.cost,
+            "traversable": grid.traversable,
+            "resolution": grid.resolution,
+            "origin": grid.origin,
+            "start": start,
+            "goal": goal,
+            "seed": seed,
+            "seed_in_worker": self.options.guard == "subprocess",
+            "options": self.options.as_dict(),
+        }
+        outcome = self._guarded("planners.ompl_rrtstar:rrtstar_job", payload)
+        if not outcome.ok:
+            path, info = self._failure(outcome)
+            return path, {**info, "seed": seed}
+        res = outcome.value
+        info: dict[str, Any] = {
+            "seed": seed,
+            "iterations": res["iterations"],
+            "tree_size": res["tree_size"],
+            "solve_time": res["solve_time"],
+            "first_solution_time": res["first_solution_time"],
+            "ompl_cost": res["best_cost"],
+            "range": res["range"],
+            "trace": res["trace"],
+            "worker_time": outcome.seconds,
+        }
+        if outcome.log:
+            info["ompl_log"] = outcome.log
+        if res["path"] is None:
+            info["reason"] = (
+                f"no path found within the budget ({res['iterations']} iterations, "
+                f"{res['solve_time']:.3g} s)"
+            )
+            return None, info
+        return self._finish_path(grid, res["path"]), info
+
+
+def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
+    """The OMPL stage of :class:`OMPLRRTStar` (runs in the guarded worker)."""
+    ob, og, ou = ompl_modules()
+    if p["seed_in_worker"]:
+        ou.RNG.setSeed(ompl_seed(p["seed"]))
+    o = p["options"]
+    prob = make_map_problem(
+        p["cost"], p["traversable"], p["resolution"], p["origin"], p["start"], p["goal"]
+    )
+    planner = og.InformedRRTstar(prob.si) if o["informed"] else og.RRTstar(prob.si)
+    planner.setProblemDefinition(prob.pdef)
+    if o["range"] is not None:
+        planner.setRange(float(o["range"]))
+    planner.setGoalBias(float(o["goal_bias"]))
+    planner.setRewireFactor(float(o["rewire_factor"]))
+    planner.setKNearest(bool(o["use_k_nearest"]))
+    planner.setDelayCC(bool(o["delay_collision_checking"]))
+    planner.setup()
+
+    max_iter = o["iterations"] if o["iterations"] is not None else math.inf
+    limit = o["time_limit"] if o["time_limit"] is not None else math.inf
+    trace: list[list[float]] = []
+    t0 = time.perf_counter()
+    deadline = t0 + limit
+    next_sample = [t0]
+
+    def done() -> bool:
+        now = time.perf_counter()
+        if now >= next_sample[0]:
+            next_sample[0] = now + _TRACE_PERIOD
+            c = planner.bestCost().value()
+            if math.isfinite(c) and (not trace or c < trace[-1][1]):
+                trace.append([now - t0, c])
+        return now >= deadline or planner.numIterations() >= max_iter
+
+    planner.solve(ob.PlannerTerminationCondition(done))
+    solve_time = time.perf_counter() - t0
+    best = planner.bestCost().value()
+    if math.isfinite(best) and (not trace or best < trace[-1][1]):
+        trace.append([solve_time, best])
+    pd = ob.PlannerData(prob.si)
+    planner.getPlannerData(pd)  # ~0.07 s for a 40k-vertex tree: cheap enough to report
+    tree_size = int(pd.numVertices())
+    path = None
+    if prob.pdef.hasExactSolution():
+        sol = prob.pdef.getSolutionPath()
+        n = sol.getStateCount()
+        path = np.empty((n, 2))
+        for i in range(n):
+            s = sol.getState(i)
+            path[i, 0] = s[0]
+            path[i, 1] = s[1]
+    return {
+        "path": path,
+        "iterations": int(planner.numIterations()),
+        "tree_size": tree_size,
+        "solve_time": solve_time,
+        "best_cost": best if path is not None else math.inf,
+        "first_solution_time": trace[0][0] if trace else None,
+        "range": float(planner.getRange()),
+        "trace": trace,
+    }

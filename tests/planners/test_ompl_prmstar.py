@@ -1,0 +1,280 @@
+"""OMPL PRM*: the roadmap, its exact incremental re-weighting, the query, reuse, seeds.
+
+Budgets are milestone counts (fast and deterministic); no test asserts on wall time.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import scoutplan as sp
+from planners.ompl_base import run_guarded, segment_cost
+from planners.ompl_prmstar import (
+    OMPLPRMStar,
+    PRMStarOptions,
+    Roadmap,
+    _segment_blocks,
+)
+from scoutplan.maps import _BORDER_EPS
+
+REPO = Path(__file__).resolve().parents[2]
+N = 1500  # milestones
+
+
+def _map(h: int = 40, w: int = 40, r: float = 0.5):
+    i, j = np.mgrid[0:h, 0:w]
+    cost = 1.0 + (1 + np.sin(i / 4.0) * np.cos(j / 6.0))
+    trav = np.ones((h, w), dtype=bool)
+    trav[5:h, w // 2] = False
+    m = sp.GridMap(cost, trav, resolution=r, origin=(1.0, -2.0))
+    return m, m.cell_center(h - 3, 2), (m.origin[0] + (w - 2.3) * r, m.origin[1] + 3.7 * r)
+
+
+def _prm(**kw) -> OMPLPRMStar:
+    return sp.make_follower("ompl_prmstar", **{"iterations": N, "seed": 0, **kw})
+
+
+@pytest.fixture(scope="module")
+def roadmap() -> tuple[Roadmap, sp.GridMap]:
+    m, _, _ = _map()
+    rm = _prm().build_roadmap(m)
+    assert isinstance(rm, Roadmap)
+    return rm, m
+
+
+# -- options ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"iterations": 0},
+        {"time_limit": -2},
+        {"reuse": "no"},
+        {"max_milestones": 1},
+        {"connect_k": 0},
+        {"weight_cache": 0},
+        {"seed": 1.5},
+        {"guard": None},
+    ],
+)
+def test_bad_options_raise_planning_error(bad):
+    with pytest.raises(sp.PlanningError):
+        sp.make_follower("ompl_prmstar", **bad)
+
+
+def test_defaults():
+    o = PRMStarOptions()
+    assert o.time_limit == 1.0 and o.reuse and o.simplify and o.guard == "subprocess"
+
+
+# -- the roadmap ------------------------------------------------------------------------
+def test_roadmap_is_prmstar_shaped(roadmap):
+    rm, m = roadmap
+    assert rm.n == N
+    assert (rm.ea < rm.eb).all() and rm.eb.max() < rm.n
+    xmin, ymin, xmax, ymax = m.bounds
+    assert (rm.xy[:, 0] >= xmin).all() and (rm.xy[:, 0] <= xmax).all()
+    assert (rm.xy[:, 1] >= ymin).all() and (rm.xy[:, 1] <= ymax).all()
+    # Milestone i is joined to its ceil((e + e/2) ln(i + 1)) nearest predecessors.
+    expected = sum(min(i, math.ceil((math.e * 1.5) * math.log(i + 1))) for i in range(1, N))
+    assert abs(rm.m - expected) <= 3
+    # Geometric: weights are finite exactly where the straight edge avoids blocked cells.
+    w = rm.full_weights(m)
+    assert np.isinf(w).any() and np.isfinite(w).any()
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**16), frac=st.sampled_from([0.001, 0.01, 0.1, 0.6]))
+def test_incremental_weights_equal_weights_from_scratch(roadmap, seed, frac):
+    rm, m = roadmap
+    rng = np.random.default_rng(seed)
+    cost = m.cost.copy()
+    trav = m.traversable.copy()
+    for _ in range(3):  # a sequence of maps, as a scout reveals cells
+        change = rng.random(m.shape) < frac
+        cost = np.where(change, rng.uniform(0.5, 9.0, m.shape), cost)
+        flip = change & (rng.random(m.shape) < 0.3)
+        trav = np.where(flip, ~trav, trav)
+        cost = np.where(trav, np.where(np.isfinite(cost), cost, 1.0), np.inf)
+        new = m.replace(cost=np.where(trav, cost, 1.0), traversable=trav)
+        w, _ = rm.weights(new, keep=2)
+        assert np.array_equal(w, rm.full_weights(new))
+
+
+_c = st.floats(-1.0, 11.0, allow_nan=False) | st.integers(-1, 11).map(float)
+
+
+@settings(max_examples=150, deadline=None)
+@given(u0=_c, v0=_c, u1=_c, v1=_c, block=st.sampled_from([1, 2, 3, 8]))
+def test_block_incidence_covers_every_cell_the_integral_reads(u0, v0, u1, v1, block):
+    h = w = 10
+    base = np.full((h, w), 2.0)
+    nbw = nbh = -(-h // block)
+    out = np.empty(4096, dtype=np.int64)
+    k = _segment_blocks(u0 / block, v0 / block, u1 / block, v1 / block, nbw, nbh, out, 0)
+    listed = set(out[:k].tolist())
+    c0 = segment_cost(base, u0, v0, u1, v1, _BORDER_EPS)
+    for i in range(h):
+        for j in range(w):
+            pert = base.copy()
+            pert[i, j] = 7.0
+            if segment_cost(pert, u0, v0, u1, v1, _BORDER_EPS) != c0:
+                assert (i // block) * nbw + j // block in listed, (i, j)
+
+
+def test_query_equals_dijkstra_on_the_joined_graph(roadmap):
+    rm, m = roadmap
+    _, start, goal = _map()
+    w = rm.full_weights(m)
+    k = 20
+    path, info = rm.query(m, w, start, goal, k)
+    s_nb, s_w = rm.connect(m, start, k)
+    g_nb, g_w = rm.connect(m, goal, k)
+    n = rm.n
+    fin = np.isfinite(w)
+    rows = np.concatenate((rm.ea[fin], np.full(s_nb.size, n), g_nb))
+    cols = np.concatenate((rm.eb[fin], s_nb, np.full(g_nb.size, n + 1)))
+    vals = np.concatenate((w[fin], s_w, g_w))
+    g = coo_matrix((vals, (rows, cols)), shape=(n + 2, n + 2)).tocsr()
+    ref = dijkstra(g, directed=False, indices=n)[n + 1]
+    assert info["graph_cost"] == pytest.approx(ref, rel=1e-12)
+    assert path is not None and sp.path_cost(m, path) == pytest.approx(ref, rel=1e-9)
+
+
+# -- planning ---------------------------------------------------------------------------
+def test_finds_a_path_from_exactly_start_to_exactly_goal():
+    m, start, goal = _map()
+    r = _prm(simplify=False).plan(m, start, goal)
+    assert r.found and tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
+    assert r.cost == sp.path_cost(m, r.path)
+    assert r.cost == pytest.approx(r.info["graph_cost"], rel=1e-9)
+    simp = _prm().plan(m, start, goal)
+    assert simp.cost <= r.cost
+
+
+def test_reuse_reweights_instead_of_rebuilding_and_is_history_free():
+    m, start, goal = _map()
+    f = _prm()
+    a = f.plan(m, start, goal)
+    assert a.info["roadmap_reused"] is False and "build" in a.info
+    b = f.plan(m, start, goal)
+    assert b.info["roadmap_reused"] is True and b.info["reweighted_edges"] == 0
+    assert np.array_equal(a.path, b.path)
+    # Reveal a patch: costs go up and a few cells get blocked.
+    cost = m.cost.copy()
+    trav = m.traversable.copy()
+    cost[8:20, 4:16] = 3.7
+    trav[12:14, 6:12] = False
+    m2 = m.replace(cost=np.where(trav, cost, 1.0), traversable=trav)
+    c = f.plan(m2, start, goal)
+    assert c.info["roadmap_reused"] and 0 < c.info["reweighted_edges"] < c.info["edges"]
+    fresh = _prm().plan(m2, start, goal)
+    assert np.array_equal(c.path, fresh.path) and c.cost == fresh.cost
+
+
+def test_cells_that_open_and_close_are_followed():
+    m, start, goal = _map()
+    trav = m.traversable.copy()
+    trav[0:5, m.shape[1] // 2] = False  # close the gap: no way across
+    closed = m.replace(traversable=trav)
+    f = _prm()
+    assert not f.plan(closed, start, goal).found
+    r = f.plan(m, start, goal)  # open again: the geometric roadmap has edges there
+    assert r.found and r.info["roadmap_reused"]
+    assert not f.plan(closed, start, goal).found
+
+
+def test_alternating_maps_stay_incremental():
+    m, start, goal = _map()
+    cost = m.cost.copy()
+    cost[20:40, 0:20] = 5.0
+    other = m.replace(cost=np.where(m.traversable, cost, 1.0))
+    f = _prm(weight_cache=2)
+    f.plan(m, start, goal)
+    f.plan(other, start, goal)
+    again = f.plan(m, start, goal)  # equal to a cached map: nothing to re-weight
+    assert again.info["reweighted_edges"] == 0 and again.info["changed_cells"] == 0
+
+
+def test_no_reuse_builds_every_time():
+    m, start, goal = _map()
+    f = _prm(reuse=False)
+    assert not f.plan(m, start, goal).info["roadmap_reused"]
+    assert not f.plan(m, start, goal).info["roadmap_reused"]
+    assert f.roadmap is None
+
+
+def test_a_new_geometry_gets_a_new_roadmap():
+    m, start, goal = _map()
+    f = _prm()
+    f.plan(m, start, goal)
+    m2, s2, g2 = _map(h=30, w=44)
+    r = f.plan(m2, s2, g2)
+    assert r.info["roadmap_reused"] is False and f.roadmap.geometry[0] == (30, 44)
+
+
+def test_time_budget_and_milestone_cap():
+    m, start, goal = _map()
+    r = sp.make_follower("ompl_prmstar", time_limit=0.3, max_milestones=800, seed=0).plan(
+        m, start, goal
+    )
+    assert r.info["milestones"] <= 800 and r.info["build"]["grow_time"] > 0
+
+
+_CHILD = """
+import json, scoutplan as sp
+import tests.planners.test_ompl_prmstar as t
+m, s, g = t._map()
+r = t._prm(seed=7).plan(m, s, g)
+print(json.dumps({"cost": r.cost, "path": r.path.tolist()}))
+"""
+
+
+def test_same_seed_same_path_in_a_fresh_process():
+    m, start, goal = _map()
+    here = _prm(seed=7).plan(m, start, goal)
+    p = subprocess.run(
+        [sys.executable, "-c", _CHILD], cwd=REPO, capture_output=True, text=True, timeout=300
+    )
+    assert p.returncode == 0, p.stderr
+    there = json.loads(p.stdout)
+    assert there["cost"] == here.cost and there["path"] == here.path.tolist()
+    assert p.stderr == ""
+    other = _prm(seed=8).plan(m, start, goal)
+    assert not np.array_equal(other.path, here.path)
+
+
+def test_the_guard_contains_ompls_prmstar_solve_deadlock():
+    """OMPL's own PRMstar.solve with Python callbacks never returns; the guard does."""
+    m, start, goal = _map()
+    payload = {
+        "cost": m.cost,
+        "traversable": m.traversable,
+        "resolution": m.resolution,
+        "origin": m.origin,
+        "start": start,
+        "goal": goal,
+        "time_limit": 0.2,
+    }
+    out: dict = {}
+    t = threading.Thread(
+        target=lambda: out.update(
+            r=run_guarded("planners.ompl_prmstar:native_solve_job", (payload,), 1.0)
+        ),
+        daemon=True,
+    )
+    t.start()
+    t.join(120)
+    assert not t.is_alive()
+    assert out["r"].status in ("timeout", "ok")  # "ok" would mean OMPL fixed the bug

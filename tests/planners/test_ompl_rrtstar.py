@@ -1,0 +1,282 @@
+"""OMPL RRT*, and the machinery it shares with PRM* (planners/ompl_base.py).
+
+Budgets are iteration counts (fast and deterministic); no test asserts on wall time. The
+benchmark figures (2% on OMPL's disc demo, 1.10x grid A* on map_112 in 10 s) are printed
+by experiments/bench_ompl.py, not asserted here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import scoutplan as sp
+from planners import ompl_base
+from planners.ompl_base import run_guarded, segment_cost, shortcut_path
+from planners.ompl_rrtstar import OMPLRRTStar, RRTStarOptions
+from scoutplan.maps import _BORDER_EPS, _path_cost_cells
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _map(h: int = 40, w: int = 40, r: float = 0.5):
+    i, j = np.mgrid[0:h, 0:w]
+    cost = 1.0 + (1 + np.sin(i / 4.0) * np.cos(j / 6.0))
+    trav = np.ones((h, w), dtype=bool)
+    trav[5:h, w // 2] = False
+    m = sp.GridMap(cost, trav, resolution=r, origin=(1.0, -2.0))
+    return m, m.cell_center(h - 3, 2), (m.origin[0] + (w - 2.3) * r, m.origin[1] + 3.7 * r)
+
+
+def _disc(side: float, r: float):
+    n = int(round(side / r))
+    c = (np.arange(n) + 0.5) * r
+    x, y = np.meshgrid(c, c)
+    trav = np.hypot(x - side / 2, y - side / 2) > side / 4
+    m = sp.GridMap(np.ones((n, n)), trav, resolution=r)
+    start, goal = (r / 2, r / 2), (side - r / 2, side - r / 2)
+    d = math.dist(start, (side / 2, side / 2))
+    R = side / 4
+    optimum = 2 * math.sqrt(d * d - R * R) + R * (math.pi - 2 * math.acos(R / d))
+    return m, start, goal, optimum
+
+
+def _bounded(fn, seconds: float = 120.0):
+    """Run ``fn`` in a thread; fail (instead of hanging the suite) if it never returns."""
+    out: dict = {}
+
+    def run():
+        out["value"] = fn()
+
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    t.join(seconds)
+    assert not t.is_alive(), f"call did not return within {seconds} s"
+    return out["value"]
+
+
+# -- options ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"time_limit": 0},
+        {"time_limit": -1.0},
+        {"time_limit": math.nan},
+        {"time_limit": True},
+        {"iterations": 0},
+        {"iterations": 2.5},
+        {"seed": -1},
+        {"seed": 2**32},
+        {"seed": "3"},
+        {"range": 0.0},
+        {"goal_bias": 1.5},
+        {"goal_bias": -0.1},
+        {"rewire_factor": 0},
+        {"use_k_nearest": 1},
+        {"informed": "yes"},
+        {"simplify": None},
+        {"guard": "thread"},
+        {"guard_timeout": 0},
+    ],
+)
+def test_bad_options_raise_planning_error(bad):
+    with pytest.raises(sp.PlanningError):
+        sp.make_follower("ompl_rrtstar", **bad)
+
+
+def test_unknown_option_raises_planning_error():
+    with pytest.raises(sp.PlanningError, match="rewire"):
+        sp.make_follower("ompl_rrtstar", rewire=1.0)
+
+
+def test_budget_defaults():
+    assert RRTStarOptions().time_limit == 1.0
+    o = RRTStarOptions(iterations=10)
+    assert o.time_limit is None and o.effective_guard_timeout == 600.0
+    assert RRTStarOptions(time_limit=2.0).effective_guard_timeout == 34.0
+    assert isinstance(sp.make_follower("ompl_rrtstar"), OMPLRRTStar)
+
+
+# -- planning ---------------------------------------------------------------------------
+def test_path_ends_exactly_and_cost_is_what_ompl_optimised():
+    m, start, goal = _map()
+    r = sp.make_follower("ompl_rrtstar", iterations=3000, seed=1, simplify=False).plan(
+        m, start, goal
+    )
+    assert r.found
+    assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
+    assert r.cost == sp.path_cost(m, r.path)
+    # OMPL summed our motion costs along its path; the base class integrated the polyline.
+    assert r.cost == pytest.approx(r.info["ompl_cost"], rel=1e-9)
+    assert r.info["iterations"] == 3000
+    assert r.info["first_solution_time"] is not None
+    ts = [t for t, _ in r.info["trace"]]
+    costs = [c for _, c in r.info["trace"]]
+    assert ts == sorted(ts) and costs == sorted(costs, reverse=True)
+
+
+def test_simplification_only_lowers_the_cost():
+    m, start, goal = _map()
+    raw = sp.make_follower("ompl_rrtstar", iterations=2000, seed=2, simplify=False)
+    simp = sp.make_follower("ompl_rrtstar", iterations=2000, seed=2, simplify=True)
+    a, b = raw.plan(m, start, goal), simp.plan(m, start, goal)
+    assert a.info["ompl_cost"] == b.info["ompl_cost"]  # same OMPL run
+    assert b.cost <= a.cost
+    assert tuple(b.path[0]) == start and tuple(b.path[-1]) == goal
+
+
+def test_same_seed_same_path_in_any_order_within_a_process():
+    m, start, goal = _map()
+    f3 = sp.make_follower("ompl_rrtstar", iterations=1500, seed=3)
+    f4 = sp.make_follower("ompl_rrtstar", iterations=1500, seed=4)
+    a, b, c = f3.plan(m, start, goal), f4.plan(m, start, goal), f3.plan(m, start, goal)
+    assert np.array_equal(a.path, c.path) and a.cost == c.cost
+    assert not np.array_equal(a.path, b.path)
+
+
+def test_seed_none_reports_a_seed_that_replays_the_plan():
+    m, start, goal = _map()
+    a = sp.make_follower("ompl_rrtstar", iterations=1500).plan(m, start, goal)
+    b = sp.make_follower("ompl_rrtstar", iterations=1500, seed=a.info["seed"]).plan(m, start, goal)
+    assert np.array_equal(a.path, b.path)
+
+
+_CHILD = """
+import json, numpy as np, scoutplan as sp
+import tests.planners.test_ompl_rrtstar as t
+m, s, g = t._map()
+r = sp.make_follower("ompl_rrtstar", iterations=1500, seed=5).plan(m, s, g)
+print(json.dumps({"cost": r.cost, "path": r.path.tolist()}))
+"""
+
+
+def test_same_seed_same_path_in_a_fresh_process_and_quiet_output():
+    m, start, goal = _map()
+    here = sp.make_follower("ompl_rrtstar", iterations=1500, seed=5).plan(m, start, goal)
+    p = subprocess.run(
+        [sys.executable, "-c", _CHILD], cwd=REPO, capture_output=True, text=True, timeout=300
+    )
+    assert p.returncode == 0, p.stderr
+    there = json.loads(p.stdout)
+    assert there["cost"] == here.cost and there["path"] == here.path.tolist()
+    # No OMPL log lines and no nanobind leak report reach the user.
+    assert p.stderr == ""
+
+
+def test_walled_off_goal_is_not_found_with_a_reason():
+    m, start, goal = _map()
+    trav = m.traversable.copy()
+    trav[:, m.shape[1] // 2] = False
+    r = sp.make_follower("ompl_rrtstar", iterations=500, seed=0).plan(
+        m.replace(traversable=trav), start, goal
+    )
+    assert not r.found and "no path" in r.info["reason"] and r.info["iterations"] == 500
+
+
+def test_disc_demo_small_and_loose():
+    m, start, goal, optimum = _disc(50.0, 0.5)
+    r = sp.make_follower("ompl_rrtstar", iterations=4000, seed=0).plan(m, start, goal)
+    assert r.found and r.cost <= 1.03 * optimum
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"informed": True},
+        {"use_k_nearest": True},
+        {"range": 3.0, "goal_bias": 0.2, "rewire_factor": 2.0},
+        {"delay_collision_checking": False},
+    ],
+)
+def test_planner_settings_reach_ompl(kw):
+    m, start, goal = _map()
+    r = sp.make_follower("ompl_rrtstar", iterations=1500, seed=0, **kw).plan(m, start, goal)
+    assert r.found and r.cost == sp.path_cost(m, r.path)
+    if "range" in kw:
+        assert r.info["range"] == 3.0
+
+
+def test_inline_guard_plans_in_process():
+    m, start, goal = _map()
+    r = sp.make_follower("ompl_rrtstar", iterations=800, seed=0, guard="inline").plan(
+        m, start, goal
+    )
+    assert r.found and r.cost == sp.path_cost(m, r.path)
+
+
+# -- the guard --------------------------------------------------------------------------
+def test_a_stalled_plan_returns_not_found_at_the_guard_timeout():
+    m, start, goal = _map()
+    f = sp.make_follower("ompl_rrtstar", time_limit=600.0, guard_timeout=0.5, seed=0)
+    r = _bounded(lambda: f.plan(m, start, goal))
+    assert not r.found and r.info["guard"] == "timeout"
+    assert "timeout" in r.info["reason"]
+    # The next call gets a working worker again.
+    ok = sp.make_follower("ompl_rrtstar", iterations=300, seed=0).plan(m, start, goal)
+    assert ok.info["iterations"] == 300
+
+
+def test_guard_outcomes():
+    assert run_guarded("math:sqrt", (4.0,), 10.0).value == 2.0
+    hang = _bounded(lambda: run_guarded("time:sleep", (600,), 0.3))
+    assert hang.status == "timeout" and hang.value is None
+    crash = _bounded(lambda: run_guarded("os:abort", (), 10.0))
+    assert crash.status == "crash" and "SIGABRT" in crash.detail
+    err = run_guarded("math:sqrt", ("four",), 10.0)
+    assert err.status == "error" and "TypeError" in err.detail
+    assert run_guarded("math:sqrt", (9.0,), 10.0).value == 3.0  # still serving
+
+
+def test_a_python_error_in_the_ompl_stage_is_a_typed_error(monkeypatch):
+    m, start, goal = _map()
+    f = sp.make_follower("ompl_rrtstar", iterations=10, seed=0)
+    monkeypatch.setattr(
+        ompl_base,
+        "run_guarded",
+        lambda *a, **k: ompl_base.GuardOutcome("error", detail="Traceback: boom"),
+    )
+    with pytest.raises(ompl_base.OMPLWorkerError, match="boom"):
+        f.plan(m, start, goal)
+
+
+# -- shared kernels ---------------------------------------------------------------------
+_coord = st.one_of(
+    st.floats(-2.0, 14.0, allow_nan=False),
+    st.integers(-2, 14).map(float),
+    st.integers(-4, 28).map(lambda k: k / 2.0),
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(u0=_coord, v0=_coord, u1=_coord, v1=_coord, seed=st.integers(0, 9))
+def test_segment_cost_is_bit_identical_to_path_cost(u0, v0, u1, v1, seed):
+    rng = np.random.default_rng(seed)
+    cost = rng.uniform(0.5, 5.0, (12, 12))
+    cost[rng.random((12, 12)) < 0.1] = np.inf
+    a = segment_cost(cost, u0, v0, u1, v1, _BORDER_EPS)
+    b = _path_cost_cells(cost, np.array([[u0, v0], [u1, v1]]), _BORDER_EPS)
+    assert a == b or (math.isinf(a) and math.isinf(b))
+
+
+def test_shortcut_never_raises_the_cost_and_keeps_the_ends():
+    m, start, goal = _map()
+    rng = np.random.default_rng(0)
+    r = sp.make_follower("grid_astar").plan(m, m.cell_center(37, 2), m.cell_center(2, 37))
+    for _ in range(5):
+        jitter = r.path + rng.normal(0, 0.05, r.path.shape)
+        jitter[0], jitter[-1] = r.path[0], r.path[-1]
+        before = sp.path_cost(m, jitter)
+        if not math.isfinite(before):
+            continue
+        out = shortcut_path(m, jitter)
+        assert sp.path_cost(m, out) <= before
+        assert np.array_equal(out[0], jitter[0]) and np.array_equal(out[-1], jitter[-1])
