@@ -420,6 +420,9 @@ def main(argv: list[str] | None = None) -> int:
             "python": platform.python_version(),
             "platform": platform.platform(),
             "cpus": os.cpu_count(),
+            # Other processes share the machine: timings and time-budgeted results move
+            # with the load.
+            "loadavg_start": os.getloadavg(),
         },
         "command": " ".join([Path(sys.executable).name, *sys.argv]),
     }
@@ -434,6 +437,11 @@ def main(argv: list[str] | None = None) -> int:
         result["map112"] = part_map112(m112, args.seeds, args.map_time, args.prm_budgets)
     if "reuse" in parts:
         result["reuse"] = part_reuse(m112, args.reuse_steps, args.reuse_milestones, args.seeds[0])
+    result["machine"]["loadavg_end"] = os.getloadavg()
+    _say(
+        f"\nload average (1, 5, 15 min) at start {result['machine']['loadavg_start']}, at "
+        f"end {result['machine']['loadavg_end']} on {os.cpu_count()} CPUs"
+    )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(json.dumps(result, indent=1, default=float))

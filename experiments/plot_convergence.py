@@ -187,7 +187,12 @@ def plot_reuse(data: dict[str, Any], out: Path) -> tuple[Path, Path]:
         label="roadmap reused, changed edges re-weighted",
     )
     ax.set_yscale("log")
-    ax.set_xticks(xs, [r["map"].replace(":", "\n") for r in rows], fontsize=6)
+    labels = [
+        r["map"].replace("step", "").replace(":feasible", " feas.").replace(":optimistic", " opt.")
+        for r in rows
+    ]
+    ax.set_xticks(xs, labels, fontsize=7, rotation=60)
+    ax.set_xlabel("scout step and map (feasible: unknown = blocked; optimistic: unknown = c_min)")
     ax.set_ylabel("time per plan [s]")
     ax.set_title(
         f"PRM* on map_112, {d['milestones']} milestones, seed {d['seed']}: median "
