@@ -471,7 +471,9 @@ class _Planner:
 
         tt = time.perf_counter()
         tree.evaluate()
-        xmin, ymin, xmax, ymax = self.partial.truth.bounds
+        truth = self.partial.truth
+        xmin, ymin, xmax, ymax = truth.bounds
+        observed_only = tree.config.sample_space == "observed"
         for _ in range(tree.config.samples_per_step):
             if tree.n >= tree.config.max_nodes:
                 break
@@ -479,6 +481,8 @@ class _Planner:
             if steered is None:
                 continue
             p, near = steered
+            if observed_only and not self.partial.explored[truth.cell_of(*p)]:
+                continue
             w = self.windows(p[None, :])
             g = 0.0 if window_sums(unexplored_table, w)[0] == 0 else float(score(w)[0])
             v = tree.add(p, tree.best_parent(p, g, near), g)

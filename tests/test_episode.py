@@ -113,7 +113,7 @@ def test_open_box_is_optimal(paper_runs):
     assert res.status is EpisodeStatus.OPTIMAL
 
 
-@pytest.mark.xfail(reason="open-box coverage is 0.31-0.39 over seeds 0-4 (issue 4 asks <= 0.30)",
+@pytest.mark.xfail(reason="open-box coverage: mean 0.33 (0.25-0.38) over seeds 0-5; <= 0.30 asked",
                    strict=False)
 def test_open_box_coverage(paper_runs):
     _, res = paper_runs["map_115"]

@@ -20,6 +20,8 @@ from ..errors import PlanningError
 
 __all__ = ["TreeConfig", "ViewpointTree"]
 
+_VALUE_EPS = 1e-12  # values closer than this count as equal
+
 
 @dataclass(frozen=True)
 class TreeConfig:
@@ -39,6 +41,11 @@ class TreeConfig:
         Samples drawn before each flight segment.
     max_nodes : int
         The tree stops growing at this size (the map is covered long before).
+    sample_space : {"map", "observed"}
+        Where new viewpoints may land: anywhere over the map (the paper's uniform
+        sampling), or only above cells already observed (the authors' code). "observed"
+        explores less (map_112 coverage about 0.53 instead of 0.73) but proves optimality
+        later on most maps (measured in issue 4's note).
     """
 
     extension_range: float = 40.0
@@ -47,8 +54,13 @@ class TreeConfig:
     min_node_distance: float = 8.0
     samples_per_step: int = 30
     max_nodes: int = 5000
+    sample_space: str = "map"
 
     def __post_init__(self) -> None:
+        if self.sample_space not in ("map", "observed"):
+            raise PlanningError(
+                f"sample_space must be 'map' or 'observed', got {self.sample_space!r}"
+            )
         for name in ("extension_range", "rewire_range", "min_node_distance"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
@@ -185,36 +197,56 @@ class ViewpointTree:
             cand = cand[np.argsort(d[cand], kind="stable")[: cfg.rewire_k]]
         cost = self.acc_cost[cand] + self.flight_time(d[cand])
         val = (self.acc_gain[cand] + gain) / cost
-        return int(cand[np.argmax(val)])
+        # Path-aware gains are zero almost everywhere, so many parents tie on value:
+        # take the cheapest route among them (RRT*'s rule), not the lowest index.
+        tie = np.flatnonzero(val >= val.max() - _VALUE_EPS)
+        return int(cand[tie[np.argmin(cost[tie])]])
 
-    def rewire_through(self, v: int) -> int:
-        """Re-hang near nodes below ``v`` where that raises their value; returns how many.
-
-        A node is never re-hung below one of its own descendants (that would cut the tree).
-        """
+    def _near(self, v: int) -> tuple[np.ndarray, np.ndarray]:
+        """The ``rewire_k`` nearest other nodes within ``rewire_range`` of ``v``, and
+        the distances from ``v`` to all nodes."""
         cfg = self.config
         d = np.hypot(*(self.pos[: self.n] - self.pos[v]).T)
-        cand = np.flatnonzero((d <= cfg.rewire_range) & (np.arange(self.n) != v))
+        cand = np.flatnonzero(d <= cfg.rewire_range)
+        cand = cand[cand != v]
         if cand.size > cfg.rewire_k:
             cand = cand[np.argsort(d[cand], kind="stable")[: cfg.rewire_k]]
+        return cand, d
+
+    def rewire_through(self, v: int) -> int:
+        """Re-hang near nodes below ``v`` where that raises their value, or keeps it and
+        shortens their route (zero-gain nodes would otherwise never move to a shorter
+        one). A node is never re-hung below its own descendant (that would cut the tree
+        off), and the root never moves. Returns how many moved."""
+        cand, d = self._near(v)
+        if cand.size == 0:
+            return 0
+        t = self.flight_time(d[cand])
+        new_cost = self.acc_cost[v] + t
+        new_val = (self.acc_gain[v] + self.gain[cand]) / new_cost
+        old_cost = self.acc_cost[cand]
+        old_val = np.divide(self.acc_gain[cand], old_cost, out=np.zeros(cand.size),
+                            where=old_cost > 0)
+        better = (new_val > old_val + _VALUE_EPS) | (
+            (np.abs(new_val - old_val) <= _VALUE_EPS) & (new_cost < old_cost - 1e-9)
+        )
+        if not better.any():
+            return 0
         ancestors = set()
         a = v
         while a >= 0:
-            ancestors.add(a)
+            ancestors.add(int(a))
             a = self.parent[a]
         moved = 0
-        for q in cand:
+        for k in np.flatnonzero(better):
+            q = int(cand[k])
             if q in ancestors or q == self.root:
                 continue
-            t = self.flight_time(float(d[q]))
-            new_val = (self.acc_gain[v] + self.gain[q]) / (self.acc_cost[v] + t)
-            old_val = self.acc_gain[q] / self.acc_cost[q] if self.acc_cost[q] > 0 else 0.0
-            if new_val > old_val:
-                self.parent[q] = v
-                self.edge[q] = t
-                self.acc_gain[q] = self.acc_gain[v] + self.gain[q]
-                self.acc_cost[q] = self.acc_cost[v] + t
-                moved += 1
+            self.parent[q] = v
+            self.edge[q] = t[k]
+            self.acc_gain[q] = self.acc_gain[v] + self.gain[q]
+            self.acc_cost[q] = new_cost[k]
+            moved += 1
         return moved
 
     # -- moving the root --------------------------------------------------------------
@@ -237,3 +269,7 @@ class ViewpointTree:
         self.edge[v] = 0.0
         self.gain[v] = 0.0  # the scout is there: its view is taken
         self.root = v
+        # Rewire around the new root (Schmid et al.'s root rewiring): otherwise every
+        # route from here runs back through the old roots, along the flown trajectory.
+        self.evaluate()
+        self.rewire_through(v)
