@@ -452,10 +452,7 @@ class _Planner:
 
     def windows(self, points: np.ndarray) -> np.ndarray:
         t = self.partial.truth
-        return np.array(
-            [self.camera.window(x, y, t.origin, t.resolution, t.shape) for x, y in points],
-            dtype=np.int64,
-        ).reshape(-1, 4)
+        return self.camera.windows(points, t.origin, t.resolution, t.shape)
 
     def step(self, optimistic_cells: np.ndarray) -> int:
         tree, timings = self.tree, self.timings

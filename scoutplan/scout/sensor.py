@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import PlanningError
 
 __all__ = ["Camera"]
@@ -54,12 +56,23 @@ class Camera:
 
         Cells whose centres ``ox + (j + 0.5) r`` lie within ``[x - F/2, x + F/2]``.
         """
+        i0, i1, j0, j1 = self.windows(np.array([[x, y]]), origin, resolution, shape)[0]
+        return int(i0), int(i1), int(j0), int(j1)
+
+    def windows(
+        self, points: np.ndarray, origin: tuple[float, float], resolution: float,
+        shape: tuple[int, int],
+    ) -> np.ndarray:
+        """:meth:`window` for an (N, 2) array of points at once: (N, 4) int64."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         half = 0.5 * self.footprint
         h, w = shape
-        ox, oy = origin
         r = resolution
-        j0 = max(math.ceil((x - half - ox) / r - 0.5), 0)
-        j1 = min(math.floor((x + half - ox) / r - 0.5) + 1, w)
-        i0 = max(math.ceil((y - half - oy) / r - 0.5), 0)
-        i1 = min(math.floor((y + half - oy) / r - 0.5) + 1, h)
-        return i0, max(i1, i0), j0, max(j1, j0)
+        u = (p[:, 0] - origin[0]) / r - 0.5
+        v = (p[:, 1] - origin[1]) / r - 0.5
+        j0 = np.maximum(np.ceil(u - half / r), 0)
+        j1 = np.minimum(np.floor(u + half / r) + 1, w)
+        i0 = np.maximum(np.ceil(v - half / r), 0)
+        i1 = np.minimum(np.floor(v + half / r) + 1, h)
+        out = np.column_stack((i0, np.maximum(i1, i0), j0, np.maximum(j1, j0)))
+        return out.astype(np.int64)
