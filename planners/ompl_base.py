@@ -71,7 +71,7 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import FollowerPlanner
-from scoutplan.maps import _BORDER_EPS, GridMap, _subsegment_cost
+from scoutplan.maps import _BORDER_EPS, GridMap, segment_cost
 
 __all__ = [
     "GUARD_MODES",
@@ -110,80 +110,6 @@ class OMPLWorkerError(PlanningError):
 # ======================================================================================
 # Cost kernels
 # ======================================================================================
-@numba.njit(cache=True, inline="always")
-def _crossings(a0: float, a1: float, da: float) -> tuple[float, int, float]:
-    """First integer grid line crossed, count, and step, in increasing segment parameter."""
-    if da == 0.0:
-        return 0.0, 0, 1.0
-    lo = math.ceil(min(a0, a1))
-    n = int(math.floor(max(a0, a1)) - lo) + 1
-    if n < 0:
-        n = 0
-    if da > 0.0:
-        return lo, n, 1.0
-    return lo + n - 1, n, -1.0
-
-
-@numba.njit(cache=True)
-def segment_cost(cost: np.ndarray, u0: float, v0: float, u1: float, v1: float, eps: float) -> float:
-    """Line integral of ``cost`` along one segment given in cell units (u = col, v = row).
-
-    The same pieces, in the same order, with the same arithmetic as
-    ``scoutplan.maps._path_cost_cells`` on the two-point polyline (so the result is
-    bit-identical; a test holds the two together), but the grid-line crossings along u
-    and along v are merged instead of allocated and sorted, which makes it
-    allocation-free and several times faster. Multiply by the resolution to get
-    cost * metres. Returns inf if any piece of positive length lies in a blocked cell or
-    outside the map.
-    """
-    du = u1 - u0
-    dv = v1 - v0
-    seg_len = math.hypot(du, dv)
-    if seg_len == 0.0:
-        return 0.0
-    su, nu, stu = _crossings(u0, u1, du)
-    sv, nv, stv = _crossings(v0, v1, dv)
-    iu = 0
-    iv = 0
-    ie = 0  # the two sentinels t = 0 and t = 1
-    prev = 0.0
-    first = True
-    total = 0.0
-    while True:
-        # Clamped crossing parameters; clamping is monotone, so merging the clamped
-        # streams gives the sorted sequence _path_cost_cells builds.
-        tu = min(max((su + stu * iu - u0) / du, 0.0), 1.0) if iu < nu else math.inf
-        tv = min(max((sv + stv * iv - v0) / dv, 0.0), 1.0) if iv < nv else math.inf
-        te = (0.0 if ie == 0 else 1.0) if ie < 2 else math.inf
-        if tu <= tv and tu <= te:
-            t = tu
-            iu += 1
-        elif tv <= te:
-            t = tv
-            iv += 1
-        else:
-            t = te
-            ie += 1
-        if t == math.inf:
-            break
-        if first:
-            prev = t
-            first = False
-            continue
-        ta = prev
-        tb = t
-        prev = t
-        # Slivers of at most eps cells are rounding artefacts (see path_cost).
-        if (tb - ta) * seg_len <= eps:
-            continue
-        tm = 0.5 * (ta + tb)
-        c = _subsegment_cost(cost, u0 + tm * du, v0 + tm * dv, eps)
-        if c == math.inf:
-            return math.inf
-        total += (tb - ta) * seg_len * c
-    return total
-
-
 @numba.njit(cache=True)
 def edge_costs(
     cost: np.ndarray,

@@ -304,28 +304,87 @@ def _crossings(u0: float, v0: float, u1: float, v1: float) -> np.ndarray:
     return np.sort(ts)
 
 
+@numba.njit(cache=True, inline="always")
+def _axis_crossings(a0: float, a1: float, da: float) -> tuple[float, int, float]:
+    """First integer grid line crossed, count, and step, in increasing segment parameter."""
+    if da == 0.0:
+        return 0.0, 0, 1.0
+    lo = math.ceil(min(a0, a1))
+    n = int(math.floor(max(a0, a1)) - lo) + 1
+    if n < 0:
+        n = 0
+    if da > 0.0:
+        return lo, n, 1.0
+    return lo + n - 1, n, -1.0
+
+
+@numba.njit(cache=True)
+def segment_cost(cost: np.ndarray, u0: float, v0: float, u1: float, v1: float, eps: float) -> float:
+    """Line integral of ``cost`` along one segment given in cell units (u = col, v = row).
+
+    The segment is cut where it crosses grid lines (the crossings along u and along v
+    are merged in order, with no allocation: the OMPL followers call this per motion);
+    each piece is charged :func:`_subsegment_cost` at its midpoint times its length.
+    Multiply by the resolution to get cost * metres. Returns inf if any piece of
+    positive length lies in a blocked cell or outside the map.
+    """
+    du = u1 - u0
+    dv = v1 - v0
+    seg_len = math.hypot(du, dv)
+    if seg_len == 0.0:
+        return 0.0
+    su, nu, stu = _axis_crossings(u0, u1, du)
+    sv, nv, stv = _axis_crossings(v0, v1, dv)
+    iu = 0
+    iv = 0
+    ie = 0  # the two sentinels t = 0 and t = 1
+    prev = 0.0
+    first = True
+    total = 0.0
+    while True:
+        # Clamped crossing parameters; clamping is monotone, so merging the clamped
+        # streams gives them in sorted order.
+        tu = min(max((su + stu * iu - u0) / du, 0.0), 1.0) if iu < nu else math.inf
+        tv = min(max((sv + stv * iv - v0) / dv, 0.0), 1.0) if iv < nv else math.inf
+        te = (0.0 if ie == 0 else 1.0) if ie < 2 else math.inf
+        if tu <= tv and tu <= te:
+            t = tu
+            iu += 1
+        elif tv <= te:
+            t = tv
+            iv += 1
+        else:
+            t = te
+            ie += 1
+        if t == math.inf:
+            break
+        if first:
+            prev = t
+            first = False
+            continue
+        ta = prev
+        tb = t
+        prev = t
+        # Slivers of at most eps cells are rounding artefacts (see path_cost).
+        if (tb - ta) * seg_len <= eps:
+            continue
+        tm = 0.5 * (ta + tb)
+        c = _subsegment_cost(cost, u0 + tm * du, v0 + tm * dv, eps)
+        if c == math.inf:
+            return math.inf
+        total += (tb - ta) * seg_len * c
+    return total
+
+
 @numba.njit(cache=True)
 def _path_cost_cells(cost: np.ndarray, uv: np.ndarray, eps: float) -> float:
     """Line integral along a polyline given in continuous cell units (u=col, v=row)."""
     total = 0.0
     for s in range(uv.shape[0] - 1):
-        u0, v0 = uv[s, 0], uv[s, 1]
-        du, dv = uv[s + 1, 0] - u0, uv[s + 1, 1] - v0
-        seg_len = math.hypot(du, dv)
-        if seg_len == 0.0:
-            continue
-        tt = _crossings(u0, v0, uv[s + 1, 0], uv[s + 1, 1])
-        for q in range(tt.size - 1):
-            ta, tb = tt[q], tt[q + 1]
-            # Slivers up to eps cells long are rounding artefacts of a vertex or crossing
-            # on a grid line (e.g. two crossings of one corner): they cost nothing.
-            if (tb - ta) * seg_len <= eps:
-                continue
-            tm = 0.5 * (ta + tb)
-            c = _subsegment_cost(cost, u0 + tm * du, v0 + tm * dv, eps)
-            if c == math.inf:
-                return math.inf
-            total += (tb - ta) * seg_len * c
+        c = segment_cost(cost, uv[s, 0], uv[s, 1], uv[s + 1, 0], uv[s + 1, 1], eps)
+        if c == math.inf:
+            return math.inf
+        total += c
     return total
 
 
