@@ -243,9 +243,10 @@ def scout(
         Gain strategy: ``path_aware`` (the paper's) or a baseline, see
         :func:`scoutplan.scout.gains.list_methods`.
     follower : str or FollowerPlanner
-        A registered follower name (built twice: one instance for the optimistic, one for
-        the feasible problem, one more for the full-map reference), or a factory-built
-        instance's name is used through :func:`make_follower` with ``follower_options``.
+        A registered follower name (built with ``follower_options``), or an instance
+        (deep-copied). One instance plans the optimistic and the feasible problems (what
+        it learns from one serves the other); a second plans the fully known map for
+        ``optimal_cost``.
     seed : int
         Seeds the viewpoint sampling and the follower (when it takes a seed).
     follower_options : dict, optional
@@ -278,140 +279,152 @@ def scout(
         raise PlanningError(f"budget must be a number of seconds > 0, got {budget!r}")
     gain = make_gain(method)
     follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
-    truth = scene.grid
-    truth.free_cell_of(*scene.start, "scene start")
-    truth.free_cell_of(*scene.goal, "scene goal")
+    scene.grid.free_cell_of(*scene.start, "scene start")
+    scene.grid.free_cell_of(*scene.goal, "scene goal")
+    episode = _Episode(scene, gain, make, config, np.random.default_rng(seed))
+    episode.run(budget if budget is not None else config.max_time, progress)
+    return episode.result(method, follower_name, int(seed), budget, time.perf_counter() - wall0)
 
-    timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
-               "reference_s": 0.0}
-    t0 = time.perf_counter()
-    reference_follower = make()
-    reference = reference_follower.plan(truth, scene.start, scene.goal)
-    timings["reference_s"] = time.perf_counter() - t0
-    optimal_cost = reference.cost
-    caps = reference_follower.capabilities
-    rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if caps.optimal else 1e-2)
 
-    c_min = config.c_min if config.c_min is not None else truth.c_min
-    c_max = config.c_max if config.c_max is not None else truth.c_max
-    partial = PartialMap(truth)
-    # One follower instance for both problems: what it learns from one (grid A*'s
-    # cost-to-go field, a PRM* roadmap) serves the other.
-    follower_instance = make()
-    side = FollowerSide(partial, scene.start, scene.goal, follower_instance, follower_instance,
-                        c_min, c_max, config.switch_rule)
-    rng = np.random.default_rng(seed)
-    cam, motion = config.camera, config.motion
-    tree = ViewpointTree(scene.start, truth.bounds, motion.flight_time, config.tree)
-    planner = _Planner(tree, gain, partial, cam, scene.goal, rng, timings)
-    frame_dt = 1.0 / cam.frame_rate
-    limit = budget if budget is not None else config.max_time
+class _Episode:
+    """The state of one episode and the two things it does: take a frame (sense, update
+    the follower side, record) and fly a segment (a frame at every camera tick)."""
 
-    history: list[dict[str, Any]] = []
-    frames: list[tuple[float, float, float]] = []
-    scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
-    tau_first: float | None = None
-    tau_opt: float | None = None
+    def __init__(self, scene: Scene, gain: GainStrategy, make: Callable[[], FollowerPlanner],
+                 config: ScoutConfig, rng: np.random.Generator) -> None:
+        self.scene, self.config = scene, config
+        truth = scene.grid
+        self.timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
+                        "reference_s": 0.0}
+        t0 = time.perf_counter()
+        reference_follower = make()
+        self.optimal_cost = reference_follower.plan(truth, scene.start, scene.goal).cost
+        self.timings["reference_s"] = time.perf_counter() - t0
+        exact = reference_follower.capabilities.optimal
+        self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 1e-2)
+        self.c_min = config.c_min if config.c_min is not None else truth.c_min
+        self.c_max = config.c_max if config.c_max is not None else truth.c_max
+        self.partial = PartialMap(truth)
+        self.side = FollowerSide(self.partial, scene.start, scene.goal, make(), self.c_min,
+                                 self.c_max, config.switch_rule)
+        self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
+                                  config.tree)
+        self.planner = _Planner(self.tree, gain, self.partial, config.camera, scene.goal, rng,
+                                self.timings)
+        self.history: list[dict[str, Any]] = []
+        self.frames: list[tuple[float, float, float]] = []
+        self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
+        self.tau_first: float | None = None
+        self.tau_opt: float | None = None
+        self.verdict: Verdict | None = None
+        self.t = 0.0
+        self.pos = np.asarray(scene.start, dtype=np.float64)
 
-    def take_frame(t: float, x: float, y: float) -> Verdict | None:
-        nonlocal tau_first, tau_opt
+    def _window(self, x: float, y: float) -> tuple[int, int, int, int]:
+        t = self.scene.grid
+        return self.config.camera.window(x, y, t.origin, t.resolution, t.shape)
+
+    def take_frame(self, t: float, x: float, y: float) -> None:
+        """Observe from (x, y) at time t, update the follower side, record the bounds."""
         ts = time.perf_counter()
-        new = partial.reveal(*cam.window(x, y, truth.origin, truth.resolution, truth.shape))
-        timings["sensing_s"] += time.perf_counter() - ts
-        frames.append((t, x, y))
-        verdict = side.update(new)
-        ub = side.upper_bound
-        if tau_first is None and math.isfinite(ub):
-            tau_first = t
-        if tau_opt is None and math.isfinite(ub) and ub <= optimal_cost * (1.0 + rtol):
-            tau_opt = t
-        history.append({
+        new = self.partial.reveal(*self._window(x, y))
+        self.timings["sensing_s"] += time.perf_counter() - ts
+        self.frames.append((t, x, y))
+        self.verdict = self.side.update(new)
+        ub = self.side.upper_bound
+        if self.tau_first is None and math.isfinite(ub):
+            self.tau_first = t
+        if self.tau_opt is None and math.isfinite(ub) and ub <= self.optimal_cost * (1 + self.rtol):
+            self.tau_opt = t
+        opt = self.side.optimistic
+        self.history.append({
             "t": t,
-            "coverage": partial.coverage,
+            "coverage": self.partial.coverage,
             "ub": ub if math.isfinite(ub) else None,
-            "lb": side.lower_bound,
-            "optimistic_cost": side.optimistic.cost if side.optimistic.found else None,
-            "mode": side.mode.value,
+            "lb": self.side.lower_bound,
+            "optimistic_cost": opt.cost if opt.found else None,
+            "mode": self.side.mode.value,
         })
-        return verdict
 
-    t = 0.0
-    pos = np.asarray(scene.start, dtype=np.float64)
-    side.prepare(cam.window(*scene.start, truth.origin, truth.resolution, truth.shape))
-    verdict = take_frame(0.0, *scene.start)
-    next_frame = frame_dt  # frames run on a global clock at the camera's rate
-    while verdict is None and t < limit:
-        target = planner.step(side.optimistic_cells)
-        goal_pos = tree.pos[target].copy()
-        dist = float(np.hypot(*(goal_pos - pos)))
+    def fly(self, target: np.ndarray, next_frame: float, limit: float) -> float:
+        """Fly rest to rest to ``target``, taking a frame at every camera tick from
+        ``next_frame`` on; stop at a verdict or at ``limit``. Returns the next tick."""
+        motion, frame_dt = self.config.motion, 1.0 / self.config.camera.frame_rate
+        start, t0 = self.pos, self.t
+        dist = float(np.hypot(*(target - start)))
         duration = float(motion.flight_time(dist))
-        direction = (goal_pos - pos) / dist if dist > 0 else np.zeros(2)
-        end = min(t + duration, limit)
-        side.prepare(_sweep_window(cam, truth, pos, goal_pos))
-        frame_times = np.arange(next_frame, end + 1e-9, frame_dt)
-        for ft, sk in zip(frame_times, motion.progress(dist, frame_times - t), strict=True):
-            p = pos + direction * sk
-            scout_path.append((float(ft), float(p[0]), float(p[1])))
-            verdict = take_frame(float(ft), float(p[0]), float(p[1]))
-            if verdict is not None:
-                t, pos = float(ft), p
-                break
-        if verdict is not None:
-            break
-        if len(frame_times):
-            next_frame = float(frame_times[-1]) + frame_dt
-        if t + duration > limit:  # the budget ends mid-segment
-            pos = pos + direction * float(motion.progress(dist, np.array([limit - t]))[0])
-            t = limit
-            scout_path.append((t, float(pos[0]), float(pos[1])))
-            break
-        t += duration
-        pos = goal_pos
-        scout_path.append((t, float(pos[0]), float(pos[1])))
-        tree.reroot(target)
-        if progress is not None:
-            progress(t, partial.coverage, side.mode.value)
+        direction = (target - start) / dist if dist > 0 else np.zeros(2)
+        self.side.prepare(_sweep_window(self._window, start, target))
+        ticks = np.arange(next_frame, min(t0 + duration, limit) + 1e-9, frame_dt)
+        for tick, s in zip(ticks, motion.progress(dist, ticks - t0), strict=True):
+            p = start + direction * s
+            self.scout_path.append((float(tick), float(p[0]), float(p[1])))
+            self.take_frame(float(tick), float(p[0]), float(p[1]))
+            if self.verdict is not None:
+                self.t, self.pos = float(tick), p
+                return float(tick) + frame_dt
+        if t0 + duration > limit:  # the budget ends mid-segment
+            self.t = limit
+            self.pos = start + direction * float(motion.progress(dist, np.array([limit - t0]))[0])
+        else:
+            self.t, self.pos = t0 + duration, target
+        self.scout_path.append((self.t, float(self.pos[0]), float(self.pos[1])))
+        return float(ticks[-1]) + frame_dt if len(ticks) else next_frame
 
-    status = EpisodeStatus.BUDGET_EXHAUSTED
-    if verdict is Verdict.OPTIMAL:
-        status = EpisodeStatus.OPTIMAL
-    elif verdict is Verdict.INFEASIBLE:
-        status = EpisodeStatus.INFEASIBLE
-    tau_term = t if verdict is not None else None
-    timings["follower_s"] = side.plan_time
-    timings["optimistic_plans"] = float(side.n_optimistic_plans)
-    timings["feasible_plans"] = float(side.n_feasible_plans)
-    timings["lower_bound_hints"] = float(side.n_hints)
-    feasible = side.feasible
-    return EpisodeResult(
-        scene=scene.name,
-        method=method,
-        follower=follower_name,
-        seed=int(seed),
-        status=status,
-        tau_first=tau_first,
-        tau_opt=tau_opt,
-        tau_term=tau_term,
-        coverage=partial.coverage,
-        follower_cost=side.upper_bound,
-        optimal_cost=optimal_cost,
-        follower_path=feasible.path if feasible is not None else np.empty((0, 2)),
-        optimistic_path=side.optimistic.path,
-        scout_path=np.asarray(scout_path),
-        frames=np.asarray(frames),
-        history=history,
-        sim_time_s=t,
-        wall_time_s=time.perf_counter() - wall0,
-        timings=timings,
-        config={**config.to_dict(), "c_min": c_min, "c_max": c_max, "opt_rtol": rtol,
-                "budget": budget},
-    )
+    def run(self, limit: float, progress: Callable[[float, float, str], None] | None) -> None:
+        """The loop of Alg. 1 until a verdict or the time limit."""
+        self.side.prepare(self._window(*self.scene.start))
+        self.take_frame(0.0, *self.scene.start)
+        next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
+        while self.verdict is None and self.t < limit:
+            target = self.planner.step(self.side.optimistic_cells)
+            next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
+            if self.verdict is None and self.t < limit:
+                self.tree.reroot(target)
+                if progress is not None:
+                    progress(self.t, self.partial.coverage, self.side.mode.value)
+
+    def result(self, method: str, follower: str, seed: int, budget: float | None,
+               wall_time: float) -> EpisodeResult:
+        side = self.side
+        status = {Verdict.OPTIMAL: EpisodeStatus.OPTIMAL,
+                  Verdict.INFEASIBLE: EpisodeStatus.INFEASIBLE,
+                  None: EpisodeStatus.BUDGET_EXHAUSTED}[self.verdict]
+        timings = {**self.timings, "follower_s": side.plan_time,
+                   "optimistic_plans": float(side.n_optimistic_plans),
+                   "feasible_plans": float(side.n_feasible_plans),
+                   "lower_bound_hints": float(side.n_hints)}
+        feasible = side.feasible
+        return EpisodeResult(
+            scene=self.scene.name,
+            method=method,
+            follower=follower,
+            seed=seed,
+            status=status,
+            tau_first=self.tau_first,
+            tau_opt=self.tau_opt,
+            tau_term=self.t if self.verdict is not None else None,
+            coverage=self.partial.coverage,
+            follower_cost=side.upper_bound,
+            optimal_cost=self.optimal_cost,
+            follower_path=feasible.path if feasible is not None else np.empty((0, 2)),
+            optimistic_path=side.optimistic.path,
+            scout_path=np.asarray(self.scout_path),
+            frames=np.asarray(self.frames),
+            history=self.history,
+            sim_time_s=self.t,
+            wall_time_s=wall_time,
+            timings=timings,
+            config={**self.config.to_dict(), "c_min": self.c_min, "c_max": self.c_max,
+                    "opt_rtol": self.rtol, "budget": budget},
+        )
 
 
-def _sweep_window(cam: Camera, grid, a: np.ndarray, b: np.ndarray) -> tuple[int, int, int, int]:
+def _sweep_window(window: Callable[[float, float], tuple[int, int, int, int]],
+                  a: np.ndarray, b: np.ndarray) -> tuple[int, int, int, int]:
     """Bounding cell window of every footprint along the straight flight a -> b."""
-    wa = cam.window(float(a[0]), float(a[1]), grid.origin, grid.resolution, grid.shape)
-    wb = cam.window(float(b[0]), float(b[1]), grid.origin, grid.resolution, grid.shape)
+    wa = window(float(a[0]), float(a[1]))
+    wb = window(float(b[0]), float(b[1]))
     return (min(wa[0], wb[0]), max(wa[1], wb[1]), min(wa[2], wb[2]), max(wa[3], wb[3]))
 
 

@@ -37,9 +37,9 @@ class FollowerSide:
     ----------
     partial : PartialMap
     start, goal : (float, float)
-    optimistic_follower, feasible_follower : FollowerPlanner
-        Two instances of the same planner, so that each can reuse its own work between
-        calls (its maps change little from one update to the next).
+    follower : FollowerPlanner
+        Plans both problems; its maps change little from one update to the next, and a
+        follower that keeps work between calls (grid A*, PRM*) profits from that.
     c_min, c_max : float
         The a-priori bounds of the follower cost (the paper's C_F range).
     switch_rule : {"paper", "goal_seen"}
@@ -63,8 +63,7 @@ class FollowerSide:
     partial: PartialMap
     start: tuple[float, float]
     goal: tuple[float, float]
-    optimistic_follower: FollowerPlanner
-    feasible_follower: FollowerPlanner
+    follower: FollowerPlanner
     c_min: float
     c_max: float
     switch_rule: str = "paper"
@@ -101,9 +100,9 @@ class FollowerSide:
         return None
 
     # -- planning -----------------------------------------------------------------------
-    def _plan(self, follower: FollowerPlanner, grid) -> PlanResult:
+    def _plan(self, grid: GridMap) -> PlanResult:
         t0 = time.perf_counter()
-        res = follower.plan(grid, self.start, self.goal)
+        res = self.follower.plan(grid, self.start, self.goal)
         self.plan_time += time.perf_counter() - t0
         return res
 
@@ -117,7 +116,6 @@ class FollowerSide:
         rise as cells are revealed), so it is re-hinted only when the last search needed
         many expansions, i.e. when the revealed costs made the old bound loose.
         """
-        follower = self.optimistic_follower
         if self.mode is Mode.C_MAX:
             cost = np.where(self.partial.explored, self.partial.truth.cost, self.c_max)
             i0, i1, j0, j1 = window
@@ -125,13 +123,13 @@ class FollowerSide:
             sub[~self.partial.explored[i0:i1, j0:j1]] = self.c_min
             trav = ~self.partial.explored | self.partial.truth.traversable
             t = self.partial.truth
-            self._hint(follower, GridMap._trusted(cost, trav, t.resolution, t.origin))
+            self._hint(GridMap._trusted(cost, trav, t.resolution, t.origin))
         elif self._cmin_hint_stale():
-            self._hint(follower, self.partial.optimistic(self.c_min))
+            self._hint(self.partial.optimistic(self.c_min))
 
-    def _hint(self, follower: FollowerPlanner, grid: GridMap) -> None:
+    def _hint(self, grid: GridMap) -> None:
         t0 = time.perf_counter()
-        follower.hint_lower_bound(grid, self.goal)
+        self.follower.hint_lower_bound(grid, self.goal)
         self.plan_time += time.perf_counter() - t0
         self.n_hints += 1
         self._hinted_mode = self.mode
@@ -143,10 +141,10 @@ class FollowerSide:
         return expansions is not None and expansions > 20 * max(len(self.optimistic.path), 50)
 
     def _replan_optimistic(self) -> None:
-        self.optimistic = self._plan(self.optimistic_follower, self.partial.optimistic(self.c))
+        self.optimistic = self._plan(self.partial.optimistic(self.c))
         self.n_optimistic_plans += 1
         if self.optimistic.found:
-            self.optimistic_cells = self.optimistic_follower.support_cells(
+            self.optimistic_cells = self.follower.support_cells(
                 self.partial.truth, self.optimistic.path
             )
         else:
@@ -156,7 +154,7 @@ class FollowerSide:
         ex = self.partial.explored
         if not (ex[self._start_cell] and ex[self._goal_cell]):
             return  # no feasible path can exist yet
-        res = self._plan(self.feasible_follower, self.partial.feasible())
+        res = self._plan(self.partial.feasible())
         self.n_feasible_plans += 1
         # A sampling-based follower may return a worse path than it found before on a
         # smaller explored set; the old path stays feasible, so keep the better one.
@@ -213,7 +211,7 @@ class FollowerSide:
 
     def _switch_to_c_min(self) -> None:
         self.mode = Mode.C_MIN
-        self._hint(self.optimistic_follower, self.partial.optimistic(self.c_min))
+        self._hint(self.partial.optimistic(self.c_min))
         self._replan_optimistic()
 
     def true_cost(self, path: np.ndarray) -> float:
