@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Regenerate everything under results/ from the committed scripts and configs.
+# Needs ../shared/data beside the checkout. About 40 minutes on 2 cores.
+#   bash experiments/reproduce.sh            # all
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|bench
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=.venv/bin/python
+SP=.venv/bin/scoutplan
+MAPS=../shared/data/scouting-ipp-maps
+part=${1:-all}
+
+if [[ $part == all || $part == episodes ]]; then
+  mkdir -p results/episodes
+  for m in map_102 map_112 map_115 map_116 map_122; do
+    $SP run --scene paper:$m --maps-dir $MAPS --seed 0 -q \
+      --out results/episodes/$m.json --plot results/episodes/$m.png
+  done
+  $SP run --scene default --seed 0 -q --out results/episodes/default.json \
+    --plot results/episodes/default.png
+fi
+
+if [[ $part == all || $part == sweeps ]]; then
+  for cfg in paper_maps box followers_small; do
+    $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
+    $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
+  done
+fi
+
+if [[ $part == all || $part == bench ]]; then
+  $PY experiments/bench_grid_astar.py --out results/bench_grid_astar.txt
+  $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench_scout.txt
+  $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
+  $PY experiments/plot_convergence.py results/ompl_bench.json
+fi
