@@ -25,7 +25,9 @@ is searched corner to corner, cell [0, 0] to cell [H-1, W-1]:
 
 Also printed: a uniform-cost reference row (the octile heuristic is then nearly exact)
 and short queries (start and goal at most 20 cells apart on the 640x480 map), mean
-per query. Both methods compute the same optimum; the relative difference is printed.
+per query, with a fresh follower per query and with one follower reused (it keeps its
+search buffers, as the MCP object is reused). Both methods compute the same optimum;
+the relative difference is printed.
 """
 
 from __future__ import annotations
@@ -60,8 +62,10 @@ def make_cost(w: int, h: int, seed: int, kind: str = "random") -> np.ndarray:
     return np.random.default_rng(seed).uniform(1.0, 10.0, (h, w))
 
 
-def ours_query(m: GridMap, s: tuple[int, int], g: tuple[int, int]) -> float:
-    res = GridAStar().plan(m, m.cell_center(*s), m.cell_center(*g))
+def ours_query(
+    m: GridMap, s: tuple[int, int], g: tuple[int, int], follower: GridAStar | None = None
+) -> float:
+    res = (follower or GridAStar()).plan(m, m.cell_center(*s), m.cell_center(*g))
     return res.cost
 
 
@@ -196,6 +200,14 @@ def run(args: argparse.Namespace) -> list[str]:
     t0 = time.perf_counter()
     ours = [ours_query(m, s, g) for s, g in pairs]
     t_ours = (time.perf_counter() - t0) / len(pairs)
+    # One follower for all pairs, as the MCP object is reused: it keeps its search
+    # buffers; no answer carries over (every pair differs; no hints are given).
+    reused = GridAStar()
+    ours_query(m, *pairs[0], reused)
+    t0 = time.perf_counter()
+    ours_reused = [ours_query(m, s, g, reused) for s, g in pairs]
+    t_reused = (time.perf_counter() - t0) / len(pairs)
+    assert ours_reused == ours
     t0 = time.perf_counter()
     ref = [mcp_query(mcp, m.resolution, s, g) for s, g in pairs]
     t_mcp = (time.perf_counter() - t0) / len(pairs)
@@ -204,8 +216,10 @@ def run(args: argparse.Namespace) -> list[str]:
         "",
         f"short queries on 640 x 480 ({len(pairs)} pairs, at most 20 cells apart), mean per "
         "query:",
-        f"  ours {t_ours * 1e3:.3f} ms, MCP {t_mcp * 1e3:.3f} ms (MCP object reused), ratio "
-        f"{t_ours / t_mcp:.2f}, max rel. diff {diff:.1e}",
+        f"  ours {t_ours * 1e3:.3f} ms (fresh follower per query), "
+        f"{t_reused * 1e3:.3f} ms (one follower reused), MCP {t_mcp * 1e3:.3f} ms "
+        f"(MCP object reused); ratio fresh {t_ours / t_mcp:.2f}, reused "
+        f"{t_reused / t_mcp:.2f}; max rel. diff {diff:.1e}",
     ]
     if _MEMORY_METHODS - {"VmHWM"}:
         lines.append("memory: clear_refs unavailable; figures are ru_maxrss growth (lower bounds)")

@@ -86,29 +86,24 @@ def _pop(hk, hg, hn, pos, size, popped_mark):
 
 
 @numba.njit(cache=True)
-def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
-    """Best-first search from (si, sj). Stops when (gi, gj) is expanded; gi < 0 floods
-    every reachable cell (Dijkstra). The heuristic is ``hfield[i, j]`` when ``hfield`` is
-    non-empty (inf prunes the cell: the goal is unreachable from it), else the octile
-    distance times ``resolution * h_cost``. Works on a padded copy: index (i+1)*(W+2)+j+1.
+def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws):
+    """Best-first search from (si, sj) in the workspace ``ws`` (see :func:`new_workspace`,
+    all entries clear). Stops when (gi, gj) is expanded; gi < 0 floods every reachable
+    cell (Dijkstra). The heuristic is ``hfield[i, j]`` when ``hfield`` is non-empty (inf
+    prunes the cell: the goal is unreachable from it), else the octile distance times
+    ``resolution * h_cost``. Returns ``(expansions, number of touched cells)``; the
+    caller reads ``ws`` and then calls :func:`_clear`.
     """
+    pc, g, parent, pos, hk, hg, hn, touched = ws
     h, w = cost.shape
     W = w + 2
-    n = (h + 2) * W
-    pc = np.full(n, np.inf)
     for i in range(h):
         for j in range(w):
             pc[(i + 1) * W + j + 1] = cost[i, j]
     use_field = hfield.size > 0
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    pos = np.full(n, _NEW, dtype=np.int64)  # heap index, or _NEW / _CLOSED
     off = np.empty(8, dtype=np.int64)
     for k in range(8):
         off[k] = _DI[k] * W + _DJ[k]
-    hk = np.empty(n)  # heap keys f = g + h
-    hg = np.empty(n)  # tie-break: larger g first (deeper nodes end plateaus of equal f)
-    hn = np.empty(n, dtype=np.int64)  # heap nodes
     start = (si + 1) * W + sj + 1
     goal = (gi + 1) * W + gj + 1 if gi >= 0 else -1
     gI = gi + 1
@@ -122,6 +117,8 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
     hg[0] = 0.0
     hn[0] = start
     pos[start] = 0
+    touched[0] = start
+    n_touched = 1
     size = 1
     expansions = 0
     while size > 0:
@@ -160,13 +157,27 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield):
                     a = abs(ni - gI)
                     b = abs(nj - gJ)
                     f = ng + (hs * a + hd * b if a > b else hs * b + hd * a)
+                if g[nb] == np.inf:
+                    touched[n_touched] = nb
+                    n_touched += 1
                 g[nb] = ng
                 parent[nb] = node
                 if p == _NEW:
                     p = size
                     size += 1
                 _sift_up(hk, hg, hn, pos, p, f, ng, nb)
-    return g, parent, pos, expansions
+    return expansions, n_touched
+
+
+@numba.njit(cache=True)
+def _clear(ws, n_touched):
+    """Reset the cells a search touched, leaving ``ws`` clear for the next one."""
+    _, g, parent, pos, _, _, _, touched = ws
+    for k in range(n_touched):
+        x = touched[k]
+        g[x] = np.inf
+        parent[x] = -1
+        pos[x] = _NEW
 
 
 @numba.njit(cache=True)
@@ -180,6 +191,7 @@ def astar(
     resolution: float,
     h_cost: float,
     hfield: np.ndarray,
+    ws: tuple,
 ) -> tuple[float, np.ndarray, int]:
     """A* from cell (si, sj) to (gi, gj) on a cost grid (inf = blocked).
 
@@ -188,17 +200,21 @@ def astar(
     :func:`cost_to_go`); else ``resolution * h_cost * octile(cell, goal)`` with ``h_cost``
     at most the grid's smallest cost (c_min), admissible and consistent because every
     edge costs at least ``resolution * d * c_min``. ``h_cost = 0`` gives Dijkstra.
+    ``ws`` is a clear workspace from :func:`new_workspace` for this grid's shape; it is
+    clear again on return.
 
     Returns ``(cost, path cells (N, 2) as (i, j), expansions)``; cost is inf and the
     path empty when the goal is unreachable.
     """
-    g, parent, pos, expansions = _search(
-        cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield
+    expansions, n_touched = _search(
+        cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
     )
+    _, g, parent, pos, _, _, _, _ = ws
     W = cost.shape[1] + 2
     start = (si + 1) * W + sj + 1
     goal = (gi + 1) * W + gj + 1
     if pos[goal] != _CLOSED:
+        _clear(ws, n_touched)
         return np.inf, np.empty((0, 2), dtype=np.int64), expansions
     length = 1
     node = goal
@@ -211,7 +227,32 @@ def astar(
         cells[k, 0] = node // W - 1
         cells[k, 1] = node % W - 1
         node = parent[node]
-    return g[goal], cells, expansions
+    total = g[goal]
+    _clear(ws, n_touched)
+    return total, cells, expansions
+
+
+@numba.njit(cache=True)
+def new_workspace(h: int, w: int) -> tuple:
+    """Search buffers for an (h, w) grid, reusable across :func:`astar` calls.
+
+    ``(pc, g, parent, pos, hk, hg, hn, touched)`` on the padded index (i+1)*(w+2)+j+1:
+    the padded cost (border inf), distances (inf), parents (-1), heap positions (_NEW),
+    the heap's keys, tie-breaks and nodes, and the list of cells a search touched, which
+    it resets afterwards. Reusing them spares every query allocating and clearing a few
+    whole-map arrays, which dominated short queries.
+    """
+    n = (h + 2) * (w + 2)
+    return (
+        np.full(n, np.inf),
+        np.full(n, np.inf),
+        np.full(n, -1, dtype=np.int64),
+        np.full(n, _NEW, dtype=np.int64),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n, dtype=np.int64),
+        np.empty(n, dtype=np.int64),
+    )
 
 
 @numba.njit(cache=True)
@@ -225,9 +266,10 @@ def cost_to_go(
     this field is a consistent A* heuristic: every edge there costs at least as much, and
     every diagonal allowed there is allowed here.
     """
-    g, _, _, _ = _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0,
-                         np.empty((0, 0)))
     h, w = cost.shape
+    ws = new_workspace(h, w)
+    _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0, np.empty((0, 0)), ws)
+    g = ws[1]
     W = w + 2
     out = np.empty((h, w))
     for i in range(h):
@@ -245,9 +287,10 @@ def flood_from(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact cost from (si, sj) to every cell and the shortest-path parents (flat
     indices ``i*W + j``, -1 at the start and on unreached cells), both shape (H, W)."""
-    g, parent, _, _ = _search(cost, si, sj, -1, -1, corner_cutting, resolution, 0.0,
-                              np.empty((0, 0)))
     h, w = cost.shape
+    ws = new_workspace(h, w)
+    _search(cost, si, sj, -1, -1, corner_cutting, resolution, 0.0, np.empty((0, 0)), ws)
+    g, parent = ws[1], ws[2]
     W = w + 2
     dist = np.empty((h, w))
     par = np.full((h, w), -1, dtype=np.int64)

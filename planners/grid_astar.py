@@ -19,6 +19,7 @@ from ._grid_search import (
     decreased_cells,
     dominates,
     flood_from,
+    new_workspace,
     repair_decrease,
     walk_parents,
 )
@@ -79,6 +80,8 @@ class GridAStar(FollowerPlanner):
         self._tree: tuple[np.ndarray, _Key, np.ndarray, np.ndarray] | None = None
         # Cost arrays of the last few queries, to notice a decrease-only stream.
         self._recent: list[tuple[np.ndarray, _Key]] = []
+        # A* buffers for one grid shape (the padded border must match the shape).
+        self._workspace: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -135,10 +138,11 @@ class GridAStar(FollowerPlanner):
         # Start a tree only where a flood is cheap: most cells blocked, as on the scout's
         # feasible maps (unknown = blocked). A decrease near the start of a mostly open
         # map improves every cell behind it, so there a fresh A* is cheaper than repair.
-        if np.isfinite(cost).mean() > self._MAX_TREE_OPEN:
+        earlier = [base for base, cell in self._recent if cell == key]
+        if not earlier or np.isfinite(cost).mean() > self._MAX_TREE_OPEN:
             return None
-        for base, cell in self._recent:
-            if cell == key and self._decrease_only(base, cost) is not None:
+        for base in earlier:
+            if self._decrease_only(base, cost) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
                 self._tree = (cost, key, dist, parent)
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
@@ -174,9 +178,11 @@ class GridAStar(FollowerPlanner):
             info["graph_cost"] = float(dist[gi, gj])
             return grid.cells_to_world(walk_parents(parent, si, sj, gi, gj)), info
         field = self._heuristic(grid, (gi, gj))
+        if self._workspace is None or self._workspace[0] != grid.shape:
+            self._workspace = (grid.shape, new_workspace(*grid.shape))
         cost, cells, expansions = astar(
             grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution,
-            grid.c_min, field,
+            grid.c_min, field, self._workspace[1],
         )
         info = {"expansions": int(expansions), "graph_cost": float(cost),
                 "search": "astar", "heuristic": "field" if field.size else "octile"}

@@ -109,3 +109,25 @@ def test_feasible_stream_is_repaired_and_exact():
         if got.found:
             assert got.cost == pytest.approx(sp.path_cost(m, got.path), rel=1e-12)
     assert searches.count("repair") >= 20, searches
+
+
+def test_workspace_reuse_across_shapes_and_unreachable_goals():
+    """One instance, many maps: transposed shapes with the same padded size, blocked
+    goals, then the first map again; every answer equals a fresh instance's."""
+    rng = np.random.default_rng(3)
+    f = sp.make_follower("grid_astar")
+    maps = []
+    for shape in [(10, 20), (20, 10), (10, 20), (7, 7)]:
+        trav = rng.random(shape) > 0.3
+        trav[0, 0] = trav[-1, -1] = True
+        maps.append(sp.GridMap(rng.uniform(1, 4, shape), trav, resolution=0.5))
+    walled = np.ones((10, 20), bool)
+    walled[:, 10] = False
+    maps.append(sp.GridMap(np.ones((10, 20)), walled, resolution=0.5))
+    for m in maps + maps[::-1]:
+        s, g = m.cell_center(0, 0), m.cell_center(m.shape[0] - 1, m.shape[1] - 1)
+        got = f.plan(m, s, g)
+        ref = _fresh(m, s, g, False)
+        assert got.status == ref.status
+        assert got.cost == ref.cost
+        assert np.array_equal(got.path, ref.path)
