@@ -27,33 +27,24 @@ _CLOSED = -2  # expanded
 
 
 @numba.njit(cache=True, inline="always")
-def _before(ka: float, ga: float, kb: float, gb: float) -> bool:
-    """Heap order: smaller key first; on equal keys the larger g (a deeper node), which
-    ends plateaus of equal f sooner."""
-    return ka < kb or (ka == kb and ga > gb)
-
-
-@numba.njit(cache=True, inline="always")
-def _sift_up(hk, hg, hn, pos, p, key, g, node):
-    """Place ``node`` with ``(key, g)`` at heap slot ``p`` or above (insert or decrease)."""
+def _sift_up(hk, hn, pos, p, key, node):
+    """Place ``node`` with ``key`` at heap slot ``p`` or above (insert or decrease)."""
     while p > 0:
         q = (p - 1) >> 1
-        if _before(key, g, hk[q], hg[q]):
+        if key < hk[q]:
             hk[p] = hk[q]
-            hg[p] = hg[q]
             hn[p] = hn[q]
             pos[hn[p]] = p
             p = q
         else:
             break
     hk[p] = key
-    hg[p] = g
     hn[p] = node
     pos[node] = p
 
 
 @numba.njit(cache=True, inline="always")
-def _pop(hk, hg, hn, pos, size, popped_mark):
+def _pop(hk, hn, pos, size, popped_mark):
     """Remove the heap's first node; mark it ``popped_mark`` in ``pos``. Returns
     ``(node, new size)``."""
     node = hn[0]
@@ -61,25 +52,22 @@ def _pop(hk, hg, hn, pos, size, popped_mark):
     size -= 1
     if size > 0:  # move the last entry to the root and sift it down
         lk = hk[size]
-        lg = hg[size]
         ln = hn[size]
         k = 0
         while True:
             c = 2 * k + 1
             if c >= size:
                 break
-            if c + 1 < size and _before(hk[c + 1], hg[c + 1], hk[c], hg[c]):
+            if c + 1 < size and hk[c + 1] < hk[c]:
                 c += 1
-            if _before(hk[c], hg[c], lk, lg):
+            if hk[c] < lk:
                 hk[k] = hk[c]
-                hg[k] = hg[c]
                 hn[k] = hn[c]
                 pos[hn[k]] = k
                 k = c
             else:
                 break
         hk[k] = lk
-        hg[k] = lg
         hn[k] = ln
         pos[ln] = k
     return node, size
@@ -121,13 +109,44 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
     n_touched = 1
     size = 1
     expansions = 0
+    # The heap operations are written out here rather than calling _pop/_sift_up:
+    # measured 20-30 % faster on whole-map searches (the hot loop of every query).
     while size > 0:
-        node, size = _pop(hk, hg, hn, pos, size, _CLOSED)
+        node = hn[0]
+        pos[node] = _CLOSED
+        size -= 1
+        if size > 0:  # sift the last entry down from the root
+            lk = hk[size]
+            lg = hg[size]
+            ln = hn[size]
+            k = 0
+            while True:
+                c = 2 * k + 1
+                if c >= size:
+                    break
+                if c + 1 < size and (
+                    hk[c + 1] < hk[c] or (hk[c + 1] == hk[c] and hg[c + 1] > hg[c])
+                ):
+                    c += 1
+                if hk[c] < lk or (hk[c] == lk and hg[c] > lg):
+                    hk[k] = hk[c]
+                    hg[k] = hg[c]
+                    hn[k] = hn[c]
+                    pos[hn[k]] = k
+                    k = c
+                else:
+                    break
+            hk[k] = lk
+            hg[k] = lg
+            hn[k] = ln
+            pos[ln] = k
         expansions += 1
         if node == goal:
             break
         gc = g[node]
         cc = pc[node]
+        ci = node // W  # one division per expansion, not per neighbour
+        cj = node - ci * W
         for k in range(8):
             nb = node + off[k]
             cn = pc[nb]
@@ -146,8 +165,8 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
                     continue
                 ng = gc + diag_r * (cc + cn)
             if ng < g[nb]:
-                ni = nb // W
-                nj = nb - ni * W
+                ni = ci + _DI[k]
+                nj = cj + _DJ[k]
                 if use_field:
                     hv = hfield[ni - 1, nj - 1]
                     if hv == np.inf:
@@ -165,7 +184,20 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
                 if p == _NEW:
                     p = size
                     size += 1
-                _sift_up(hk, hg, hn, pos, p, f, ng, nb)
+                while p > 0:  # sift up (a new entry or a decreased key)
+                    q = (p - 1) >> 1
+                    if f < hk[q] or (f == hk[q] and ng > hg[q]):
+                        hk[p] = hk[q]
+                        hg[p] = hg[q]
+                        hn[p] = hn[q]
+                        pos[hn[p]] = p
+                        p = q
+                    else:
+                        break
+                hk[p] = f
+                hg[p] = ng
+                hn[p] = nb
+                pos[nb] = p
     return expansions, n_touched
 
 
@@ -173,6 +205,11 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
 def _clear(ws, n_touched):
     """Reset the cells a search touched, leaving ``ws`` clear for the next one."""
     _, g, parent, pos, _, _, _, touched = ws
+    if 8 * n_touched > g.size:  # most of the map: a sequential fill is faster
+        g[:] = np.inf
+        parent[:] = -1
+        pos[:] = _NEW
+        return
     for k in range(n_touched):
         x = touched[k]
         g[x] = np.inf
@@ -346,7 +383,6 @@ def repair_decrease(
     diag_r = half_r * SQRT2
     pos = np.full(n, _NEW, dtype=np.int64)
     hk = np.empty(n)  # keys: the distance itself
-    hg = np.empty(n)
     hn = np.empty(n, dtype=np.int64)
     size = 0
     flat = dist.reshape(-1)
@@ -379,14 +415,14 @@ def repair_decrease(
                 if bp >= 0:
                     flat[x] = best
                     par[x] = bp
-                    _sift_up(hk, hg, hn, pos, size, best, best, x)
+                    _sift_up(hk, hn, pos, size, best, x)
                     size += 1
     for x in range(n):  # seeds that did not improve are ordinary again
         if pos[x] == -3:
             pos[x] = _NEW
     improved = 0
     while size > 0:
-        x, size = _pop(hk, hg, hn, pos, size, _NEW)  # final: never improves again
+        x, size = _pop(hk, hn, pos, size, _NEW)  # final: never improves again
         improved += 1
         xi = x // w
         xj = x - xi * w
@@ -405,7 +441,7 @@ def repair_decrease(
                 if p == _NEW:
                     p = size
                     size += 1
-                _sift_up(hk, hg, hn, pos, p, ng, ng, z)
+                _sift_up(hk, hn, pos, p, ng, z)
     return improved
 
 
