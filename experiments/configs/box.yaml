@@ -7,3 +7,5 @@ followers:
   astar: {plugin: grid_astar}
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 budget: 1500
+# Sweep figures need only each run's history: leave paths and frames out of the files.
+arrays: false

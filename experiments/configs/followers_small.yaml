@@ -8,3 +8,5 @@ followers:
   prm_3s: {plugin: ompl_prmstar, time_limit: 3.0}
 seeds: [0, 1, 2]
 budget: 1500
+# Sweep figures need only each run's history: leave paths and frames out of the files.
+arrays: false

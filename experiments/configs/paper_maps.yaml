@@ -8,3 +8,5 @@ followers:
   astar: {plugin: grid_astar}
 seeds: [0, 1, 2, 3, 4]
 budget: 1500
+# Sweep figures need only each run's history: leave paths and frames out of the files.
+arrays: false
