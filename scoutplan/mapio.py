@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from .errors import MapError
-from .maps import GridMap
+from .maps import GridMap, check_resolution
 
 __all__ = [
     "AUTHORS_NATIVE_RESOLUTION",
@@ -137,15 +137,7 @@ def _number(path: Path, data: Mapping[str, Any], key: str, default: Any = None) 
 
 
 def _resolution_override(resolution: float | None) -> float | None:
-    if resolution is None:
-        return None
-    try:
-        r = float(resolution)
-    except (TypeError, ValueError):
-        raise MapError(f"resolution must be a number, got {resolution!r}") from None
-    if not (math.isfinite(r) and r > 0):
-        raise MapError(f"resolution must be finite and > 0, got {resolution!r}")
-    return r
+    return None if resolution is None else check_resolution(resolution)
 
 
 # -- the authors' label PNGs --------------------------------------------------------------

@@ -23,6 +23,17 @@ __all__ = ["GridMap", "path_cells", "path_cost"]
 _BORDER_EPS = 1e-9
 
 
+def check_resolution(resolution: Any) -> float:
+    """``resolution`` as a float, or :class:`MapError` if it is not a finite number > 0."""
+    try:
+        r = float(resolution)
+    except (TypeError, ValueError):
+        raise MapError(f"resolution must be a number, got {resolution!r}") from None
+    if not (math.isfinite(r) and r > 0):
+        raise MapError(f"resolution must be finite and > 0, got {resolution!r}")
+    return r
+
+
 class GridMap:
     """A 2D grid of follower costs with a traversability mask.
 
@@ -89,12 +100,7 @@ class GridMap:
                 f"cost must be finite and > 0 on traversable cells; cell [{i}, {j}] has "
                 f"{float(c[i, j])!r} ({int(bad.sum())} such cells)"
             )
-        try:
-            r = float(resolution)
-        except (TypeError, ValueError):
-            raise MapError(f"resolution must be a number, got {resolution!r}") from None
-        if not (math.isfinite(r) and r > 0):
-            raise MapError(f"resolution must be finite and > 0, got {resolution!r}")
+        r = check_resolution(resolution)
         try:
             ox, oy = (float(v) for v in origin)
         except (TypeError, ValueError):
