@@ -64,6 +64,7 @@ class GridAStar(FollowerPlanner):
     """
 
     name = "grid_astar"
+    options_class = GridAStarOptions
     capabilities = Capabilities(
         optimal=True, complete=True, deterministic=True, reuses_work=True
     )

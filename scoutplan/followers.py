@@ -12,6 +12,7 @@ import abc
 import difflib
 import enum
 import importlib
+import inspect
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -120,6 +121,9 @@ class FollowerPlanner(abc.ABC):
 
     name: ClassVar[str] = "follower"
     capabilities: ClassVar[Capabilities]
+    options_class: ClassVar[type | None] = None
+    """Optional frozen dataclass of the planner's options; :func:`make_follower` checks
+    option names against its fields (with a "did you mean")."""
 
     def plan(
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
@@ -256,6 +260,29 @@ def _resolve(name: str) -> Factory:
     return factory
 
 
+def _check_option_names(name: str, factory: Factory, options: dict[str, Any]) -> None:
+    """Name an unknown option (with a suggestion) before the factory's own TypeError."""
+    fields = getattr(getattr(factory, "options_class", None), "__dataclass_fields__", None)
+    if fields is not None:
+        known = list(fields)
+    else:
+        try:
+            params = inspect.signature(factory).parameters
+        except (TypeError, ValueError):  # not introspectable: leave it to the factory
+            return
+        if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+            return
+        known = [k for k, p in params.items() if p.kind is not inspect.Parameter.VAR_POSITIONAL]
+    for key in options:
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise PlanningError(
+                f"unknown option {key!r} for follower {name!r}{hint} "
+                f"(options: {', '.join(known) or 'none'})"
+            )
+
+
 def make_follower(name: str, **options: Any) -> FollowerPlanner:
     """Build the follower registered as ``name`` with its options.
 
@@ -273,6 +300,7 @@ def make_follower(name: str, **options: Any) -> FollowerPlanner:
     True
     """
     factory = _resolve(name)
+    _check_option_names(name, factory, options)
     try:
         follower = factory(**options)
     except TypeError as e:

@@ -74,7 +74,8 @@ def test_typo_gets_a_did_you_mean():
 @pytest.mark.parametrize(
     ("options", "needle"),
     [
-        ({"corner_cuting": True}, "bad options for follower 'grid_astar'"),
+        ({"corner_cuting": True}, "unknown option 'corner_cuting' for follower 'grid_astar'; "
+         "did you mean 'corner_cutting'"),
         ({"corner_cutting": "yes"}, "corner_cutting must be True or False"),
         ({"corner_cutting": 1}, "corner_cutting must be True or False"),
     ],
@@ -193,3 +194,8 @@ def test_entry_point_from_an_installed_distribution(tmp_path, monkeypatch):
     f = make_follower("plugin_straight", bend=2.0)
     assert type(f).__name__ == "Straight" and f.bend == 2.0
     monkeypatch.delitem(sys.modules, pkg, raising=False)
+
+
+def test_unknown_option_of_an_ompl_follower_names_the_closest():
+    with pytest.raises(PlanningError, match="did you mean 'time_limit'"):
+        make_follower("ompl_rrtstar", time_limt=1.0)
