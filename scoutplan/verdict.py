@@ -75,7 +75,7 @@ class FollowerSide:
     n_feasible_plans: int = 0
     n_hints: int = 0
     plan_time: float = 0.0
-    _hinted_mode: Mode | None = None
+    _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         truth = self.partial.truth
