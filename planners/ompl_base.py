@@ -692,6 +692,13 @@ class _Zygote:
                 self.proc.wait(5)
         shutil.rmtree(self.dir, ignore_errors=True)
 
+    def _abandon(self, pid: int) -> None:
+        """Kill a worker whose answer will not come, and drop this zygote with it."""
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+        self.close()
+        _drop_zygote(self)
+
     def run(self, target: str, args: tuple[Any, ...], timeout: float) -> GuardOutcome:
         t0 = time.perf_counter()
         self.jobs += 1
@@ -709,10 +716,7 @@ class _Zygote:
         except TimeoutError:
             # The worker outlived its own SIGALRM deadline: kill it ourselves and drop the
             # zygote (its stream may be in any state).
-            with contextlib.suppress(OSError):
-                os.kill(pid, signal.SIGKILL)
-            self.close()
-            _drop_zygote(self)
+            self._abandon(pid)
             return GuardOutcome(
                 "timeout",
                 detail=f"killed after {timeout + _GUARD_GRACE:.3g} s",
@@ -720,10 +724,7 @@ class _Zygote:
                 seconds=time.perf_counter() - t0,
             )
         except (EOFError, OSError) as e:
-            with contextlib.suppress(OSError):
-                os.kill(pid, signal.SIGKILL)
-            self.close()
-            _drop_zygote(self)
+            self._abandon(pid)
             return GuardOutcome(
                 "crash",
                 detail=f"the OMPL worker process died ({e!r})",
@@ -731,10 +732,7 @@ class _Zygote:
             )
         except BaseException:
             # KeyboardInterrupt and friends: do not leave the worker running.
-            with contextlib.suppress(OSError):
-                os.kill(pid, signal.SIGKILL)
-            self.close()
-            _drop_zygote(self)
+            self._abandon(pid)
             raise
         status = msg[2]
         log = _read_log(result_path)
