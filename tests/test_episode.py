@@ -113,8 +113,10 @@ def test_open_box_is_optimal(paper_runs):
     assert res.status is EpisodeStatus.OPTIMAL
 
 
-@pytest.mark.xfail(reason="open-box coverage: mean 0.33 (0.25-0.38) over seeds 0-5; <= 0.30 asked",
-                   strict=False)
+@pytest.mark.xfail(
+    reason="open-box coverage: mean 0.338 (0.253-0.388) over seeds 0-9; <= 0.30 asked",
+    strict=False,
+)
 def test_open_box_coverage(paper_runs):
     _, res = paper_runs["map_115"]
     assert res.coverage <= 0.30
