@@ -334,7 +334,14 @@ class _Episode:
         ub = self.side.upper_bound
         if self.tau_first is None and math.isfinite(ub):
             self.tau_first = t
-        if self.tau_opt is None and math.isfinite(ub) and ub <= self.optimal_cost * (1 + self.rtol):
+        if (
+            self.tau_opt is None
+            and math.isfinite(ub)
+            # An incomplete follower may miss the full-map path: then there is no optimum
+            # to compare with, and tau_opt stays None.
+            and math.isfinite(self.optimal_cost)
+            and ub <= self.optimal_cost * (1 + self.rtol)
+        ):
             self.tau_opt = t
         opt = self.side.optimistic
         self.history.append({
@@ -353,6 +360,10 @@ class _Episode:
         start, t0 = self.pos, self.t
         dist = float(np.hypot(*(target - start)))
         duration = float(motion.flight_time(dist))
+        if t0 + duration < next_frame:
+            # A flight too short to reach the next camera tick (a target at or next to
+            # the scout): hover until the tick, so that time passes and a frame is taken.
+            duration = next_frame - t0
         direction = (target - start) / dist if dist > 0 else np.zeros(2)
         self.side.prepare(_sweep_window(self._window, start, target))
         ticks = np.arange(next_frame, min(t0 + duration, limit) + 1e-9, frame_dt)
@@ -376,7 +387,9 @@ class _Episode:
         self.side.prepare(self._window(*self.scene.start))
         self.take_frame(0.0, *self.scene.start)
         next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
-        while self.verdict is None and self.t < limit:
+        # With everything seen there is nothing left to learn: only an incomplete
+        # follower that keeps finding no path gets here without a verdict.
+        while self.verdict is None and self.t < limit and self.partial.coverage < 1.0:
             target = self.planner.step(self.side.optimistic_cells)
             next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
             if self.verdict is None and self.t < limit:

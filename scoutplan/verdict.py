@@ -9,6 +9,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
@@ -76,6 +77,7 @@ class FollowerSide:
     n_hints: int = 0
     plan_time: float = 0.0
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
+    _stale: bool = field(default=False, init=False, repr=False)
 
     def __post_init__(self) -> None:
         truth = self.partial.truth
@@ -141,14 +143,27 @@ class FollowerSide:
         return expansions is not None and expansions > 20 * max(len(self.optimistic.path), 50)
 
     def _replan_optimistic(self) -> None:
-        self.optimistic = self._plan(self.partial.optimistic(self.c))
+        grid = self.partial.optimistic(self.c)
+        res = self._plan(grid)
         self.n_optimistic_plans += 1
-        if self.optimistic.found:
-            self.optimistic_cells = self.follower.support_cells(
-                self.partial.truth, self.optimistic.path
-            )
-        else:
+        self._stale = False
+        if res.found:
+            self.optimistic = res
+            self.optimistic_cells = self.follower.support_cells(self.partial.truth, res.path)
+        elif self.follower.capabilities.complete or _disconnected(
+            grid.traversable, self._start_cell, self._goal_cell
+        ):
+            # Proven: a complete follower found none, or no chain of traversable cells
+            # (8-connected, corners allowed: a superset of every follower's moves) joins
+            # start and goal. Either way no path can exist (Prop. 2).
+            self.optimistic = res
             self.optimistic_cells = np.empty(0, np.int64)
+        else:
+            # An incomplete follower (RRT*, PRM*) missed a path that may exist: not a
+            # proof. Keep the last path to guide the scout, and re-plan next time.
+            self._stale = True
+            if self.optimistic is None:
+                self.optimistic = res
 
     def _replan_feasible(self) -> None:
         ex = self.partial.explored
@@ -184,11 +199,13 @@ class FollowerSide:
 
         Follows Alg. 1: no optimistic path -> INFEASIBLE (Prop. 2); the optimistic path
         lies in explored space -> switch c_max to c_min, or OPTIMAL (Cor. 1) in c_min mode.
+        A follower that is not complete proves nothing by NOT_FOUND: INFEASIBLE then needs
+        start and goal to be disconnected on the optimistic map.
         """
         truth = self.partial.truth
         if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
             self._replan_feasible()
-        if self._optimistic_may_change(new_cells):
+        if self._stale or self._optimistic_may_change(new_cells):
             self._replan_optimistic()
         if (
             self.mode is Mode.C_MAX
@@ -197,6 +214,8 @@ class FollowerSide:
         ):
             self._switch_to_c_min()
         while True:
+            if self._stale:
+                return None  # the path at hand is from an older map: it proves nothing
             if not self.optimistic.found:
                 return Verdict.INFEASIBLE
             if not self.partial.explored.reshape(-1)[self.optimistic_cells].all():
@@ -217,3 +236,9 @@ class FollowerSide:
     def true_cost(self, path: np.ndarray) -> float:
         """Cost of a path on the true map."""
         return path_cost(self.partial.truth, path)
+
+
+def _disconnected(traversable: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:
+    """True if no 8-connected chain of traversable cells joins cells ``a`` and ``b``."""
+    labels, _ = ndimage.label(traversable, structure=np.ones((3, 3), dtype=bool))
+    return labels[a] == 0 or labels[a] != labels[b]

@@ -227,3 +227,63 @@ def test_bad_episode_input(kwargs, message):
     scene = sp.load_scene("mars:4?size=160x120")
     with pytest.raises(ValueError, match=message):
         sp.scout(scene, **kwargs)
+
+
+# -- a follower that is not complete ------------------------------------------------------
+class _Flaky(sp.FollowerPlanner):
+    """Grid A* that, like a sampling planner on a short budget, sometimes finds nothing."""
+
+    name = "flaky_astar"
+    capabilities = sp.Capabilities(optimal=True, complete=False, deterministic=False)
+
+    def __init__(self, seed: int = 0, miss: float = 0.4) -> None:
+        # Corner cutting on: the follower's moves are then exactly the 8-connected
+        # chains the verdict's own connectivity proof looks at.
+        self.inner = sp.make_follower("grid_astar", corner_cutting=True)
+        self.rng = np.random.default_rng(seed)
+        self.miss = miss
+
+    def _plan(self, grid, start, goal):
+        if self.rng.random() < self.miss:
+            return None, {"reason": "budget exhausted"}
+        res = self.inner.plan(grid, start, goal)
+        return (res.path if res.found else None), dict(res.info)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_scenes())
+def test_an_incomplete_followers_misses_never_prove_infeasibility(case):
+    scene, opts, seed, rule = case
+    res = sp.scout(scene, follower=_Flaky(seed), seed=seed, switch_rule=rule, **opts)
+    ref = reference_optimum(scene.grid, scene.start, scene.goal, corner_cutting=True)
+    if math.isinf(ref):
+        assert res.status is EpisodeStatus.INFEASIBLE
+    else:
+        assert res.status is EpisodeStatus.OPTIMAL
+        assert res.follower_cost == pytest.approx(ref, rel=1e-9)
+
+
+def test_an_incomplete_follower_on_a_diagonal_squeeze_stops_unproven():
+    """Start and goal joined only through a corner: a follower that may not cut corners
+    and is not complete cannot prove infeasibility; the episode ends when all is seen."""
+    trav = np.ones((12, 12), bool)
+    trav[6, :] = False
+    trav[:, 6] = False
+    trav[5, 5] = trav[6, 6] = True  # ... except one diagonal squeeze
+    trav[5, 6] = trav[6, 5] = False
+    grid = sp.GridMap(np.ones((12, 12)), trav, resolution=1.0)
+    scene = sp.Scene("squeeze", grid, grid.cell_center(0, 0), grid.cell_center(11, 11))
+
+    class NoCornerFlaky(_Flaky):
+        def __init__(self) -> None:
+            super().__init__(miss=0.0)
+            self.inner = sp.make_follower("grid_astar", corner_cutting=False)
+
+    res = sp.scout(scene, follower=NoCornerFlaky(), seed=0, altitude=2.0,
+                   extension_range=4.0, rewire_range=4.5, min_node_distance=1.0)
+    assert res.status is EpisodeStatus.BUDGET_EXHAUSTED
+    assert res.coverage == 1.0
+    # A complete follower proves it at once it has seen enough.
+    res = sp.scout(scene, seed=0, altitude=2.0, extension_range=4.0, rewire_range=4.5,
+                   min_node_distance=1.0)
+    assert res.status is EpisodeStatus.INFEASIBLE

@@ -223,6 +223,10 @@ class ViewpointTree:
             return 0
         t = self.flight_time(d[cand])
         new_cost = self.acc_cost[v] + t
+        keep = new_cost > 0  # a node on the root's own spot has no route to improve
+        cand, t, new_cost = cand[keep], t[keep], new_cost[keep]
+        if cand.size == 0:
+            return 0
         new_val = (self.acc_gain[v] + self.gain[cand]) / new_cost
         old_cost = self.acc_cost[cand]
         old_val = np.divide(self.acc_gain[cand], old_cost, out=np.zeros(cand.size),
