@@ -11,7 +11,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -41,34 +41,27 @@ def _err(line: str) -> None:
     sys.stderr.flush()
 
 
-def _seed(text: str) -> int:
+def _number(text: str, convert: type, ok: Callable[[Any], bool], expected: str) -> Any:
+    """``convert(text)`` if ``ok`` of it, else an argparse error naming what was expected."""
     try:
-        v = int(text)
+        v = convert(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"seed must be an integer >= 0, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"seed must be an integer >= 0, got {text!r}")
+        v = None
+    if v is None or not ok(v):
+        raise argparse.ArgumentTypeError(f"{expected}, got {text!r}")
     return v
+
+
+def _seed(text: str) -> int:
+    return _number(text, int, lambda v: v >= 0, "seed must be an integer >= 0")
 
 
 def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
-    return v
+    return _number(text, float, lambda v: math.isfinite(v) and v > 0, "expected seconds > 0")
 
 
 def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return v
+    return _number(text, int, lambda v: v >= 1, "expected an integer >= 1")
 
 
 def _key_value(text: str) -> tuple[str, Any]:
