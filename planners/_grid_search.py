@@ -302,17 +302,132 @@ def cost_to_go(
     gives it. On any map whose costs are elementwise >= ``cost`` (blocked cells included)
     this field is a consistent A* heuristic: every edge there costs at least as much, and
     every diagonal allowed there is allowed here.
+
+    The flood runs on a bucket queue (:func:`_bucket_flood`) when the cost range allows,
+    else on the binary heap; both give the same field to the last bit (see there).
     """
     h, w = cost.shape
+    out = np.empty((h, w))
+    if _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
+        return out
     ws = new_workspace(h, w)
     _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0, np.empty((0, 0)), ws)
     g = ws[1]
     W = w + 2
-    out = np.empty((h, w))
     for i in range(h):
         for j in range(w):
             out[i, j] = g[(i + 1) * W + j + 1]
     return out
+
+
+_MAX_BUCKETS = 1 << 12  # beyond this cost ratio the heap flood is the cheaper one
+
+
+@numba.njit(cache=True)
+def _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
+    """Dijkstra distances from (gi, gj) into ``out`` (H, W) with a bucket queue (Dial).
+
+    Buckets are ``width`` = half the smallest edge cost wide, so a node in the lowest
+    non-empty bucket can be improved by no other unsettled node (that would add an
+    edge of at least two bucket widths): it is final when taken, in any order within
+    its bucket. Every settled distance is then ``min`` over its neighbours ``m`` of
+    ``d[m] + edge`` in the same floating-point expression as the heap search, and with
+    positive edges that fixed point is unique: the field equals the heap flood's bit
+    for bit, at O(1) per queue operation instead of O(log frontier). The buckets are
+    circular (an edge spans fewer than ``k`` of them) and each is an intrusive doubly
+    linked list, so a decrease moves a node in O(1) without stale entries.
+
+    Returns False, leaving ``out`` undefined, when the cost range would need more than
+    ``_MAX_BUCKETS`` buckets (then the heap is cheaper).
+    """
+    h, w = cost.shape
+    W = w + 2
+    n = (h + 2) * W
+    lo = np.inf
+    hi = 0.0
+    for i in range(h):
+        for j in range(w):
+            c = cost[i, j]
+            if c != np.inf:
+                lo = min(lo, c)
+                hi = max(hi, c)
+    half_r = 0.5 * resolution
+    diag_r = half_r * SQRT2
+    width = 0.5 * resolution * lo  # the smallest edge, r * (c + c) / 2, is 2 widths
+    k = int(diag_r * 2.0 * hi / width) + 3  # buckets an edge can span, plus slack
+    if k > _MAX_BUCKETS:
+        return False
+    pc = np.full(n, np.inf)
+    for i in range(h):
+        for j in range(w):
+            pc[(i + 1) * W + j + 1] = cost[i, j]
+    d = np.full(n, np.inf)
+    state = np.zeros(n, dtype=np.int8)  # 0 new, 1 queued, 2 settled
+    nxt = np.empty(n, dtype=np.int32)
+    prv = np.empty(n, dtype=np.int32)
+    head = np.full(k, -1, dtype=np.int32)
+    off = np.empty(8, dtype=np.int64)
+    for q in range(8):
+        off[q] = _DI[q] * W + _DJ[q]
+    src = (gi + 1) * W + gj + 1
+    d[src] = 0.0
+    head[0] = src
+    nxt[src] = -1
+    prv[src] = -1
+    state[src] = 1
+    queued = 1
+    b = 0  # absolute index of the bucket being emptied
+    while queued > 0:
+        slot = b % k
+        x = head[slot]
+        if x < 0:
+            b += 1
+            continue
+        head[slot] = nxt[x]  # pop the list's first node: it is final
+        if nxt[x] >= 0:
+            prv[nxt[x]] = -1
+        state[x] = 2
+        queued -= 1
+        gx = d[x]
+        cx = pc[x]
+        for q in range(8):
+            y = x + off[q]
+            cy = pc[y]
+            if cy == np.inf or state[y] == 2:
+                continue
+            if q < 4:
+                ng = gx + half_r * (cx + cy)
+            else:
+                if not corner_cutting and (
+                    pc[y - _DI[q] * W] == np.inf or pc[x + _DI[q] * W] == np.inf
+                ):
+                    continue
+                ng = gx + diag_r * (cx + cy)
+            if ng < d[y]:
+                if state[y] == 1:  # unlink from its old bucket
+                    p = prv[y]
+                    nx = nxt[y]
+                    if p >= 0:
+                        nxt[p] = nx
+                    else:
+                        head[int(d[y] / width) % k] = nx
+                    if nx >= 0:
+                        prv[nx] = p
+                else:
+                    state[y] = 1
+                    queued += 1
+                d[y] = ng
+                s = int(ng / width) % k
+                nx = head[s]
+                nxt[y] = nx
+                prv[y] = -1
+                if nx >= 0:
+                    prv[nx] = y
+                head[s] = y
+    for i in range(h):
+        for j in range(w):
+            out[i, j] = d[(i + 1) * W + j + 1]
+    return True
 
 
 NO_FIELD = np.empty((0, 0))

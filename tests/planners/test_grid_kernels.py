@@ -1,0 +1,48 @@
+"""The compiled kernels that replace a slower equivalent must give the *same* numbers
+(bit for bit), so that grid A* answers, and with them whole episodes, do not change."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planners import _grid_search as gs
+
+
+def _heap_flood(cost: np.ndarray, gi: int, gj: int, cc: bool, r: float) -> np.ndarray:
+    """The reference: Dijkstra on the decrease-key heap of the A* search."""
+    h, w = cost.shape
+    ws = gs.new_workspace(h, w)
+    gs._search(cost, gi, gj, -1, -1, cc, r, 0.0, np.empty((0, 0)), ws)
+    return ws[1].reshape(h + 2, w + 2)[1:-1, 1:-1].copy()
+
+
+@st.composite
+def cost_maps(draw):
+    """A random cost map with blocked cells and a free goal cell."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
+    h, w = draw(st.integers(1, 30)), draw(st.integers(1, 30))
+    cost = rng.uniform(1.0, draw(st.sampled_from([1.0, 1.0001, 4.0, 60.0])), (h, w))
+    if draw(st.booleans()):
+        cost = np.round(cost)  # many equal costs: many equal-cost paths
+    cost[rng.random((h, w)) < draw(st.sampled_from([0.0, 0.2, 0.45]))] = np.inf
+    gi, gj = int(rng.integers(0, h)), int(rng.integers(0, w))
+    cost[gi, gj] = 1.5
+    return cost, gi, gj, draw(st.booleans()), draw(st.sampled_from([0.5, 1.0, 0.37]))
+
+
+@settings(max_examples=150, deadline=None)
+@given(cost_maps())
+def test_bucket_flood_equals_heap_flood_bit_for_bit(case):
+    cost, gi, gj, cc, r = case
+    assert np.array_equal(gs.cost_to_go(cost, gi, gj, cc, r), _heap_flood(cost, gi, gj, cc, r))
+
+
+def test_bucket_flood_declines_a_huge_cost_range():
+    cost = np.ones((3, 3))
+    cost[0, 0] = 1e6
+    out = np.empty((3, 3))
+    assert not gs._bucket_flood(cost, 1, 1, False, 1.0, out)
+    want = _heap_flood(cost, 1, 1, False, 1.0)
+    assert np.array_equal(gs.cost_to_go(cost, 1, 1, False, 1.0), want)
