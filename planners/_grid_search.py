@@ -25,6 +25,8 @@ _DJ = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
 _NEW = -1  # never reached
 _CLOSED = -2  # expanded
 
+NO_FIELD = np.empty(0)  # "no heuristic field": use the octile distance
+
 
 @numba.njit(cache=True, inline="always")
 def _sift_up(hk, hn, pos, p, key, node):
@@ -77,12 +79,12 @@ def _pop(hk, hn, pos, size, popped_mark):
 def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws):
     """Best-first search from (si, sj) in the workspace ``ws`` (see :func:`new_workspace`,
     all entries clear). Stops when (gi, gj) is expanded; gi < 0 floods every reachable
-    cell (Dijkstra). The heuristic is ``hfield[i, j]`` when ``hfield`` is non-empty (inf
-    prunes the cell: the goal is unreachable from it), else the octile distance times
-    ``resolution * h_cost``. Returns ``(expansions, number of touched cells)``; the
-    caller reads ``ws`` and then calls :func:`_clear`.
+    cell (Dijkstra). The heuristic is ``hfield[k]`` on the padded index ``k`` when
+    ``hfield`` is non-empty (inf prunes the cell: the goal is unreachable from it), else
+    the octile distance times ``resolution * h_cost``. Returns ``(expansions, number of
+    touched cells)``; the caller reads ``ws`` and then calls :func:`_clear`.
     """
-    pc, g, parent, pos, hk, hg, hn, touched = ws
+    pc, g, parent, pos, hkg, hn, touched = ws
     h, w = cost.shape
     W = w + 2
     for i in range(h):
@@ -101,8 +103,8 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     g[start] = 0.0
-    hk[0] = 0.0
-    hg[0] = 0.0
+    hkg[0] = 0.0
+    hkg[1] = 0.0
     hn[0] = start
     pos[start] = 0
     touched[0] = start
@@ -111,33 +113,40 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
     expansions = 0
     # The heap operations are written out here rather than calling _pop/_sift_up:
     # measured 20-30 % faster on whole-map searches (the hot loop of every query).
+    # Heap slot p keeps its key at hkg[2p] and its tie-break g at hkg[2p + 1]: one
+    # cache line per comparison instead of two.
     while size > 0:
         node = hn[0]
         pos[node] = _CLOSED
         size -= 1
         if size > 0:  # sift the last entry down from the root
-            lk = hk[size]
-            lg = hg[size]
+            lk = hkg[2 * size]
+            lg = hkg[2 * size + 1]
             ln = hn[size]
             k = 0
             while True:
                 c = 2 * k + 1
                 if c >= size:
                     break
-                if c + 1 < size and (
-                    hk[c + 1] < hk[c] or (hk[c + 1] == hk[c] and hg[c + 1] > hg[c])
-                ):
-                    c += 1
-                if hk[c] < lk or (hk[c] == lk and hg[c] > lg):
-                    hk[k] = hk[c]
-                    hg[k] = hg[c]
+                kc = hkg[2 * c]
+                gc_ = hkg[2 * c + 1]
+                if c + 1 < size:
+                    kc1 = hkg[2 * c + 2]
+                    gc1 = hkg[2 * c + 3]
+                    if kc1 < kc or (kc1 == kc and gc1 > gc_):
+                        c += 1
+                        kc = kc1
+                        gc_ = gc1
+                if kc < lk or (kc == lk and gc_ > lg):
+                    hkg[2 * k] = kc
+                    hkg[2 * k + 1] = gc_
                     hn[k] = hn[c]
                     pos[hn[k]] = k
                     k = c
                 else:
                     break
-            hk[k] = lk
-            hg[k] = lg
+            hkg[2 * k] = lk
+            hkg[2 * k + 1] = lg
             hn[k] = ln
             pos[ln] = k
         expansions += 1
@@ -165,16 +174,14 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
                     continue
                 ng = gc + diag_r * (cc + cn)
             if ng < g[nb]:
-                ni = ci + _DI[k]
-                nj = cj + _DJ[k]
                 if use_field:
-                    hv = hfield[ni - 1, nj - 1]
+                    hv = hfield[nb]
                     if hv == np.inf:
                         continue
                     f = ng + hv
                 else:
-                    a = abs(ni - gI)
-                    b = abs(nj - gJ)
+                    a = abs(ci + _DI[k] - gI)
+                    b = abs(cj + _DJ[k] - gJ)
                     f = ng + (hs * a + hd * b if a > b else hs * b + hd * a)
                 if g[nb] == np.inf:
                     touched[n_touched] = nb
@@ -186,16 +193,17 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
                     size += 1
                 while p > 0:  # sift up (a new entry or a decreased key)
                     q = (p - 1) >> 1
-                    if f < hk[q] or (f == hk[q] and ng > hg[q]):
-                        hk[p] = hk[q]
-                        hg[p] = hg[q]
+                    kq = hkg[2 * q]
+                    if f < kq or (f == kq and ng > hkg[2 * q + 1]):
+                        hkg[2 * p] = kq
+                        hkg[2 * p + 1] = hkg[2 * q + 1]
                         hn[p] = hn[q]
                         pos[hn[p]] = p
                         p = q
                     else:
                         break
-                hk[p] = f
-                hg[p] = ng
+                hkg[2 * p] = f
+                hkg[2 * p + 1] = ng
                 hn[p] = nb
                 pos[nb] = p
     return expansions, n_touched
@@ -204,7 +212,7 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
 @numba.njit(cache=True)
 def _clear(ws, n_touched):
     """Reset the cells a search touched, leaving ``ws`` clear for the next one."""
-    _, g, parent, pos, _, _, _, touched = ws
+    _, g, parent, pos, _, _, touched = ws
     if 8 * n_touched > g.size:  # most of the map: a sequential fill is faster
         g[:] = np.inf
         parent[:] = -1
@@ -232,13 +240,14 @@ def astar(
 ) -> tuple[float, np.ndarray, int]:
     """A* from cell (si, sj) to (gi, gj) on a cost grid (inf = blocked).
 
-    Heuristic: ``hfield`` (H, W) when non-empty, which must be consistent, e.g. the exact
-    cost-to-goal on a map whose costs are elementwise <= ``cost`` (see
-    :func:`cost_to_go`); else ``resolution * h_cost * octile(cell, goal)`` with ``h_cost``
-    at most the grid's smallest cost (c_min), admissible and consistent because every
-    edge costs at least ``resolution * d * c_min``. ``h_cost = 0`` gives Dijkstra.
-    ``ws`` is a clear workspace from :func:`new_workspace` for this grid's shape; it is
-    clear again on return.
+    Heuristic: ``hfield`` when non-empty, a flat field on the padded index
+    ``(i+1)*(W+2) + j+1`` (see :func:`padded_cost_to_go`) that must be consistent, e.g.
+    the exact cost-to-goal on a map whose costs are elementwise <= ``cost``; else
+    ``resolution * h_cost * octile(cell, goal)`` with ``h_cost`` at most the grid's
+    smallest cost (c_min), admissible and consistent because every edge costs at least
+    ``resolution * d * c_min``. ``h_cost = 0`` gives Dijkstra. ``ws`` is a clear
+    workspace from :func:`new_workspace` for this grid's shape; it is clear again on
+    return.
 
     Returns ``(cost, path cells (N, 2) as (i, j), expansions)``; cost is inf and the
     path empty when the goal is unreachable.
@@ -246,7 +255,7 @@ def astar(
     expansions, n_touched = _search(
         cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
     )
-    _, g, parent, pos, _, _, _, _ = ws
+    _, g, parent, pos, _, _, _ = ws
     W = cost.shape[1] + 2
     start = (si + 1) * W + sj + 1
     goal = (gi + 1) * W + gj + 1
@@ -273,30 +282,32 @@ def astar(
 def new_workspace(h: int, w: int) -> tuple:
     """Search buffers for an (h, w) grid, reusable across :func:`astar` calls.
 
-    ``(pc, g, parent, pos, hk, hg, hn, touched)`` on the padded index (i+1)*(w+2)+j+1:
+    ``(pc, g, parent, pos, hkg, hn, touched)`` on the padded index (i+1)*(w+2)+j+1:
     the padded cost (border inf), distances (inf), parents (-1), heap positions (_NEW),
-    the heap's keys, tie-breaks and nodes, and the list of cells a search touched, which
-    it resets afterwards. Reusing them spares every query allocating and clearing a few
-    whole-map arrays, which dominated short queries.
+    the heap's keys and tie-breaks (interleaved), its nodes, and the list of cells a
+    search touched, which it resets afterwards. Reusing them spares every query
+    allocating and clearing a few whole-map arrays, which dominated short queries; the
+    indices are int32 (half the memory traffic of int64; a grid has < 2**31 cells).
     """
     n = (h + 2) * (w + 2)
     return (
         np.full(n, np.inf),
         np.full(n, np.inf),
-        np.full(n, -1, dtype=np.int64),
-        np.full(n, _NEW, dtype=np.int64),
-        np.empty(n),
-        np.empty(n),
-        np.empty(n, dtype=np.int64),
-        np.empty(n, dtype=np.int64),
+        np.full(n, -1, dtype=np.int32),
+        np.full(n, _NEW, dtype=np.int32),
+        np.empty(2 * n),
+        np.empty(n, dtype=np.int32),
+        np.empty(n, dtype=np.int32),
     )
 
 
 @numba.njit(cache=True)
-def cost_to_go(
+def padded_cost_to_go(
     cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float
 ) -> np.ndarray:
-    """Exact cost from every cell to (gi, gj), shape (H, W) (inf where unreachable).
+    """Exact cost from every cell to (gi, gj) as a flat array on the padded index
+    ``(i+1)*(W+2) + j+1`` (inf on the border and where unreachable): the layout
+    :func:`astar` reads its heuristic field in, one load per neighbour.
 
     Edge costs and the corner rule are symmetric, so one Dijkstra flood from the goal
     gives it. On any map whose costs are elementwise >= ``cost`` (blocked cells included)
@@ -307,25 +318,43 @@ def cost_to_go(
     else on the binary heap; both give the same field to the last bit (see there).
     """
     h, w = cost.shape
-    out = np.empty((h, w))
-    if _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
-        return out
+    d = _bucket_flood(cost, gi, gj, corner_cutting, resolution)
+    if d.size:
+        return d
     ws = new_workspace(h, w)
-    _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0, np.empty((0, 0)), ws)
-    g = ws[1]
+    _search(cost, gi, gj, -1, -1, corner_cutting, resolution, 0.0, NO_FIELD, ws)
+    return ws[1]
+
+
+@numba.njit(cache=True)
+def cost_to_go(
+    cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float
+) -> np.ndarray:
+    """Exact cost from every cell to (gi, gj), shape (H, W) (inf where unreachable);
+    see :func:`padded_cost_to_go`."""
+    h, w = cost.shape
+    return unpad(padded_cost_to_go(cost, gi, gj, corner_cutting, resolution), h, w)
+
+
+@numba.njit(cache=True)
+def unpad(flat: np.ndarray, h: int, w: int) -> np.ndarray:
+    """The (h, w) interior of a flat array on the padded index."""
     W = w + 2
+    out = np.empty((h, w), dtype=flat.dtype)
     for i in range(h):
         for j in range(w):
-            out[i, j] = g[(i + 1) * W + j + 1]
+            out[i, j] = flat[(i + 1) * W + j + 1]
     return out
+
 
 
 _MAX_BUCKETS = 1 << 12  # beyond this cost ratio the heap flood is the cheaper one
 
 
 @numba.njit(cache=True)
-def _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
-    """Dijkstra distances from (gi, gj) into ``out`` (H, W) with a bucket queue (Dial).
+def _bucket_flood(cost, gi, gj, corner_cutting, resolution):
+    """Dijkstra distances from (gi, gj), flat on the padded index, with a bucket queue
+    (Dial).
 
     Buckets are ``width`` = half the smallest edge cost wide, so a node in the lowest
     non-empty bucket can be improved by no other unsettled node (that would add an
@@ -337,8 +366,8 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
     circular (an edge spans fewer than ``k`` of them) and each is an intrusive doubly
     linked list, so a decrease moves a node in O(1) without stale entries.
 
-    Returns False, leaving ``out`` undefined, when the cost range would need more than
-    ``_MAX_BUCKETS`` buckets (then the heap is cheaper).
+    Returns an empty array when the cost range would need more than ``_MAX_BUCKETS``
+    buckets (then the heap is cheaper).
     """
     h, w = cost.shape
     W = w + 2
@@ -356,7 +385,7 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
     width = 0.5 * resolution * lo  # the smallest edge, r * (c + c) / 2, is 2 widths
     k = int(diag_r * 2.0 * hi / width) + 3  # buckets an edge can span, plus slack
     if k > _MAX_BUCKETS:
-        return False
+        return np.empty(0)
     pc = np.full(n, np.inf)
     for i in range(h):
         for j in range(w):
@@ -424,13 +453,7 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, out):
                 if nx >= 0:
                     prv[nx] = y
                 head[s] = y
-    for i in range(h):
-        for j in range(w):
-            out[i, j] = d[(i + 1) * W + j + 1]
-    return True
-
-
-NO_FIELD = np.empty((0, 0))
+    return d
 
 
 @numba.njit(cache=True)
@@ -441,7 +464,7 @@ def flood_from(
     indices ``i*W + j``, -1 at the start and on unreached cells), both shape (H, W)."""
     h, w = cost.shape
     ws = new_workspace(h, w)
-    _search(cost, si, sj, -1, -1, corner_cutting, resolution, 0.0, np.empty((0, 0)), ws)
+    _search(cost, si, sj, -1, -1, corner_cutting, resolution, 0.0, NO_FIELD, ws)
     g, parent = ws[1], ws[2]
     W = w + 2
     dist = np.empty((h, w))
@@ -481,6 +504,7 @@ def repair_decrease(
     changed: np.ndarray,
     corner_cutting: bool,
     resolution: float,
+    ws: tuple,
 ) -> int:
     """Update an exact start-rooted field in place after cell costs *decreased*.
 
@@ -490,15 +514,17 @@ def repair_decrease(
     seeded with the changed cells and their neighbours, relaxing outwards, visits just
     the cells whose distance improves (Ramalingam & Reps 1996, insertion case). A cell
     becoming traversable can also enable a diagonal between two of its neighbours; both
-    ends are seeds, so that edge is relaxed too. Returns the number of improved cells.
+    ends are seeds, so that edge is relaxed too. ``ws`` is a clear workspace from
+    :func:`new_repair_workspace` for this shape, clear again on return (a repair is
+    often far smaller than the map: it must not pay for whole-map buffers). Returns the
+    number of improved cells.
     """
     h, w = cost.shape
-    n = h * w
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
-    pos = np.full(n, _NEW, dtype=np.int64)
-    hk = np.empty(n)  # keys: the distance itself
-    hn = np.empty(n, dtype=np.int64)
+    pos, hk, hn = ws  # heap positions (all _NEW), keys (the distance itself), nodes
+    seen = np.empty(9 * changed.shape[0], dtype=np.int64)
+    n_seen = 0
     size = 0
     flat = dist.reshape(-1)
     par = parent.reshape(-1)
@@ -527,14 +553,16 @@ def repair_decrease(
                         best = gy + e
                         bp = yi * w + yj
                 pos[x] = -3  # seen as a seed
+                seen[n_seen] = x
+                n_seen += 1
                 if bp >= 0:
                     flat[x] = best
                     par[x] = bp
                     _sift_up(hk, hn, pos, size, best, x)
                     size += 1
-    for x in range(n):  # seeds that did not improve are ordinary again
-        if pos[x] == -3:
-            pos[x] = _NEW
+    for k in range(n_seen):  # seeds that did not improve are ordinary again
+        if pos[seen[k]] == -3:
+            pos[seen[k]] = _NEW
     improved = 0
     while size > 0:
         x, size = _pop(hk, hn, pos, size, _NEW)  # final: never improves again
@@ -558,6 +586,13 @@ def repair_decrease(
                     size += 1
                 _sift_up(hk, hn, pos, p, ng, z)
     return improved
+
+
+def new_repair_workspace(h: int, w: int) -> tuple:
+    """Buffers for :func:`repair_decrease` on an (h, w) grid: heap positions (all
+    _NEW), keys and nodes."""
+    n = h * w
+    return np.full(n, _NEW, dtype=np.int64), np.empty(n), np.empty(n, dtype=np.int64)
 
 
 @numba.njit(cache=True)

@@ -15,11 +15,12 @@ from scoutplan.maps import GridMap
 from ._grid_search import (
     NO_FIELD,
     astar,
-    cost_to_go,
     decreased_cells,
     dominates,
     flood_from,
+    new_repair_workspace,
     new_workspace,
+    padded_cost_to_go,
     repair_decrease,
     walk_parents,
 )
@@ -74,7 +75,8 @@ class GridAStar(FollowerPlanner):
         self.options = GridAStarOptions(corner_cutting=corner_cutting)
         # Cached work is keyed by (cell, resolution): distances scale with the resolution,
         # so equal cost arrays at another resolution must not share them.
-        # Cost-to-goal fields from hint_lower_bound: (base cost, (goal cell, r), field).
+        # Cost-to-goal fields from hint_lower_bound: (base cost, (goal cell, r), field),
+        # the field flat on the padded index astar reads.
         self._fields: list[tuple[np.ndarray, _Key, np.ndarray]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base cost, (start cell, r), dist, parent).
@@ -83,6 +85,8 @@ class GridAStar(FollowerPlanner):
         self._recent: list[tuple[np.ndarray, _Key]] = []
         # A* buffers for one grid shape (the padded border must match the shape).
         self._workspace: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
+        # Tree repair buffers, likewise.
+        self._repair_ws: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -94,7 +98,9 @@ class GridAStar(FollowerPlanner):
         bounds all its later optimistic and feasible maps from below.
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
-        field = cost_to_go(grid.cost, gi, gj, self.options.corner_cutting, grid.resolution)
+        field = padded_cost_to_go(
+            grid.cost, gi, gj, self.options.corner_cutting, grid.resolution
+        )
         self._fields.insert(0, (grid.cost, ((gi, gj), grid.resolution), field))
         del self._fields[self._MAX_FIELDS :]
 
@@ -133,7 +139,11 @@ class GridAStar(FollowerPlanner):
             else:
                 changed = self._decrease_only(base, cost)
             if changed is not None:
-                improved = repair_decrease(cost, dist, parent, changed, cc, grid.resolution)
+                if self._repair_ws is None or self._repair_ws[0] != grid.shape:
+                    self._repair_ws = (grid.shape, new_repair_workspace(*grid.shape))
+                improved = repair_decrease(
+                    cost, dist, parent, changed, cc, grid.resolution, self._repair_ws[1]
+                )
                 self._tree = (cost, key, dist, parent)
                 return dist, parent, {"search": "repair", "expansions": int(improved)}
         # Start a tree only where a flood is cheap: most cells blocked, as on the scout's

@@ -14,7 +14,7 @@ def _heap_flood(cost: np.ndarray, gi: int, gj: int, cc: bool, r: float) -> np.nd
     """The reference: Dijkstra on the decrease-key heap of the A* search."""
     h, w = cost.shape
     ws = gs.new_workspace(h, w)
-    gs._search(cost, gi, gj, -1, -1, cc, r, 0.0, np.empty((0, 0)), ws)
+    gs._search(cost, gi, gj, -1, -1, cc, r, 0.0, gs.NO_FIELD, ws)
     return ws[1].reshape(h + 2, w + 2)[1:-1, 1:-1].copy()
 
 
@@ -42,7 +42,6 @@ def test_bucket_flood_equals_heap_flood_bit_for_bit(case):
 def test_bucket_flood_declines_a_huge_cost_range():
     cost = np.ones((3, 3))
     cost[0, 0] = 1e6
-    out = np.empty((3, 3))
-    assert not gs._bucket_flood(cost, 1, 1, False, 1.0, out)
+    assert gs._bucket_flood(cost, 1, 1, False, 1.0).size == 0
     want = _heap_flood(cost, 1, 1, False, 1.0)
     assert np.array_equal(gs.cost_to_go(cost, 1, 1, False, 1.0), want)
