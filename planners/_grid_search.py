@@ -647,3 +647,25 @@ def dominates(cost: np.ndarray, base: np.ndarray) -> bool:
             if cost[i, j] < base[i, j]:
                 return False
     return True
+
+
+@numba.njit(cache=True)
+def mostly_open(cost: np.ndarray, fraction: float) -> bool:
+    """``np.isfinite(cost).mean() > fraction``, stopping as soon as the answer is
+    certain (the scout asks this of every optimistic map, which is mostly open). The
+    cells are counted in blocks: a test per cell would cost more than it saves."""
+    flat = cost.reshape(-1)
+    n = flat.size
+    count = 0
+    block = 8192
+    for b0 in range(0, n, block):
+        b1 = min(b0 + block, n)
+        c = 0
+        for k in range(b0, b1):  # a branch-free count, which the compiler vectorises
+            c += np.int64(flat[k] < np.inf)
+        count += c
+        if count / n > fraction:
+            return True
+        if (count + n - b1) / n <= fraction:
+            return False
+    return count / n > fraction

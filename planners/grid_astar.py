@@ -10,7 +10,7 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
-from scoutplan.maps import GridMap
+from scoutplan.maps import GridMap, Lineage, differing_cells
 
 from ._grid_search import (
     NO_FIELD,
@@ -18,6 +18,7 @@ from ._grid_search import (
     decreased_cells,
     dominates,
     flood_from,
+    mostly_open,
     new_repair_workspace,
     new_workspace,
     padded_cost_to_go,
@@ -28,6 +29,25 @@ from ._grid_search import (
 __all__ = ["GridAStar", "GridAStarOptions"]
 
 _Key = tuple[tuple[int, int], float]  # (cell, resolution)
+_Base = tuple[np.ndarray, Lineage | None]  # a remembered map: (cost, lineage)
+
+
+def _base(grid: GridMap) -> _Base:
+    return grid.cost, grid.lineage
+
+
+def _dominates(grid: GridMap, base: _Base) -> bool:
+    """True if ``grid``'s costs are >= ``base``'s on every cell, looking only at the
+    cells where the lineages say they can differ when they relate the two maps."""
+    old, cost = base[0], grid.cost
+    if old.shape != cost.shape:
+        return False
+    if old is cost:
+        return True
+    cells = differing_cells(grid.lineage, base[1])
+    if cells is None:
+        return bool(dominates(cost, old))
+    return bool((cost.reshape(-1)[cells] >= old.reshape(-1)[cells]).all())
 
 
 @dataclass(frozen=True)
@@ -75,14 +95,16 @@ class GridAStar(FollowerPlanner):
         self.options = GridAStarOptions(corner_cutting=corner_cutting)
         # Cached work is keyed by (cell, resolution): distances scale with the resolution,
         # so equal cost arrays at another resolution must not share them.
-        # Cost-to-goal fields from hint_lower_bound: (base cost, (goal cell, r), field),
-        # the field flat on the padded index astar reads.
-        self._fields: list[tuple[np.ndarray, _Key, np.ndarray]] = []
+        # Maps are remembered as (cost array, its map's lineage): the lineage, when two
+        # maps share one, names the few cells a comparison has to look at.
+        # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field), the
+        # field flat on the padded index astar reads.
+        self._fields: list[tuple[_Base, _Key, np.ndarray]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
-        # (base cost, (start cell, r), dist, parent).
-        self._tree: tuple[np.ndarray, _Key, np.ndarray, np.ndarray] | None = None
-        # Cost arrays of the last few queries, to notice a decrease-only stream.
-        self._recent: list[tuple[np.ndarray, _Key]] = []
+        # (base, (start cell, r), dist, parent).
+        self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
+        # The last few query maps, to notice a decrease-only stream.
+        self._recent: list[tuple[_Base, _Key]] = []
         # A* buffers for one grid shape (the padded border must match the shape).
         self._workspace: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
         # Tree repair buffers, likewise.
@@ -101,28 +123,40 @@ class GridAStar(FollowerPlanner):
         field = padded_cost_to_go(
             grid.cost, gi, gj, self.options.corner_cutting, grid.resolution
         )
-        self._fields.insert(0, (grid.cost, ((gi, gj), grid.resolution), field))
+        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), field))
         del self._fields[self._MAX_FIELDS :]
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
         for base, cell, field in self._fields:
-            if cell == (goal_cell, grid.resolution) and base.shape == grid.cost.shape and (
-                base is grid.cost or dominates(grid.cost, base)
-            ):
+            if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
                 return field
         return NO_FIELD
 
     _MAX_CHANGED = 0.1  # a "small change": at most this fraction of cells fell
 
-    def _decrease_only(self, base: np.ndarray, cost: np.ndarray) -> np.ndarray | None:
-        """Cells (K, 2) where ``cost`` < ``base`` if no cell rose and few fell, else None.
+    def _decrease_only(self, base: _Base, grid: GridMap) -> np.ndarray | None:
+        """Cells (K, 2), in row-major order, where ``grid``'s cost is below ``base``'s
+        if no cell rose and few fell, else None.
 
         A large decrease (e.g. a map whose unknown cells are free, after one where they
         were blocked) improves almost every cell: a goal-directed A* is cheaper then."""
-        if base.shape != cost.shape:
+        old, cost = base[0], grid.cost
+        if old.shape != cost.shape:
             return None
-        changed = decreased_cells(base, cost, int(self._MAX_CHANGED * cost.size))
-        return changed if changed.shape[1] == 2 else None
+        limit = int(self._MAX_CHANGED * cost.size)
+        if old is cost:
+            return np.empty((0, 2), np.int64)
+        cells = differing_cells(grid.lineage, base[1])
+        if cells is None:  # unrelated maps: compare every cell
+            changed = decreased_cells(old, cost, limit)
+            return changed if changed.shape[1] == 2 else None
+        now, before = cost.reshape(-1)[cells], old.reshape(-1)[cells]
+        if (now > before).any():
+            return None
+        fell = np.unique(cells[now < before])  # sorted: a whole-map scan's order
+        if fell.size > limit:
+            return None
+        return np.column_stack(np.divmod(fell, cost.shape[1]))
 
     _MAX_TREE_OPEN = 0.6  # build a tree only on maps with at most this fraction open
 
@@ -134,28 +168,25 @@ class GridAStar(FollowerPlanner):
         key = (start_cell, grid.resolution)
         if self._tree is not None and self._tree[1] == key:
             base, _, dist, parent = self._tree
-            if base is cost:
-                changed = np.empty((0, 2), np.int64)
-            else:
-                changed = self._decrease_only(base, cost)
+            changed = self._decrease_only(base, grid)
             if changed is not None:
                 if self._repair_ws is None or self._repair_ws[0] != grid.shape:
                     self._repair_ws = (grid.shape, new_repair_workspace(*grid.shape))
                 improved = repair_decrease(
                     cost, dist, parent, changed, cc, grid.resolution, self._repair_ws[1]
                 )
-                self._tree = (cost, key, dist, parent)
+                self._tree = (_base(grid), key, dist, parent)
                 return dist, parent, {"search": "repair", "expansions": int(improved)}
         # Start a tree only where a flood is cheap: most cells blocked, as on the scout's
         # feasible maps (unknown = blocked). A decrease near the start of a mostly open
         # map improves every cell behind it, so there a fresh A* is cheaper than repair.
         earlier = [base for base, cell in self._recent if cell == key]
-        if not earlier or np.isfinite(cost).mean() > self._MAX_TREE_OPEN:
+        if not earlier or mostly_open(cost, self._MAX_TREE_OPEN):
             return None
         for base in earlier:
-            if self._decrease_only(base, cost) is not None:
+            if self._decrease_only(base, grid) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
-                self._tree = (cost, key, dist, parent)
+                self._tree = (_base(grid), key, dist, parent)
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
@@ -180,7 +211,7 @@ class GridAStar(FollowerPlanner):
         si, sj = grid.cell_of(*start)
         gi, gj = grid.cell_of(*goal)
         tree = self._from_tree(grid, (si, sj), (gi, gj))
-        self._recent.insert(0, (grid.cost, ((si, sj), grid.resolution)))
+        self._recent.insert(0, (_base(grid), ((si, sj), grid.resolution)))
         del self._recent[3:]
         if tree is not None:
             dist, parent, info = tree
@@ -191,9 +222,12 @@ class GridAStar(FollowerPlanner):
         field = self._heuristic(grid, (gi, gj))
         if self._workspace is None or self._workspace[0] != grid.shape:
             self._workspace = (grid.shape, new_workspace(*grid.shape))
+        # The octile heuristic needs the map's smallest cost (a whole-map pass); a field
+        # does not.
+        h_cost = grid.c_min if field.size == 0 else 0.0
         cost, cells, expansions = astar(
             grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution,
-            grid.c_min, field, self._workspace[1],
+            h_cost, field, self._workspace[1],
         )
         info = {"expansions": int(expansions), "graph_cost": float(cost),
                 "search": "astar", "heuristic": "field" if field.size else "octile"}

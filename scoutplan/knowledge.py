@@ -3,9 +3,11 @@ follower plans on (optimistic and feasible)."""
 
 from __future__ import annotations
 
+from collections.abc import Hashable
+
 import numpy as np
 
-from .maps import GridMap
+from .maps import CellLog, GridMap, Lineage
 
 __all__ = ["PartialMap"]
 
@@ -23,12 +25,26 @@ class PartialMap:
     ----------
     explored : ndarray of bool, shape (H, W)
         Cells observed so far (the set S^E). Only grows.
+    log : CellLog
+        The flat cells of every non-empty :meth:`reveal`, one batch each: the views are
+        built incrementally from it and carry a :class:`~scoutplan.maps.Lineage` on it.
+
+    Notes
+    -----
+    Every view is a fresh read-only array (a follower may keep earlier ones to compare
+    with), but built by copying the previous view of its kind and writing only the cells
+    revealed since, and the same map is returned while nothing new was revealed: the
+    scout asks for views at every camera frame, and whole-map ``np.where`` passes were
+    a good part of its time.
     """
 
     def __init__(self, truth: GridMap) -> None:
         self.truth = truth
         self.explored = np.zeros(truth.shape, dtype=bool)
         self.n_explored = 0
+        self.log = CellLog()
+        # kind -> the latest view of that kind (its lineage says when it was built).
+        self._views: dict[Hashable, GridMap] = {}
 
     @property
     def coverage(self) -> float:
@@ -49,16 +65,53 @@ class PartialMap:
             win[...] = True
             new += (i0, j0)
             self.n_explored += len(new)
+            self.log.append(new[:, 0] * self.truth.shape[1] + new[:, 1])
         return new
 
     def optimistic(self, c: float) -> GridMap:
         """The map completed with cost ``c`` on every unknown cell (unknown = traversable)."""
-        cost = np.where(self.explored, self.truth.cost, c)
-        trav = ~self.explored | self.truth.traversable
-        return GridMap._trusted(cost, trav, self.truth.resolution, self.truth.origin)
+        return self._view(("optimistic", float(c)), float(c))
 
     def feasible(self) -> GridMap:
         """The map restricted to explored and traversable cells (unknown = blocked)."""
-        trav = self.explored & self.truth.traversable
-        cost = np.where(trav, self.truth.cost, np.inf)
-        return GridMap._trusted(cost, trav, self.truth.resolution, self.truth.origin)
+        return self._view(("feasible",), np.inf)
+
+    def optimistic_bound(self, c: float, window: tuple[int, int, int, int],
+                         c_low: float) -> GridMap:
+        """:meth:`optimistic` with cost ``c_low`` (<= every true cost) on the unknown
+        cells of ``window`` (i0, i1, j0, j1): a map that bounds from below every later
+        ``optimistic(c)`` while only that window is revealed."""
+        view = self.optimistic(c)
+        i0, i1, j0, j1 = window
+        w = self.truth.shape[1]
+        ii, jj = np.nonzero(~self.explored[i0:i1, j0:j1])
+        extra = (ii + i0) * w + (jj + j0)
+        cost = view.cost.copy()
+        cost.reshape(-1)[extra] = c_low
+        lineage = Lineage(self.log, view.lineage.kind, view.lineage.version, extra)
+        t = self.truth
+        return GridMap._trusted(cost, view.traversable, t.resolution, t.origin, lineage)
+
+    def _view(self, kind: Hashable, unknown_cost: float) -> GridMap:
+        """The latest map of ``kind``: true costs on explored cells, ``unknown_cost`` on
+        the others (traversable unless inf)."""
+        last = self._views.get(kind)
+        version = self.log.version
+        if last is not None and last.lineage.version == version:
+            return last
+        t = self.truth
+        if last is None:
+            cost = np.where(self.explored, t.cost, unknown_cost)
+            trav = np.where(self.explored, t.traversable, unknown_cost != np.inf)
+        else:
+            # Only the cells revealed since the last view changed: they now show the
+            # truth (inf where blocked), in both views.
+            new = self.log.between(last.lineage.version, version)
+            cost = last.cost.copy()
+            trav = last.traversable.copy()
+            cost.reshape(-1)[new] = t.cost.reshape(-1)[new]
+            trav.reshape(-1)[new] = t.traversable.reshape(-1)[new]
+        view = GridMap._trusted(cost, trav, t.resolution, t.origin,
+                                Lineage(self.log, kind, version))
+        self._views[kind] = view
+        return view

@@ -8,7 +8,8 @@ grows with ``y``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numba
@@ -16,7 +17,7 @@ import numpy as np
 
 from .errors import MapError, PlanningError
 
-__all__ = ["GridMap", "path_cells", "path_cost"]
+__all__ = ["CellLog", "GridMap", "Lineage", "differing_cells", "path_cells", "path_cost"]
 
 # Points closer than this (in cells) to a grid line are treated as lying on it; this
 # absorbs the rounding of (x - ox) / r for border-aligned paths.
@@ -64,7 +65,7 @@ class GridMap:
     (0, 2)
     """
 
-    __slots__ = ("cost", "traversable", "resolution", "origin")
+    __slots__ = ("cost", "traversable", "resolution", "origin", "lineage")
 
     def __init__(
         self,
@@ -114,19 +115,23 @@ class GridMap:
         self.traversable: np.ndarray = t
         self.resolution: float = r
         self.origin: tuple[float, float] = (ox, oy)
+        # Set only on maps the library derives from one another (see Lineage).
+        self.lineage: Lineage | None = None
 
     @classmethod
     def _trusted(
         cls, cost: np.ndarray, traversable: np.ndarray, resolution: float,
-        origin: tuple[float, float],
+        origin: tuple[float, float], lineage: Lineage | None = None,
     ) -> GridMap:
         """Wrap arrays the library built itself (cost already inf off ``traversable``)
-        without validating or copying: the scout builds two views per update."""
+        without validating or copying: the scout builds two views per update.
+        ``lineage``, if given, must tell the truth (see :class:`Lineage`)."""
         m = cls.__new__(cls)
         cost.flags.writeable = False
         traversable.flags.writeable = False
         m.cost, m.traversable = cost, traversable
         m.resolution, m.origin = float(resolution), (float(origin[0]), float(origin[1]))
+        m.lineage = lineage
         return m
 
     # -- shape and extent -------------------------------------------------------------
@@ -241,6 +246,77 @@ class GridMap:
             f"GridMap({h}x{w}, resolution={self.resolution:g}, origin={self.origin}, "
             f"traversable={self.traversable.mean():.1%})"
         )
+
+
+# -- lineage: which cells two derived maps can differ on ----------------------------------
+class CellLog:
+    """An append-only log of batches of flat cell indices (e.g. the cells each camera
+    frame revealed); version ``v`` means "the first ``v`` batches"."""
+
+    __slots__ = ("_batches",)
+
+    def __init__(self) -> None:
+        self._batches: list[np.ndarray] = []
+
+    @property
+    def version(self) -> int:
+        """Number of batches so far."""
+        return len(self._batches)
+
+    def append(self, flat: np.ndarray) -> None:
+        """Add one batch (flat indices ``i*W + j``)."""
+        self._batches.append(np.asarray(flat, dtype=np.int64))
+
+    def between(self, v0: int, v1: int) -> np.ndarray:
+        """The cells of batches ``v0 .. v1-1`` (order and repeats as logged)."""
+        lo, hi = min(v0, v1), max(v0, v1)
+        if hi - lo == 1:
+            return self._batches[lo]
+        if hi == lo:
+            return np.empty(0, np.int64)
+        return np.concatenate(self._batches[lo:hi])
+
+
+@dataclass(frozen=True, eq=False)
+class Lineage:
+    """How a library-built map relates to its siblings, so that a consumer (a follower
+    that keeps work between queries) can compare two maps on the few cells where they
+    can differ instead of on the whole grid.
+
+    The promise: two maps with the same ``log`` and ``kind`` have equal cost and
+    traversability on every cell outside the cells of ``log`` between their versions
+    and outside either map's ``extra``.
+
+    Attributes
+    ----------
+    log : CellLog
+        The changes of the underlying state (e.g. revealed cells), shared by all kinds.
+    kind : Hashable
+        What the map is a view of, e.g. ``("optimistic", c)``: equal kinds are the same
+        function of the state.
+    version : int
+        ``log.version`` when the map was built.
+    extra : ndarray of int64
+        Flat cells where the map deviates from its kind's pure view.
+    """
+
+    log: CellLog
+    kind: Hashable
+    version: int
+    extra: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+
+
+def differing_cells(a: Lineage | None, b: Lineage | None) -> np.ndarray | None:
+    """Flat cells outside which maps with lineages ``a`` and ``b`` agree (see
+    :class:`Lineage`), in no particular order and maybe repeated (sorting them would
+    often cost more than the comparison they serve), or None if the lineages do not
+    relate the two maps."""
+    if a is None or b is None or a.log is not b.log or a.kind != b.kind:
+        return None
+    between = a.log.between(a.version, b.version)
+    if a.extra.size == 0 and b.extra.size == 0:
+        return between
+    return np.concatenate((between, a.extra, b.extra))
 
 
 # -- the path integral ------------------------------------------------------------------

@@ -78,11 +78,14 @@ class FollowerSide:
     plan_time: float = 0.0
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
     _stale: bool = field(default=False, init=False, repr=False)
+    # optimistic_cells as a flat mask: "does a revealed cell touch the path" per frame.
+    _on_path: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         truth = self.partial.truth
         self._start_cell = truth.cell_of(*self.start)
         self._goal_cell = truth.cell_of(*self.goal)
+        self._on_path = np.zeros(truth.cost.size, dtype=bool)
 
     @property
     def c(self) -> float:
@@ -119,13 +122,7 @@ class FollowerSide:
         many expansions, i.e. when the revealed costs made the old bound loose.
         """
         if self.mode is Mode.C_MAX:
-            cost = np.where(self.partial.explored, self.partial.truth.cost, self.c_max)
-            i0, i1, j0, j1 = window
-            sub = cost[i0:i1, j0:j1]
-            sub[~self.partial.explored[i0:i1, j0:j1]] = self.c_min
-            trav = ~self.partial.explored | self.partial.truth.traversable
-            t = self.partial.truth
-            self._hint(GridMap._trusted(cost, trav, t.resolution, t.origin))
+            self._hint(self.partial.optimistic_bound(self.c_max, window, self.c_min))
         elif self._cmin_hint_stale():
             self._hint(self.partial.optimistic(self.c_min))
 
@@ -149,7 +146,7 @@ class FollowerSide:
         self._stale = False
         if res.found:
             self.optimistic = res
-            self.optimistic_cells = self.follower.support_cells(self.partial.truth, res.path)
+            self._set_optimistic_cells(self.follower.support_cells(self.partial.truth, res.path))
         elif self.follower.capabilities.complete or _disconnected(
             grid.traversable, self._start_cell, self._goal_cell
         ):
@@ -157,13 +154,18 @@ class FollowerSide:
             # (8-connected, corners allowed: a superset of every follower's moves) joins
             # start and goal. Either way no path can exist (Prop. 2).
             self.optimistic = res
-            self.optimistic_cells = np.empty(0, np.int64)
+            self._set_optimistic_cells(np.empty(0, np.int64))
         else:
             # An incomplete follower (RRT*, PRM*) missed a path that may exist: not a
             # proof. Keep the last path to guide the scout, and re-plan next time.
             self._stale = True
             if self.optimistic is None:
                 self.optimistic = res
+
+    def _set_optimistic_cells(self, cells: np.ndarray) -> None:
+        self._on_path[self.optimistic_cells] = False
+        self.optimistic_cells = cells
+        self._on_path[cells] = True
 
     def _replan_feasible(self) -> None:
         ex = self.partial.explored
@@ -192,7 +194,7 @@ class FollowerSide:
         if not changed.any():
             return False
         flat = new_cells[changed, 0] * truth.shape[1] + new_cells[changed, 1]
-        return bool(np.isin(flat, self.optimistic_cells, assume_unique=False).any())
+        return bool(self._on_path[flat].any())
 
     def update(self, new_cells: np.ndarray) -> Verdict | None:
         """Take the newly revealed ``(i, j)`` cells into account; return a verdict or None.
