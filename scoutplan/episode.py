@@ -309,8 +309,8 @@ class _Episode:
                                  self.c_max, config.switch_rule)
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
-        self.planner = _Planner(self.tree, gain, self.partial, config.camera, scene.goal, rng,
-                                self.timings)
+        self.planner = _Planner(self.tree, gain, self.partial, config.camera, config.motion,
+                                scene.goal, rng, self.timings)
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
@@ -390,7 +390,7 @@ class _Episode:
         # With everything seen there is nothing left to learn: only an incomplete
         # follower that keeps finding no path gets here without a verdict.
         while self.verdict is None and self.t < limit and self.partial.coverage < 1.0:
-            target = self.planner.step(self.side.optimistic_cells)
+            target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path)
             next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
             if self.verdict is None and self.t < limit:
                 self.tree.reroot(target)
@@ -463,12 +463,14 @@ class _Planner:
     """One step of the scout's IPP: re-score the tree, grow it, pick the next segment."""
 
     def __init__(self, tree: ViewpointTree, gain: GainStrategy, partial: PartialMap,
-                 camera: Camera, goal: tuple[float, float], rng: np.random.Generator,
-                 timings: dict[str, float]) -> None:
+                 camera: Camera, motion: MotionModel, goal: tuple[float, float],
+                 rng: np.random.Generator, timings: dict[str, float]) -> None:
         self.tree, self.gain, self.partial, self.camera = tree, gain, partial, camera
         self.goal, self.rng, self.timings = goal, rng, timings
         truth = partial.truth
         # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
+        # Cells the camera sweeps per second at full speed (the reveal penalty's unit).
+        self._sweep_rate = camera.footprint * motion.v_max / truth.resolution**2
         step = tree.config.min_node_distance
         xmin, ymin, xmax, ymax = truth.bounds
         xs = np.arange(xmin + step / 2, xmax, step)
@@ -480,10 +482,14 @@ class _Planner:
         t = self.partial.truth
         return self.camera.windows(points, t.origin, t.resolution, t.shape)
 
-    def step(self, optimistic_cells: np.ndarray) -> int:
+    def step(self, optimistic_cells: np.ndarray, optimistic_path: np.ndarray | None = None
+             ) -> int:
+        """Re-score the tree, grow it, and return the node to fly to next (a child of the
+        root)."""
         tree, timings = self.tree, self.timings
         tg = time.perf_counter()
-        score = self.gain.prepare(GainContext(self.partial, optimistic_cells, self.goal))
+        ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path)
+        score = self.gain.prepare(ctx)
         unexplored_table = summed_area((~self.partial.explored).astype(np.float64))
         n = tree.n
         windows = self.windows(tree.pos[:n])
@@ -493,6 +499,19 @@ class _Planner:
         timings["gains_s"] += time.perf_counter() - tg
 
         tt = time.perf_counter()
+        self._grow(score, unexplored_table)
+        if tree.config.route == "direct":
+            target = self._direct(unexplored_table)
+        else:
+            target = self._tree_child()
+        if target is None:
+            target = self._fallback(score, unexplored_table)
+        timings["tree_s"] += time.perf_counter() - tt
+        return target
+
+    def _grow(self, score: Scorer, unexplored_table: np.ndarray) -> None:
+        """Sample new viewpoints (RRT*-style: steer, best parent, rewire)."""
+        tree = self.tree
         tree.evaluate()
         truth = self.partial.truth
         xmin, ymin, xmax, ymax = truth.bounds
@@ -511,16 +530,52 @@ class _Planner:
             v = tree.add(p, tree.best_parent(p, g, near), g)
             tree.rewire_through(v)
         tree.evaluate()
+
+    def _tree_child(self) -> int | None:
+        """Schmid et al.'s choice: the root child with the best subtree value (ties at
+        random); None when no node has value."""
+        tree = self.tree
         scores = tree.scores()
         children = np.flatnonzero(tree.parent[: tree.n] == tree.root)
-        if children.size and scores[children].max() > 0.0:
-            best = scores[children].max()
-            ties = children[scores[children] == best]
-            target = int(ties[self.rng.integers(len(ties))])
-        else:
-            target = self._fallback(score, unexplored_table)
-        timings["tree_s"] += time.perf_counter() - tt
-        return target
+        if not (children.size and scores[children].max() > 0.0):
+            return None
+        best = scores[children].max()
+        ties = children[scores[children] == best]
+        return int(ties[self.rng.integers(len(ties))])
+
+    def _direct(self, unexplored_table: np.ndarray) -> int | None:
+        """The node of best gain / cost over a straight flight from the root, hung below
+        the root; None when no node has gain. See :class:`TreeConfig` ``route``."""
+        tree = self.tree
+        n = tree.n
+        root = tree.pos[tree.root]
+        d = np.hypot(*(tree.pos[:n] - root).T)
+        cost = tree.flight_time(np.maximum(d, 1e-9))
+        if tree.config.reveal_penalty > 0:
+            swept = self._swept_unexplored(root, tree.pos[:n], d, unexplored_table)
+            cost = cost + tree.config.reveal_penalty * swept / self._sweep_rate
+        value = tree.gain[:n] / cost
+        value[tree.root] = 0.0
+        v = int(np.argmax(value))
+        if value[v] <= 0.0:
+            return None
+        tree.attach_to_root(v)
+        return v
+
+    def _swept_unexplored(self, a: np.ndarray, targets: np.ndarray, d: np.ndarray,
+                          unexplored_table: np.ndarray) -> np.ndarray:
+        """About how many unexplored cells the camera sees on each straight flight
+        a -> target: footprints one footprint-width apart along it (they tile the sweep
+        without overlap), the target's own included."""
+        width = self.camera.footprint
+        m = np.maximum(np.ceil(d / width).astype(np.int64), 1)
+        total = np.zeros(len(targets))
+        for k in range(1, int(m.max()) + 1):
+            live = k <= m
+            frac = k / m[live]
+            pts = a + (targets[live] - a) * frac[:, None]
+            total[live] += window_sums(unexplored_table, self.windows(pts))
+        return total
 
     def _fallback(self, score: Scorer, unexplored_table: np.ndarray) -> int:
         """No node sees anything: head for the best lattice viewpoint (gain per flight

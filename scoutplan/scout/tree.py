@@ -44,8 +44,22 @@ class TreeConfig:
     sample_space : {"map", "observed"}
         Where new viewpoints may land: anywhere over the map (the paper's uniform
         sampling), or only above cells already observed (the authors' code). "observed"
-        explores less (map_112 coverage about 0.53 instead of 0.73) but proves optimality
-        later on most maps (measured in issue 4's note).
+        explores less but proves optimality later on most maps (measured in
+        ``results/README.md``).
+    route : {"direct", "tree"}
+        How the next flight is chosen. "tree" (Schmid et al.): the root child whose
+        subtree holds the best value (accumulated gain / accumulated cost along tree
+        edges), one edge at a time. "direct": the node of best value when flown to
+        straight from the root, and fly there. The sky has no obstacles and every stop of
+        a rest-to-rest flight costs time, so the straight flight is the cheapest route to
+        any node; chains of zero-gain tree edges made the scout zig-zag in transit (on
+        map_112, 5 seeds: tau_inf 490 s with "tree", 289 s with "direct").
+    reveal_penalty : float
+        "direct" only: a flight costs its flight time plus this times the time the camera
+        would need, at full speed, to sweep the unexplored cells under it (a flight over
+        unexplored ground that sees little of the optimistic path costs more). 0 gives
+        pure flight time. Trades a little time for less coverage (measured in
+        ``results/README.md``).
     """
 
     extension_range: float = 40.0
@@ -55,11 +69,19 @@ class TreeConfig:
     samples_per_step: int = 30
     max_nodes: int = 5000
     sample_space: str = "map"
+    route: str = "direct"
+    reveal_penalty: float = 2.0
 
     def __post_init__(self) -> None:
         if self.sample_space not in ("map", "observed"):
             raise PlanningError(
                 f"sample_space must be 'map' or 'observed', got {self.sample_space!r}"
+            )
+        if self.route not in ("direct", "tree"):
+            raise PlanningError(f"route must be 'direct' or 'tree', got {self.route!r}")
+        if not (math.isfinite(self.reveal_penalty) and self.reveal_penalty >= 0):
+            raise PlanningError(
+                f"reveal_penalty must be a finite number >= 0, got {self.reveal_penalty!r}"
             )
         for name in ("extension_range", "rewire_range", "min_node_distance"):
             v = getattr(self, name)
@@ -261,6 +283,13 @@ class ViewpointTree:
             path.append(v)
             v = self.parent[v]
         return path[::-1]
+
+    def attach_to_root(self, v: int) -> None:
+        """Re-hang ``v`` (and its subtree) directly below the root: a straight flight."""
+        if v == self.root:
+            raise PlanningError("the root cannot hang below itself")
+        self.parent[v] = self.root
+        self.edge[v] = self.flight_time(float(np.hypot(*(self.pos[v] - self.pos[self.root]))))
 
     def reroot(self, v: int) -> None:
         """Make ``v`` (a child of the root) the root; the old root becomes its child."""
