@@ -2,9 +2,10 @@
 
 Runs path-aware episodes with grid A* on the open box (map_115) and map_112 under the
 configurations below and prints, per map and configuration, the mean (and range) of
-tau_first, tau_opt, tau_term and coverage, and how many runs ended with the right
-verdict. The first row is the paper's planner as written (Schmid et al.'s tree, eq. 7),
-the last one our default.
+tau_first, tau_opt, tau_term, coverage (of the scene) and free-space coverage (of the
+follower-traversable cells, the paper's measure for the box scenes), and how many runs
+ended with the right verdict. The first row is the paper's planner as written (Schmid
+et al.'s tree, eq. 7), the last one our default.
 
     python experiments/ablation_scout.py --maps-dir ../shared/data/scouting-ipp-maps \
         --out results/ablation_scout.txt
@@ -32,6 +33,7 @@ CONFIGS: dict[str, tuple[str, dict[str, Any]]] = {
     "direct, eq. 7": ("path_aware_eq7", {"route": "direct", "reveal_penalty": 0.0}),
     "direct + reveal 2, eq. 7": ("path_aware_eq7", {"route": "direct", "reveal_penalty": 2.0}),
     "direct, horizon 40 m": ("path_aware", {"route": "direct", "reveal_penalty": 0.0}),
+    "direct + reveal 1, horizon 40 m": ("path_aware", {"reveal_penalty": 1.0}),
     "observed samples, default": ("path_aware", {"sample_space": "observed"}),
     "direct + reveal 2, horizon 40 m (default)": ("path_aware", {}),
 }
@@ -44,7 +46,7 @@ def _run(task: tuple[str, str, str, str, dict[str, Any], int]) -> dict[str, Any]
     r = sp.scout(scene, method=method, seed=seed, **options)
     return {"scene": scene_name, "config": config, "seed": seed, "status": r.status.value,
             "tau_first": r.tau_first, "tau_opt": r.tau_opt, "tau_term": r.tau_term,
-            "coverage": r.coverage}
+            "coverage": r.coverage, "free_coverage": r.free_coverage}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
              f"on map_115, 0-{a.seeds_112 - 1} on map_112",
              f"# command: python experiments/ablation_scout.py {' '.join(argv or sys.argv[1:])}",
              f"{'scene':8} {'configuration':42} {'right':>5} {'tau_1':>6} {'tau_*':>6} "
-             f"{'tau_inf':>7} {'coverage (min-max)':>20}"]
+             f"{'tau_inf':>7} {'coverage (min-max)':>20} {'free':>6}"]
     for scene in ("map_115", "map_112"):
         for name in CONFIGS:
             rs = [r for r in rows if r["scene"] == scene and r["config"] == name]
@@ -82,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
             lines.append(
                 f"{scene:8} {name:42} {right:>2}/{len(rs):<2} {mean('tau_first'):6.1f} "
                 f"{mean('tau_opt'):6.1f} {mean('tau_term'):7.1f} "
-                f"{np.mean(cov):8.3f} ({min(cov):.3f}-{max(cov):.3f})"
+                f"{np.mean(cov):8.3f} ({min(cov):.3f}-{max(cov):.3f}) {mean('free_coverage'):6.3f}"
             )
     print("\n".join(lines))
     if a.out:

@@ -58,6 +58,9 @@ class EpisodeResult:
         Termination time (set for OPTIMAL and INFEASIBLE).
     coverage : float
         Explored fraction of the scene's cells at termination, in [0, 1].
+    free_coverage : float
+        Explored fraction of the follower-traversable cells at termination (the paper's
+        "explored free space"), in [0, 1].
     follower_cost : float
         Cost of the final feasible path (inf if none).
     optimal_cost : float
@@ -97,6 +100,7 @@ class EpisodeResult:
     wall_time_s: float
     timings: dict[str, float] = field(default_factory=dict)
     config: dict[str, Any] = field(default_factory=dict)
+    free_coverage: float = math.nan
 
     def to_dict(self, *, arrays: bool = True) -> dict[str, Any]:
         """A JSON-ready dict (inf costs become ``None``... see ``_json_float``)."""
@@ -110,6 +114,7 @@ class EpisodeResult:
             "tau_opt": self.tau_opt,
             "tau_term": self.tau_term,
             "coverage": self.coverage,
+            "free_coverage": self.free_coverage,
             "follower_cost": _json_float(self.follower_cost),
             "optimal_cost": _json_float(self.optimal_cost),
             "sim_time_s": self.sim_time_s,
@@ -418,6 +423,7 @@ class _Episode:
             tau_opt=self.tau_opt,
             tau_term=self.t if self.verdict is not None else None,
             coverage=self.partial.coverage,
+            free_coverage=self.partial.free_coverage,
             follower_cost=side.upper_bound,
             optimal_cost=self.optimal_cost,
             follower_path=feasible.path if feasible is not None else np.empty((0, 2)),

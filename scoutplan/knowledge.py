@@ -51,6 +51,14 @@ class PartialMap:
         """Explored fraction of all cells, in [0, 1]."""
         return self.n_explored / self.explored.size
 
+    @property
+    def free_coverage(self) -> float:
+        """Explored fraction of the follower-traversable cells, in [0, 1] (the paper's
+        "explored free space" of the box scenes); 1 on a map without free cells."""
+        free = self.truth.traversable
+        n_free = int(free.sum())
+        return float((self.explored & free).sum() / n_free) if n_free else 1.0
+
     def reveal(self, i0: int, i1: int, j0: int, j1: int) -> np.ndarray:
         """Mark the window ``[i0:i1, j0:j1]`` explored.
 

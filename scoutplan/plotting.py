@@ -254,7 +254,8 @@ def _cell(values: Sequence[float | None], fmt: str = "{:.0f}") -> str:
 def summary_table(runs: Sequence[Mapping[str, Any]], title: str = "") -> str:
     """A markdown table like the paper's Table I: mean ± std per method (and follower).
 
-    Rows: τ1, τ*, τ∞ (scout seconds), coverage (%), runs with each status. A metric
+    Rows: τ1, τ*, τ∞ (scout seconds), coverage and free-space coverage (%), runs with
+    each status. A metric
     reached by only some runs shows ``(k/n)``; never reached: N/A.
     """
     cols = sorted(group_runs(runs, ("method", "follower")),
@@ -268,9 +269,12 @@ def summary_table(runs: Sequence[Mapping[str, Any]], title: str = "") -> str:
     for key, label in _TAUS:
         lines.append(f"| {label} [s] | " + " | ".join(
             _cell([_tau(r, key) for r in groups[c]]) for c in cols) + " |")
-    lines.append("| coverage [%] | " + " | ".join(
-        _cell([None if _num(r.get("coverage")) is None else 100 * _num(r.get("coverage"))
-               for r in groups[c]]) for c in cols) + " |")
+    for key, label in (("coverage", "coverage"), ("free_coverage", "free-space coverage")):
+        if not any(key in r for r in runs):
+            continue  # results written before free_coverage existed
+        lines.append(f"| {label} [%] | " + " | ".join(
+            _cell([None if _num(r.get(key)) is None else 100 * _num(r.get(key))
+                   for r in groups[c]]) for c in cols) + " |")
     lines.append("| status | " + " | ".join(
         ", ".join(f"{s} {n}" for s, n in sorted(_count(r.get("status") for r in groups[c]).items()))
         for c in cols) + " |")

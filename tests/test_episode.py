@@ -159,10 +159,15 @@ def small_scenes(draw):
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(small_scenes())
-def test_random_scenes_terminate_right(case):
+@given(small_scenes(), st.sampled_from([
+    ("path_aware", {}),
+    ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
+    ("path_aware", {"sample_space": "observed"}),
+]))
+def test_random_scenes_terminate_right(case, variant):
     scene, opts, seed, rule = case
-    res = sp.scout(scene, seed=seed, switch_rule=rule, **opts)
+    method, extra = variant
+    res = sp.scout(scene, method=method, seed=seed, switch_rule=rule, **opts, **extra)
     check_guarantees(scene, res)
 
 

@@ -5,6 +5,7 @@ the follower's shortcuts (compare only those cells) answer as a whole-map scan w
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -101,3 +102,15 @@ def test_mostly_open_equals_the_mean():
         a = np.where(rng.random(n) < rng.random(), 1.0, np.inf)
         for frac in (0.6, float(rng.random()), float(np.isfinite(a).mean())):
             assert gs.mostly_open(a, frac) == (np.isfinite(a).mean() > frac)
+
+
+def test_free_coverage_counts_traversable_cells_only():
+    trav = np.ones((4, 5), dtype=bool)
+    trav[:, 0] = False  # 4 blocked cells, 16 free
+    partial = PartialMap(sp.GridMap(np.ones((4, 5)), trav, resolution=1.0))
+    assert partial.free_coverage == 0.0
+    partial.reveal(0, 4, 0, 2)  # 8 cells: 4 blocked, 4 free
+    assert partial.coverage == pytest.approx(8 / 20)
+    assert partial.free_coverage == pytest.approx(4 / 16)
+    partial.reveal(0, 4, 0, 5)
+    assert partial.free_coverage == 1.0

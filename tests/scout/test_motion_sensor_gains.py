@@ -82,3 +82,59 @@ def test_every_gain_is_zero_where_everything_is_seen(method):
     g = score(np.array([[0, 20, 0, 10], [0, 20, 10, 20]]))
     assert g[0] == 0.0
     assert g[1] > 0.0
+
+
+def _row_path(n: int, row: int = 5) -> np.ndarray:
+    """Cell centres along one row of a 1 m grid, world (x, y)."""
+    return np.array([[j + 0.5, row + 0.5] for j in range(n)])
+
+
+def test_path_aware_horizon_discounts_the_far_middle_of_an_unexplored_stretch():
+    # A 120-cell row path at 1 m/cell; columns 0..9 and 110..119 are seen. Unexplored
+    # path cells within 40 m (along the path) of a seen path point weigh 1, the rest 0.1.
+    grid = sp.GridMap(np.ones((11, 120)), resolution=1.0)
+    partial = PartialMap(grid)
+    partial.reveal(0, 11, 0, 10)
+    partial.reveal(0, 11, 110, 120)
+    path = _row_path(120)
+    cells = 5 * 120 + np.arange(120)
+    ctx = GainContext(partial, cells, (119.5, 5.5), path)
+    w = make_gain("path_aware").weight(ctx)[5]
+    assert w[:10].tolist() == [0.0] * 10 and w[110:].tolist() == [0.0] * 10
+    # Centre of cell 10 is 1 m past the last seen centre (9.5): 1 up to 49.5 (40 m).
+    assert w[10:50].tolist() == [1.0] * 40
+    assert w[50:70].tolist() == pytest.approx([0.1] * 20)
+    assert w[70:110].tolist() == [1.0] * 40
+    # Eq. 7 as written counts all of them.
+    eq7 = make_gain("path_aware_eq7").weight(ctx)[5]
+    assert eq7[10:110].tolist() == [1.0] * 100
+    # Without the path itself the gain is eq. 7 too.
+    no_path = make_gain("path_aware").weight(GainContext(partial, cells, (119.5, 5.5)))
+    assert np.array_equal(no_path[5], eq7)
+
+
+def test_path_aware_horizon_weights_cells_beside_a_diagonal_step():
+    # A diagonal step (0,0)->(1,1) is supported by (0,1) and (1,0) too (no corner
+    # cutting); those cells are never on the polyline and take their neighbours' weight.
+    grid = sp.GridMap(np.ones((4, 4)), resolution=1.0)
+    partial = PartialMap(grid)
+    path = np.array([[0.5, 0.5], [1.5, 1.5]])
+    cells = np.array([0, 1, 4, 5])  # (0,0), (0,1), (1,0), (1,1)
+    w = make_gain("path_aware").weight(GainContext(partial, cells, (1.5, 1.5), path))
+    # Nothing is seen: every cell is far from explored space, weight 0.1.
+    assert w.reshape(-1)[cells].tolist() == pytest.approx([0.1] * 4)
+    partial.reveal(0, 1, 0, 1)  # (0,0) seen: the rest is within 40 m of it
+    w = make_gain("path_aware").weight(GainContext(partial, cells, (1.5, 1.5), path))
+    assert w.reshape(-1)[cells].tolist() == [0.0, 1.0, 1.0, 1.0]
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"horizon": 0.0}, "horizon must be > 0"),
+    ({"far_weight": 0.0}, "far_weight must be in"),
+    ({"far_weight": 1.5}, "far_weight must be in"),
+])
+def test_path_aware_rejects_bad_settings(kwargs, message):
+    from scoutplan.scout.gains import PathAware
+
+    with pytest.raises(sp.PlanningError, match=message):
+        PathAware(**kwargs)

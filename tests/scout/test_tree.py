@@ -83,3 +83,78 @@ def test_bad_config():
         TreeConfig(sample_space="everywhere")
     with pytest.raises(PlanningError, match="rewire_k"):
         TreeConfig(rewire_k=0)
+    with pytest.raises(PlanningError, match="route"):
+        TreeConfig(route="zigzag")
+    with pytest.raises(PlanningError, match="reveal_penalty"):
+        TreeConfig(reveal_penalty=-1.0)
+
+
+def test_attach_to_root_makes_a_straight_flight():
+    motion = MotionModel()
+    tree = ViewpointTree((0.0, 0.0), (0, 0, 100, 100), motion.flight_time, TreeConfig())
+    a = tree.add((30.0, 0.0), 0, 0.0)
+    b = tree.add((30.0, 30.0), a, 5.0)
+    c = tree.add((30.0, 60.0), b, 1.0)
+    tree.attach_to_root(b)
+    assert tree.parent[b] == tree.root and tree.parent[c] == b  # the subtree comes along
+    assert tree.edge[b] == pytest.approx(motion.flight_time(np.hypot(30.0, 30.0)))
+    assert _is_tree(tree)
+    with pytest.raises(PlanningError, match="root"):
+        tree.attach_to_root(tree.root)
+
+
+def _planner(route: str, reveal_penalty: float):
+    """A planner over a 200 x 100 m map (1 m cells), scout at (20, 50), nothing sampled."""
+    import scoutplan as sp
+    from scoutplan.episode import _Planner
+    from scoutplan.knowledge import PartialMap
+    from scoutplan.scout.gains import make_gain
+    from scoutplan.scout.sensor import Camera
+
+    motion, camera = MotionModel(), Camera()
+    partial = PartialMap(sp.GridMap(np.ones((100, 200)), resolution=1.0))
+    cfg = TreeConfig(route=route, reveal_penalty=reveal_penalty, samples_per_step=1)
+    tree = ViewpointTree((20.0, 50.0), (0, 0, 200, 100), motion.flight_time, cfg)
+    planner = _Planner(tree, make_gain("path_aware"), partial, camera, motion, (190.0, 50.0),
+                       np.random.default_rng(0), {"gains_s": 0.0, "tree_s": 0.0})
+    return planner, tree, partial, motion
+
+
+def test_direct_route_flies_straight_to_the_best_node():
+    from scoutplan.scout.gains import summed_area
+
+    planner, tree, partial, motion = _planner("direct", 0.0)
+    # A rich view 40 m east, reached in the tree only through a detour of poor nodes.
+    a = tree.add((20.0, 90.0), tree.root, 0.0)
+    b = tree.add((60.0, 90.0), a, 0.0)
+    rich = tree.add((60.0, 50.0), b, 100.0)
+    poor = tree.add((20.0, 10.0), tree.root, 10.0)
+    table = summed_area((~partial.explored).astype(np.float64))
+    assert planner._direct(table) == rich
+    assert tree.parent[rich] == tree.root
+    assert tree.edge[rich] == pytest.approx(motion.flight_time(40.0))
+    assert poor != rich
+
+
+def test_reveal_penalty_prefers_the_flight_over_seen_ground():
+    from scoutplan.scout.gains import summed_area
+
+    planner, tree, partial, motion = _planner("direct", 2.0)
+    partial.reveal(0, 50, 0, 200)  # the southern half is seen
+    north = tree.add((20.0, 90.0), tree.root, 12.0)  # 40 m north, over unseen ground
+    south = tree.add((20.0, 10.0), tree.root, 10.0)  # 40 m south, over seen ground
+    table = summed_area((~partial.explored).astype(np.float64))
+    # Each flight is one footprint long: the swept estimate is the target's window.
+    rate = 40.0 * motion.v_max / 1.0
+    unseen_north = float((~partial.explored[70:100, 0:40]).sum())
+    t = motion.flight_time(40.0)
+    value_north = 12.0 / (t + 2.0 * unseen_north / rate)
+    value_south = 10.0 / t
+    assert value_south > value_north  # the hand computation the planner must agree with
+    assert planner._direct(table) == south
+    planner0, tree0, partial0, _ = _planner("direct", 0.0)
+    partial0.reveal(0, 50, 0, 200)
+    n0 = tree0.add((20.0, 90.0), tree0.root, 12.0)
+    tree0.add((20.0, 10.0), tree0.root, 10.0)
+    assert planner0._direct(summed_area((~partial0.explored).astype(np.float64))) == n0
+    assert north != south
