@@ -30,6 +30,7 @@ fi
 if [[ $part == all || $part == bench ]]; then
   $PY experiments/bench_grid_astar.py --out results/bench_grid_astar.txt
   $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench_scout.txt
+  $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation_scout.txt
   $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
   $PY experiments/plot_convergence.py results/ompl_bench.json
 fi

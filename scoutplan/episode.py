@@ -156,6 +156,10 @@ class ScoutConfig:
     opt_rtol : float or None
         Relative tolerance for "the feasible path is optimal" (tau_opt). None: 1e-9 for
         followers that are exactly optimal, 1e-2 for asymptotically optimal ones.
+    defer_c_max : bool
+        In c_max mode, re-plan the optimistic path once per flight segment, not at every
+        frame, when the revealed cells leave it valid (see
+        :class:`scoutplan.verdict.FollowerSide`); c_min mode is always exact per frame.
     max_time : float
         Safety cap on simulated scout seconds when no budget is given.
     """
@@ -167,6 +171,7 @@ class ScoutConfig:
     c_min: float | None = None
     c_max: float | None = None
     opt_rtol: float | None = None
+    defer_c_max: bool = True
     max_time: float = 36000.0
 
     def __post_init__(self) -> None:
@@ -174,6 +179,8 @@ class ScoutConfig:
             raise PlanningError(
                 f"switch_rule must be 'paper' or 'goal_seen', got {self.switch_rule!r}"
             )
+        if not isinstance(self.defer_c_max, bool):
+            raise PlanningError(f"defer_c_max must be true or false, got {self.defer_c_max!r}")
         if not (math.isfinite(self.max_time) and self.max_time > 0):
             raise PlanningError(f"max_time must be > 0, got {self.max_time!r}")
 
@@ -311,7 +318,7 @@ class _Episode:
         self.c_max = config.c_max if config.c_max is not None else truth.c_max
         self.partial = PartialMap(truth)
         self.side = FollowerSide(self.partial, scene.start, scene.goal, make(), self.c_min,
-                                 self.c_max, config.switch_rule)
+                                 self.c_max, config.switch_rule, config.defer_c_max)
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
         self.planner = _Planner(self.tree, gain, self.partial, config.camera, config.motion,
@@ -336,6 +343,10 @@ class _Episode:
         self.timings["sensing_s"] += time.perf_counter() - ts
         self.frames.append((t, x, y))
         self.verdict = self.side.update(new)
+        self._record(t)
+
+    def _record(self, t: float) -> None:
+        """Note the bounds at time t (and the first times a path, the optimum, existed)."""
         ub = self.side.upper_bound
         if self.tau_first is None and math.isfinite(ub):
             self.tau_first = t
@@ -395,6 +406,10 @@ class _Episode:
         # With everything seen there is nothing left to learn: only an incomplete
         # follower that keeps finding no path gets here without a verdict.
         while self.verdict is None and self.t < limit and self.partial.coverage < 1.0:
+            self.verdict = self.side.refresh()
+            if self.verdict is not None:
+                self._record(self.t)
+                break
             target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path)
             next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
             if self.verdict is None and self.t < limit:

@@ -46,6 +46,11 @@ class FollowerSide:
     switch_rule : {"paper", "goal_seen"}
         When to switch from c_max to c_min: when the c_max optimistic path lies in
         explored space (the paper), or when the goal cell is first seen (the authors' code).
+    defer_c_max : bool
+        In c_max mode, when the revealed cells leave the current path as it is (its cells
+        unchanged) and are only cheaper elsewhere, keep the path until :meth:`refresh`
+        (the scout calls it before planning its next segment) instead of re-planning at
+        once. See Notes.
 
     Notes
     -----
@@ -59,6 +64,13 @@ class FollowerSide:
       In c_min mode no cell is cheaper than c_min.
     * feasible: the feasible map changes only when a traversable cell is revealed, and no
       feasible path exists while the start or goal cell is unexplored.
+
+    With ``defer_c_max`` the c_max path may, between two planning steps, be a valid but
+    no longer cheapest path. That costs no guarantee: in c_max mode the path only guides
+    the scout and decides the switch, and a valid path that lies in explored space is a
+    feasible path, which is all the switch needs; the bounds and both verdicts come from
+    the feasible path and from c_min mode, which is re-planned exactly at every frame.
+    On map_112 about 30 % of the c_max re-plans were of this kind.
     """
 
     partial: PartialMap
@@ -68,6 +80,7 @@ class FollowerSide:
     c_min: float
     c_max: float
     switch_rule: str = "paper"
+    defer_c_max: bool = True
     mode: Mode = Mode.C_MAX
     optimistic: PlanResult | None = None
     optimistic_cells: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
@@ -78,6 +91,7 @@ class FollowerSide:
     plan_time: float = 0.0
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
     _stale: bool = field(default=False, init=False, repr=False)
+    _deferred: bool = field(default=False, init=False, repr=False)
     # optimistic_cells as a flat mask: "does a revealed cell touch the path" per frame.
     _on_path: np.ndarray = field(init=False, repr=False)
 
@@ -143,7 +157,7 @@ class FollowerSide:
         grid = self.partial.optimistic(self.c)
         res = self._plan(grid)
         self.n_optimistic_plans += 1
-        self._stale = False
+        self._stale = self._deferred = False
         if res.found:
             self.optimistic = res
             self._set_optimistic_cells(self.follower.support_cells(self.partial.truth, res.path))
@@ -180,21 +194,24 @@ class FollowerSide:
         elif self.feasible is None:
             self.feasible = res
 
-    def _optimistic_may_change(self, new_cells: np.ndarray) -> bool:
+    def _optimistic_change(self, new_cells: np.ndarray) -> str:
+        """What the revealed cells can do to the optimistic path: "none", "elsewhere"
+        (only cells cheaper than ``c`` off the path: the path stays valid at its cost, a
+        cheaper one may exist) or "path" (a cell of the path changed)."""
         if self.optimistic is None:
-            return True
+            return "path"
         if new_cells.size == 0:
-            return False
+            return "none"
         truth = self.partial.truth
         c = self.c
         costs = truth.cost[new_cells[:, 0], new_cells[:, 1]]  # inf where blocked
-        if (costs < c).any():
-            return True
         changed = costs != c
         if not changed.any():
-            return False
+            return "none"
         flat = new_cells[changed, 0] * truth.shape[1] + new_cells[changed, 1]
-        return bool(self._on_path[flat].any())
+        if self._on_path[flat].any():
+            return "path"
+        return "elsewhere" if (costs < c).any() else "none"
 
     def update(self, new_cells: np.ndarray) -> Verdict | None:
         """Take the newly revealed ``(i, j)`` cells into account; return a verdict or None.
@@ -207,8 +224,23 @@ class FollowerSide:
         truth = self.partial.truth
         if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
             self._replan_feasible()
-        if self._stale or self._optimistic_may_change(new_cells):
+        change = "path" if self._stale else self._optimistic_change(new_cells)
+        if change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max:
+            self._deferred = True
+        elif change != "none":
             self._replan_optimistic()
+        return self._check()
+
+    def refresh(self) -> Verdict | None:
+        """Before the scout plans its next segment: re-plan a c_max path kept by
+        ``defer_c_max``; returns a verdict if that settles one (as :meth:`update`)."""
+        if not self._deferred:
+            return None
+        self._replan_optimistic()
+        return self._check()
+
+    def _check(self) -> Verdict | None:
+        """The checks of Alg. 1 on the paths at hand: switch, or a verdict."""
         if (
             self.mode is Mode.C_MAX
             and self.switch_rule == "goal_seen"

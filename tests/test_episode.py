@@ -163,6 +163,7 @@ def small_scenes(draw):
     ("path_aware", {}),
     ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
     ("path_aware", {"sample_space": "observed"}),
+    ("path_aware", {"defer_c_max": False}),
 ]))
 def test_random_scenes_terminate_right(case, variant):
     scene, opts, seed, rule = case
@@ -228,6 +229,8 @@ def test_budget_exhausted():
         ({"v_maxx": 3}, "did you mean 'v_max'"),
         ({"a_max": -1.0}, "a_max must be"),
         ({"switch_rule": "never"}, "switch_rule"),
+        ({"defer_c_max": 1}, "defer_c_max must be true or false"),
+        ({"route": "zigzag"}, "route must be"),
     ],
 )
 def test_bad_episode_input(kwargs, message):
