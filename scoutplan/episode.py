@@ -481,7 +481,8 @@ def _follower_maker(
 
 
 class _Planner:
-    """One step of the scout's IPP: re-score the tree, grow it, pick the next segment."""
+    """One step of the scout's IPP: re-score the tree, grow it, pick the next flight
+    (straight to the best node, or Schmid et al.'s root child; see ``TreeConfig.route``)."""
 
     def __init__(self, tree: ViewpointTree, gain: GainStrategy, partial: PartialMap,
                  camera: Camera, motion: MotionModel, goal: tuple[float, float],
@@ -489,9 +490,9 @@ class _Planner:
         self.tree, self.gain, self.partial, self.camera = tree, gain, partial, camera
         self.goal, self.rng, self.timings = goal, rng, timings
         truth = partial.truth
-        # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
         # Cells the camera sweeps per second at full speed (the reveal penalty's unit).
         self._sweep_rate = camera.footprint * motion.v_max / truth.resolution**2
+        # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
         step = tree.config.min_node_distance
         xmin, ymin, xmax, ymax = truth.bounds
         xs = np.arange(xmin + step / 2, xmax, step)
