@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerate everything under results/ from the committed scripts and configs.
-# Needs ../shared/data beside the checkout. About 40 minutes on 2 cores.
+# Needs ../shared/data beside the checkout. About an hour on 2 cores.
 #   bash experiments/reproduce.sh            # all
 #   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|bench
 set -euo pipefail
@@ -21,7 +21,7 @@ if [[ $part == all || $part == episodes ]]; then
 fi
 
 if [[ $part == all || $part == sweeps ]]; then
-  for cfg in paper_maps box followers_small; do
+  for cfg in paper_maps box followers_small table1; do
     $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done

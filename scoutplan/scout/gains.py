@@ -132,7 +132,7 @@ class PathAware(_WeightSum):
     to explored space decide whether the path survives; once they are seen, the path
     usually moves, and a view of the stretch's far middle is wasted flight and coverage.
     Measured on map_115 (20 seeds): coverage 0.303 with the discount vs 0.310 without
-    (direct routes, no reveal penalty); with the reveal penalty 0.290 vs 0.303.
+    (direct routes, no reveal penalty); with the reveal penalty 2, 0.288 vs 0.303.
     """
 
     name = "path_aware"
