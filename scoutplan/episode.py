@@ -551,12 +551,12 @@ class _Planner:
             g = 0.0 if window_sums(unexplored_table, w)[0] == 0 else float(score(w)[0])
             v = tree.add(p, tree.best_parent(p, g, near), g)
             tree.rewire_through(v)
-        tree.evaluate()
 
     def _tree_child(self) -> int | None:
         """Schmid et al.'s choice: the root child with the best subtree value (ties at
         random); None when no node has value."""
         tree = self.tree
+        tree.evaluate()  # rewiring moved subtrees: accumulate gain and cost afresh
         scores = tree.scores()
         children = np.flatnonzero(tree.parent[: tree.n] == tree.root)
         if not (children.size and scores[children].max() > 0.0):
