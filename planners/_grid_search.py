@@ -29,6 +29,20 @@ NO_FIELD = np.empty(0)  # "no heuristic field": use the octile distance
 
 
 @numba.njit(cache=True, inline="always")
+def _padded_step(pc, x, y, q, W, corner_cutting, half_r, diag_r):
+    """Cost of the step from cell ``x`` to its neighbour ``y = x + off[q]`` on the
+    padded flat grid ``pc`` (row width ``W``), both cells traversable; inf if the step is
+    a diagonal past a blocked orthogonal cell and corners may not be cut. Inlined into
+    the searches' hot loops, so it costs nothing over writing it out."""
+    if q < 4:
+        return half_r * (pc[x] + pc[y])
+    # The two orthogonal cells beside a diagonal step.
+    if not corner_cutting and (pc[y - _DI[q] * W] == np.inf or pc[x + _DI[q] * W] == np.inf):
+        return np.inf
+    return diag_r * (pc[x] + pc[y])
+
+
+@numba.njit(cache=True, inline="always")
 def _sift_up(hk, hn, pos, p, key, node):
     """Place ``node`` with ``key`` at heap slot ``p`` or above (insert or decrease)."""
     while p > 0:
@@ -153,7 +167,6 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
         if node == goal:
             break
         gc = g[node]
-        cc = pc[node]
         ci = node // W  # one division per expansion, not per neighbour
         cj = node - ci * W
         for k in range(8):
@@ -164,15 +177,10 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
             p = pos[nb]
             if p == _CLOSED:
                 continue
-            if k < 4:
-                ng = gc + half_r * (cc + cn)
-            else:
-                # The two orthogonal cells beside a diagonal step.
-                if not corner_cutting and (
-                    pc[nb - _DI[k] * W] == np.inf or pc[node + _DI[k] * W] == np.inf
-                ):
-                    continue
-                ng = gc + diag_r * (cc + cn)
+            step = _padded_step(pc, node, nb, k, W, corner_cutting, half_r, diag_r)
+            if step == np.inf:
+                continue
+            ng = gc + step
             if ng < g[nb]:
                 if use_field:
                     hv = hfield[nb]
@@ -418,20 +426,14 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution):
         state[x] = 2
         queued -= 1
         gx = d[x]
-        cx = pc[x]
         for q in range(8):
             y = x + off[q]
-            cy = pc[y]
-            if cy == np.inf or state[y] == 2:
+            if pc[y] == np.inf or state[y] == 2:
                 continue
-            if q < 4:
-                ng = gx + half_r * (cx + cy)
-            else:
-                if not corner_cutting and (
-                    pc[y - _DI[q] * W] == np.inf or pc[x + _DI[q] * W] == np.inf
-                ):
-                    continue
-                ng = gx + diag_r * (cx + cy)
+            step = _padded_step(pc, x, y, q, W, corner_cutting, half_r, diag_r)
+            if step == np.inf:
+                continue
+            ng = gx + step
             if ng < d[y]:
                 if state[y] == 1:  # unlink from its old bucket
                     p = prv[y]

@@ -361,6 +361,9 @@ def make_map_problem(
         i = math.floor((s[1] - oy) / r)
         return 0 <= i < h and 0 <= j < w and bool(trav[i, j])
 
+    # checkMotion and motionCost below spell out the same segment_cost call on purpose:
+    # they run once per motion inside OMPL's loop, and a shared Python helper measured
+    # 50-70 ms slower per 3000-iteration RRT* plan (one more Python frame per motion).
     class MapMotionValidator(ob.MotionValidator):
         """A motion is valid iff its line integral is finite: one compiled call."""
 

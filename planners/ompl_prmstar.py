@@ -179,6 +179,15 @@ def _segment_blocks(
     return k
 
 
+@numba.njit(cache=True, inline="always")
+def _edge_blocks(uv: np.ndarray, a: int, b: int, block: float, nbw: int, nbh: int,
+                 out: np.ndarray) -> int:
+    """:func:`_segment_blocks` of the roadmap edge between milestones ``a`` and ``b``
+    (``uv`` in cells), written to ``out[0:]``; with ``out`` empty it only counts."""
+    return _segment_blocks(uv[a, 0] / block, uv[a, 1] / block, uv[b, 0] / block,
+                           uv[b, 1] / block, nbw, nbh, out, 0)
+
+
 @numba.njit(cache=True)
 def _block_incidence(
     uv: np.ndarray, ea: np.ndarray, eb: np.ndarray, block: float, nbw: int, nbh: int
@@ -191,28 +200,10 @@ def _block_incidence(
     for e in range(m):
         a = ea[e]
         b = eb[e]
-        n = _segment_blocks(
-            uv[a, 0] / block,
-            uv[a, 1] / block,
-            uv[b, 0] / block,
-            uv[b, 1] / block,
-            nbw,
-            nbh,
-            empty,
-            0,
-        )
+        n = _edge_blocks(uv, a, b, block, nbw, nbh, empty)
         if n > scratch.shape[0]:
             scratch = np.empty(2 * n, dtype=np.int64)
-        _segment_blocks(
-            uv[a, 0] / block,
-            uv[a, 1] / block,
-            uv[b, 0] / block,
-            uv[b, 1] / block,
-            nbw,
-            nbh,
-            scratch,
-            0,
-        )
+        _edge_blocks(uv, a, b, block, nbw, nbh, scratch)
         for q in range(n):
             counts[scratch[q] + 1] += 1
     ptr = np.cumsum(counts)
@@ -221,16 +212,7 @@ def _block_incidence(
     for e in range(m):
         a = ea[e]
         b = eb[e]
-        n = _segment_blocks(
-            uv[a, 0] / block,
-            uv[a, 1] / block,
-            uv[b, 0] / block,
-            uv[b, 1] / block,
-            nbw,
-            nbh,
-            scratch,
-            0,
-        )
+        n = _edge_blocks(uv, a, b, block, nbw, nbh, scratch)
         for q in range(n):
             blk = scratch[q]
             edges[pos[blk]] = e
