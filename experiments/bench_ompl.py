@@ -42,8 +42,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import scoutplan as sp  # noqa: E402
-from planners import ompl_base  # noqa: E402
 from scoutplan.mapio import load_authors_map  # noqa: E402
+from scoutplan.planners import ompl_base  # noqa: E402
 
 DEFAULT_MAPS = REPO.parent / "shared" / "data" / "scouting-ipp-maps"
 DISC_REF = 1.503559  # OMPL demos/OptimalPlanning.py: unit square, disc r = 0.25
@@ -89,7 +89,8 @@ def part_guard(m112: Any) -> dict[str, Any]:
         "time_limit": 0.5,
     }
     t = time.perf_counter()
-    hang = ompl_base.run_guarded("planners.ompl_prmstar:native_solve_job", (payload,), 2.0)
+    hang = ompl_base.run_guarded("scoutplan.planners.ompl_prmstar:native_solve_job",
+                                 (payload,), 2.0)
     hang_s = time.perf_counter() - t
     out = {
         "zygote_start_s": start_up,

@@ -35,18 +35,10 @@ from scipy.spatial import cKDTree
 from scoutplan.followers import Capabilities
 from scoutplan.maps import _BORDER_EPS, GridMap
 
-from .ompl_base import (
-    OMPLFollower,
-    OMPLOptions,
-    _check_bool,
-    _check_int,
-    _point_costs,
-    edge_costs,
-    make_map_problem,
-    ompl_modules,
-    ompl_seed,
-    segment_cost,
-)
+from .ompl_base import OMPLFollower
+from .ompl_kernels import edge_costs, point_costs, segment_cost
+from .ompl_options import OMPLOptions, check_bool, check_int, ompl_seed
+from .ompl_problem import make_map_problem, ompl_modules
 
 __all__ = ["OMPLPRMStar", "PRMStarOptions", "Roadmap"]
 
@@ -78,7 +70,7 @@ class PRMStarOptions(OMPLOptions):
     """Options of :class:`OMPLPRMStar`.
 
     Inherits ``seed``, ``simplify``, ``guard`` and ``guard_timeout`` from
-    :class:`~planners.ompl_base.OMPLOptions`, with these meanings for the budgets:
+    :class:`~scoutplan.planners.ompl_options.OMPLOptions`, with these meanings for the budgets:
 
     Attributes
     ----------
@@ -112,10 +104,10 @@ class PRMStarOptions(OMPLOptions):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_bool("reuse", self.reuse)
-        _check_int("max_milestones", self.max_milestones, low=2, none_ok=False)
-        _check_int("connect_k", self.connect_k, low=1, none_ok=True)
-        _check_int("weight_cache", self.weight_cache, low=1, none_ok=False)
+        check_bool("reuse", self.reuse)
+        check_int("max_milestones", self.max_milestones, low=2, none_ok=False)
+        check_int("connect_k", self.connect_k, low=1, none_ok=True)
+        check_int("weight_cache", self.weight_cache, low=1, none_ok=False)
 
 
 # ======================================================================================
@@ -497,7 +489,7 @@ class Roadmap:
         while True:
             _, nb = self.tree.query(p, k=kq)
             nb = np.atleast_1d(nb).astype(np.int64)
-            c = _point_costs(grid.cost, u, v, self.uv, nb, _BORDER_EPS) * r
+            c = point_costs(grid.cost, u, v, self.uv, nb, _BORDER_EPS) * r
             ok = np.isfinite(c)
             if ok.any() or kq >= min(self.n, 4096):
                 return nb[ok], c[ok]
@@ -583,7 +575,7 @@ class OMPLPRMStar(OMPLFollower):
 
     An instance holds its roadmap cache and is not thread-safe: use one per thread
     (OMPL stages are serialised per process anyway, see
-    :func:`~planners.ompl_base.run_guarded`).
+    :func:`~scoutplan.planners.ompl_guard.run_guarded`).
     """
 
     name = "ompl_prmstar"
@@ -626,7 +618,7 @@ class OMPLPRMStar(OMPLFollower):
             "model": dict(_COST_MODEL),
         }
         t0 = time.perf_counter()
-        outcome = self._guarded("planners.ompl_prmstar:roadmap_job", payload)
+        outcome = self._guarded("scoutplan.planners.ompl_prmstar:roadmap_job", payload)
         if not outcome.ok:
             return {**self._failure(outcome)[1], "seed": seed}
         res = outcome.value

@@ -13,15 +13,9 @@ import numpy as np
 from scoutplan.followers import Capabilities
 from scoutplan.maps import GridMap
 
-from .ompl_base import (
-    OMPLFollower,
-    OMPLOptions,
-    _check_bool,
-    _check_number,
-    make_map_problem,
-    ompl_modules,
-    ompl_seed,
-)
+from .ompl_base import OMPLFollower
+from .ompl_options import OMPLOptions, check_bool, check_number, ompl_seed
+from .ompl_problem import make_map_problem, ompl_modules
 
 __all__ = ["OMPLRRTStar", "RRTStarOptions"]
 
@@ -34,7 +28,7 @@ class RRTStarOptions(OMPLOptions):
     """Options of :class:`OMPLRRTStar`; names follow OMPL's RRTstar parameters.
 
     Inherits ``time_limit`` (s), ``iterations``, ``seed``, ``simplify``, ``guard`` and
-    ``guard_timeout`` from :class:`~planners.ompl_base.OMPLOptions`.
+    ``guard_timeout`` from :class:`~scoutplan.planners.ompl_options.OMPLOptions`.
 
     Attributes
     ----------
@@ -69,16 +63,16 @@ class RRTStarOptions(OMPLOptions):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_number("range", self.range, low=0.0, low_open=True, none_ok=True)
-        _check_number("goal_bias", self.goal_bias, low=0.0, low_open=False, none_ok=False)
+        check_number("range", self.range, low=0.0, low_open=True, none_ok=True)
+        check_number("goal_bias", self.goal_bias, low=0.0, low_open=False, none_ok=False)
         if self.goal_bias > 1.0:
             from scoutplan.errors import PlanningError
 
             raise PlanningError(f"goal_bias must be in [0, 1], got {self.goal_bias!r}")
-        _check_number("rewire_factor", self.rewire_factor, low=0.0, low_open=True, none_ok=False)
-        _check_bool("use_k_nearest", self.use_k_nearest)
-        _check_bool("delay_collision_checking", self.delay_collision_checking)
-        _check_bool("informed", self.informed)
+        check_number("rewire_factor", self.rewire_factor, low=0.0, low_open=True, none_ok=False)
+        check_bool("use_k_nearest", self.use_k_nearest)
+        check_bool("delay_collision_checking", self.delay_collision_checking)
+        check_bool("informed", self.informed)
 
 
 class OMPLRRTStar(OMPLFollower):
@@ -91,7 +85,7 @@ class OMPLRRTStar(OMPLFollower):
     distance times the map's smallest cost. So the cost OMPL minimises is the cost the
     result reports (before the optional shortcutting, which only lowers it).
 
-    Every call runs OMPL in a fresh worker process (see :mod:`planners.ompl_base`):
+    Every call runs OMPL in a fresh worker process (see :mod:`scoutplan.planners.ompl_guard`):
     a hang or crash returns NOT_FOUND with ``info["guard"]``, and the same seed with an
     iteration budget gives the same path in any process. Asymptotically optimal, not
     complete: NOT_FOUND means no path was found within the budget.
@@ -131,7 +125,7 @@ class OMPLRRTStar(OMPLFollower):
             "seed_in_worker": self.options.guard == "subprocess",
             "options": self.options.as_dict(),
         }
-        outcome = self._guarded("planners.ompl_rrtstar:rrtstar_job", payload)
+        outcome = self._guarded("scoutplan.planners.ompl_rrtstar:rrtstar_job", payload)
         if not outcome.ok:
             path, info = self._failure(outcome)
             return path, {**info, "seed": seed}

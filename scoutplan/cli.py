@@ -15,14 +15,12 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from ._text import one_line
 from .errors import ScoutplanError
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
-
-# The methods of the contract, listed when the scout package cannot be imported.
-_CONTRACT_METHODS = ("cost_aware", "exploration", "frontier_cost", "goal_aware", "path_aware")
 
 
 class _UsageError(Exception):
@@ -37,7 +35,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _err(line: str) -> None:
-    sys.stderr.write(" ".join(str(line).split()) + "\n")
+    sys.stderr.write(one_line(line) + "\n")
     sys.stderr.flush()
 
 
@@ -143,8 +141,8 @@ def _build_parser() -> _Parser:
 # -- commands ---------------------------------------------------------------------------
 def _cmd_run(a: argparse.Namespace) -> int:
     from .episode import scout
+    from .results_io import to_jsonable, write_json_atomic
     from .scenes import load_scene
-    from .sweep import to_jsonable, write_json_atomic
 
     out = Path(a.out)
     if out.exists() and out.is_dir():
@@ -205,19 +203,12 @@ def _cmd_run(a: argparse.Namespace) -> int:
 def _check_run_names(method: str, follower: str, follower_options: dict[str, Any],
                      scout_options: dict[str, Any]) -> None:
     """Fail fast on a bad method, follower or option, before any scene is built."""
+    from .episode import make_config
     from .followers import make_follower
+    from .scout.gains import make_gain
 
-    try:
-        from .scout.gains import make_gain
-    except ImportError:
-        pass
-    else:
-        make_gain(method)
+    make_gain(method)
     make_follower(follower, **follower_options)
-    try:
-        from .episode import make_config
-    except ImportError:
-        return
     make_config(**scout_options)
 
 
@@ -237,8 +228,6 @@ def _cmd_sweep(a: argparse.Namespace) -> int:
 
 
 def _cmd_plot(a: argparse.Namespace) -> int:
-    import json
-
     from .plotting import plot_episode, plot_results
 
     src = Path(a.source)
@@ -249,13 +238,10 @@ def _cmd_plot(a: argparse.Namespace) -> int:
         return EXIT_OK
     if not src.is_file():
         raise _UsageError(f"no such result folder or file {src}")
-    try:
-        record = json.loads(src.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise _UsageError(f"{src}: not a readable JSON result ({e})") from None
-    if not isinstance(record, dict) or "scene" not in record:
-        raise _UsageError(f"{src}: not a scoutplan run result (no 'scene')")
+    from .results_io import load_result
     from .scenes import load_scene
+
+    record = load_result(src)
 
     scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir or record.get("maps_dir"))
     out = Path(a.out) / f"{src.stem}.png" if a.out else src.with_suffix(".png")
@@ -269,14 +255,9 @@ def _cmd_list(a: argparse.Namespace) -> int:
 
         names = list_followers()
     elif a.what == "methods":
-        try:
-            from .scout.gains import list_methods
-        except ImportError:
-            _err("note: scoutplan.scout.gains is not available; listing the documented "
-                 "methods")
-            names = list(_CONTRACT_METHODS)
-        else:
-            names = list(list_methods())
+        from .scout.gains import list_methods
+
+        names = list(list_methods())
     else:
         from .scenes import DEFAULT_SCENE, list_paper_maps, list_scene_kinds, scene_kind_help
 

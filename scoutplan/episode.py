@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import difflib
 import enum
 import math
 import time
@@ -13,12 +12,14 @@ from typing import Any
 
 import numpy as np
 
+from ._text import did_you_mean
 from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
 from .scenes import Scene
-from .scout.gains import GainContext, GainStrategy, Scorer, make_gain, summed_area, window_sums
+from .scout.gains import GainStrategy, make_gain
 from .scout.motion import MotionModel
+from .scout.planner import SegmentPlanner
 from .scout.sensor import Camera
 from .scout.tree import TreeConfig, ViewpointTree
 from .verdict import FollowerSide, Verdict
@@ -103,7 +104,8 @@ class EpisodeResult:
     free_coverage: float = math.nan
 
     def to_dict(self, *, arrays: bool = True) -> dict[str, Any]:
-        """A JSON-ready dict (inf costs become ``None``... see ``_json_float``)."""
+        """A JSON-ready dict: infinite costs become the string ``"inf"`` (JSON has no inf;
+        see ``_json_float``), never-reached times stay ``None`` (``null``)."""
         d: dict[str, Any] = {
             "scene": self.scene,
             "method": self.method,
@@ -219,9 +221,7 @@ def make_config(**options: Any) -> ScoutConfig:
             top[key] = value
         else:
             known = sorted(set(_CONFIG_FIELDS) | top_fields)
-            close = difflib.get_close_matches(key, known, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise PlanningError(f"unknown scout option {key!r}{hint}")
+            raise PlanningError(f"unknown scout option {key!r}{did_you_mean(key, known)}")
     try:
         return ScoutConfig(
             motion=MotionModel(**groups["motion"]),
@@ -321,7 +321,7 @@ class _Episode:
                                  self.c_max, config.switch_rule, config.defer_c_max)
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
-        self.planner = _Planner(self.tree, gain, self.partial, config.camera, config.motion,
+        self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
                                 scene.goal, rng, self.timings)
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
@@ -478,143 +478,3 @@ def _follower_maker(
     if "seed" in fields and "seed" not in opts:
         opts["seed"] = seed
     return follower, lambda: make_follower(follower, **opts)
-
-
-class _Planner:
-    """One step of the scout's IPP: re-score the tree, grow it, pick the next flight
-    (straight to the best node, or Schmid et al.'s root child; see ``TreeConfig.route``)."""
-
-    def __init__(self, tree: ViewpointTree, gain: GainStrategy, partial: PartialMap,
-                 camera: Camera, motion: MotionModel, goal: tuple[float, float],
-                 rng: np.random.Generator, timings: dict[str, float]) -> None:
-        self.tree, self.gain, self.partial, self.camera = tree, gain, partial, camera
-        self.goal, self.rng, self.timings = goal, rng, timings
-        truth = partial.truth
-        # Cells the camera sweeps per second at full speed (the reveal penalty's unit).
-        self._sweep_rate = camera.footprint * motion.v_max / truth.resolution**2
-        # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
-        step = tree.config.min_node_distance
-        xmin, ymin, xmax, ymax = truth.bounds
-        xs = np.arange(xmin + step / 2, xmax, step)
-        ys = np.arange(ymin + step / 2, ymax, step)
-        self._lattice = np.array([(x, y) for y in ys for x in xs])
-        self._lattice_windows = self.windows(self._lattice)
-
-    def windows(self, points: np.ndarray) -> np.ndarray:
-        t = self.partial.truth
-        return self.camera.windows(points, t.origin, t.resolution, t.shape)
-
-    def step(self, optimistic_cells: np.ndarray, optimistic_path: np.ndarray | None = None
-             ) -> int:
-        """Re-score the tree, grow it, and return the node to fly to next (a child of the
-        root)."""
-        tree, timings = self.tree, self.timings
-        tg = time.perf_counter()
-        ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path)
-        score = self.gain.prepare(ctx)
-        unexplored_table = summed_area((~self.partial.explored).astype(np.float64))
-        n = tree.n
-        windows = self.windows(tree.pos[:n])
-        tree.closed[:n] |= window_sums(unexplored_table, windows) == 0
-        tree.gain[:n] = np.where(tree.closed[:n], 0.0, score(windows))
-        tree.gain[tree.root] = 0.0
-        timings["gains_s"] += time.perf_counter() - tg
-
-        tt = time.perf_counter()
-        self._grow(score, unexplored_table)
-        if tree.config.route == "direct":
-            target = self._direct(unexplored_table)
-        else:
-            target = self._tree_child()
-        if target is None:
-            target = self._fallback(score, unexplored_table)
-        timings["tree_s"] += time.perf_counter() - tt
-        return target
-
-    def _grow(self, score: Scorer, unexplored_table: np.ndarray) -> None:
-        """Sample new viewpoints (RRT*-style: steer, best parent, rewire)."""
-        tree = self.tree
-        tree.evaluate()
-        truth = self.partial.truth
-        xmin, ymin, xmax, ymax = truth.bounds
-        observed_only = tree.config.sample_space == "observed"
-        for _ in range(tree.config.samples_per_step):
-            if tree.n >= tree.config.max_nodes:
-                break
-            steered = tree.steer(self.rng.uniform((xmin, ymin), (xmax, ymax)))
-            if steered is None:
-                continue
-            p, near = steered
-            if observed_only and not self.partial.explored[truth.cell_of(*p)]:
-                continue
-            w = self.windows(p[None, :])
-            g = 0.0 if window_sums(unexplored_table, w)[0] == 0 else float(score(w)[0])
-            v = tree.add(p, tree.best_parent(p, g, near), g)
-            tree.rewire_through(v)
-
-    def _tree_child(self) -> int | None:
-        """Schmid et al.'s choice: the root child with the best subtree value (ties at
-        random); None when no node has value."""
-        tree = self.tree
-        tree.evaluate()  # rewiring moved subtrees: accumulate gain and cost afresh
-        scores = tree.scores()
-        children = np.flatnonzero(tree.parent[: tree.n] == tree.root)
-        if not (children.size and scores[children].max() > 0.0):
-            return None
-        best = scores[children].max()
-        ties = children[scores[children] == best]
-        return int(ties[self.rng.integers(len(ties))])
-
-    def _direct(self, unexplored_table: np.ndarray) -> int | None:
-        """The node of best gain / cost over a straight flight from the root, hung below
-        the root; None when no node has gain. See :class:`TreeConfig` ``route``."""
-        tree = self.tree
-        n = tree.n
-        root = tree.pos[tree.root]
-        d = np.hypot(*(tree.pos[:n] - root).T)
-        cost = tree.flight_time(np.maximum(d, 1e-9))
-        if tree.config.reveal_penalty > 0:
-            swept = self._swept_unexplored(root, tree.pos[:n], d, unexplored_table)
-            cost = cost + tree.config.reveal_penalty * swept / self._sweep_rate
-        value = tree.gain[:n] / cost
-        value[tree.root] = 0.0
-        v = int(np.argmax(value))
-        if value[v] <= 0.0:
-            return None
-        tree.attach_to_root(v)
-        return v
-
-    def _swept_unexplored(self, a: np.ndarray, targets: np.ndarray, d: np.ndarray,
-                          unexplored_table: np.ndarray) -> np.ndarray:
-        """About how many unexplored cells the camera sees on each straight flight
-        a -> target: footprints one footprint-width apart along it (they tile the sweep
-        without overlap), the target's own included."""
-        width = self.camera.footprint
-        m = np.maximum(np.ceil(d / width).astype(np.int64), 1)
-        total = np.zeros(len(targets))
-        for k in range(1, int(m.max()) + 1):
-            live = k <= m
-            frac = k / m[live]
-            pts = a + (targets[live] - a) * frac[:, None]
-            total[live] += window_sums(unexplored_table, self.windows(pts))
-        return total
-
-    def _fallback(self, score: Scorer, unexplored_table: np.ndarray) -> int:
-        """No node sees anything: head for the best lattice viewpoint (gain per flight
-        second), one extension range at a time. This keeps the scout complete (Prop. 5)
-        however unlucky the sampling; if the method's gain is zero everywhere, plain
-        exploration gain decides."""
-        tree = self.tree
-        gains = score(self._lattice_windows)
-        if gains.max() <= 0.0:
-            gains = window_sums(unexplored_table, self._lattice_windows)
-        root = tree.pos[tree.root]
-        d = np.hypot(*(self._lattice - root).T)
-        value = gains / tree.flight_time(np.maximum(d, 1e-9))
-        k = int(np.argmax(value))
-        target = self._lattice[k]
-        rng_ = tree.config.extension_range
-        if d[k] > rng_:
-            target = root + (target - root) * (rng_ / d[k])
-        g = float(score(self.windows(target[None, :]))[0])
-        return tree.add(target, tree.root, g)

@@ -9,7 +9,6 @@ imported only when an OMPL follower is asked for.
 from __future__ import annotations
 
 import abc
-import difflib
 import enum
 import importlib
 import inspect
@@ -22,6 +21,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ._text import did_you_mean
 from .errors import PlanningError, UnknownNameError
 from .maps import GridMap, path_cells, path_cost
 
@@ -189,9 +189,9 @@ Factory = Callable[..., FollowerPlanner]
 
 # name -> factory or "module:attribute" (imported on first use).
 _REGISTRY: dict[str, Factory | str] = {
-    "grid_astar": "planners.grid_astar:GridAStar",
-    "ompl_rrtstar": "planners.ompl_rrtstar:OMPLRRTStar",
-    "ompl_prmstar": "planners.ompl_prmstar:OMPLPRMStar",
+    "grid_astar": "scoutplan.planners.grid_astar:GridAStar",
+    "ompl_rrtstar": "scoutplan.planners.ompl_rrtstar:OMPLRRTStar",
+    "ompl_prmstar": "scoutplan.planners.ompl_prmstar:OMPLPRMStar",
 }
 _entry_points_loaded = False
 
@@ -244,10 +244,9 @@ def list_followers() -> list[str]:
 def _resolve(name: str) -> Factory:
     _load_entry_points()
     if name not in _REGISTRY:
-        close = difflib.get_close_matches(str(name), list(_REGISTRY), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
         raise UnknownNameError(
-            f"unknown follower {name!r}{hint} (known: {', '.join(sorted(_REGISTRY))})"
+            f"unknown follower {name!r}{did_you_mean(name, _REGISTRY)} "
+            f"(known: {', '.join(sorted(_REGISTRY))})"
         )
     factory = _REGISTRY[name]
     if isinstance(factory, str):
@@ -275,10 +274,8 @@ def _check_option_names(name: str, factory: Factory, options: dict[str, Any]) ->
         known = [k for k, p in params.items() if p.kind is not inspect.Parameter.VAR_POSITIONAL]
     for key in options:
         if key not in known:
-            close = difflib.get_close_matches(key, known, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
             raise PlanningError(
-                f"unknown option {key!r} for follower {name!r}{hint} "
+                f"unknown option {key!r} for follower {name!r}{did_you_mean(key, known)} "
                 f"(options: {', '.join(known) or 'none'})"
             )
 

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from ._text import one_line
 from .errors import MapError
 from .maps import GridMap, check_resolution
 
@@ -73,12 +74,8 @@ _ROS_OPTIONS = frozenset(
 
 
 # -- helpers ----------------------------------------------------------------------------
-def _one_line(e: BaseException | str) -> str:
-    return " ".join(str(e).split())
-
-
 def _fail(path: PathLike, problem: str) -> MapError:
-    return MapError(f"{os.fspath(path)}: {_one_line(problem)}")
+    return MapError(f"{os.fspath(path)}: {one_line(problem)}")
 
 
 def _check_file(path: Path) -> None:

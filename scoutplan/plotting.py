@@ -419,7 +419,7 @@ def plot_results(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     ValueError
         If there are no runs.
     """
-    from .sweep import load_runs
+    from .results_io import load_runs
 
     if isinstance(source, (str, os.PathLike)):
         runs: Sequence[Mapping[str, Any]] = load_runs(source)

@@ -22,24 +22,22 @@ computed by worker processes (or Dask workers) and written by the parent alone.
 
 from __future__ import annotations
 
-import difflib
 import functools
 import hashlib
 import json
 import math
 import os
 import re
-import tempfile
 import time
 import traceback
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from ._text import did_you_mean, one_line
 from .errors import SceneError, ScoutplanError
+from .results_io import finished_runs, load_runs, to_jsonable, write_json_atomic
 
 __all__ = [
     "RunSpec",
@@ -61,62 +59,6 @@ _NAME_RE = re.compile(r"^[A-Za-z0-9_.=-]+$")
 _MAX_STEM = 80  # longer scene names are cut and suffixed with a hash
 
 Progress = Callable[[str], None]
-
-
-# -- JSON -------------------------------------------------------------------------------
-def to_jsonable(obj: Any) -> Any:
-    """``obj`` with NumPy types made plain and non-finite floats made JSON-safe.
-
-    ``inf``/``-inf`` become the strings ``"inf"``/``"-inf"`` (as ``EpisodeResult`` writes
-    costs) and NaN becomes ``None``, so that the file is strict JSON.
-    """
-    if isinstance(obj, Mapping):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        x = float(obj)
-        if math.isnan(x):
-            return None
-        if math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        return x
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
-
-
-def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
-    """Write ``obj`` as JSON to ``path`` so that no partial file ever exists there.
-
-    The text goes to a temporary file in the same folder (created if missing), is
-    flushed to disk, then renamed over ``path`` (``os.replace`` is atomic on POSIX and
-    Windows). On any error the temporary file is removed.
-    """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.write("\n")
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    return target
 
 
 # -- config -----------------------------------------------------------------------------
@@ -209,11 +151,6 @@ def _fail(where: str, problem: str) -> ValueError:
     return ValueError(f"{where}: {problem}")
 
 
-def _hint(key: str, known: Iterable[str]) -> str:
-    close = difflib.get_close_matches(key, list(known), n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
 def _str_list(raw: Any, key: str, where: str) -> tuple[str, ...]:
     if isinstance(raw, str):
         raw = [raw]
@@ -228,14 +165,6 @@ def _str_list(raw: Any, key: str, where: str) -> tuple[str, ...]:
     if dup:
         raise _fail(where, f"{key!r} lists {dup[0]!r} twice")
     return tuple(out)
-
-
-def _known_methods() -> list[str] | None:
-    try:
-        from .scout.gains import list_methods
-    except ImportError:  # the scout package may be absent in a partial install
-        return None
-    return list(list_methods())
 
 
 def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
@@ -260,15 +189,17 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         With one line naming the bad key (and a "did you mean" for misspelt keys,
         methods and followers).
     """
+    from .episode import make_config
     from .followers import list_followers, make_follower
     from .scenes import load_scene
+    from .scout.gains import list_methods
 
     if not isinstance(raw, Mapping):
         raise _fail(where, "a sweep config must be a YAML mapping of scenes, methods, "
                     "followers, seeds")
     for key in raw:
         if key not in _KEYS:
-            raise _fail(where, f"unknown key {key!r}{_hint(str(key), _KEYS)} "
+            raise _fail(where, f"unknown key {key!r}{did_you_mean(str(key), _KEYS)} "
                         f"(known: {', '.join(_KEYS)})")
     for key in _REQUIRED:
         if key not in raw:
@@ -284,10 +215,10 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         stems[stem] = s
 
     methods = _str_list(raw["methods"], "methods", where)
-    known = _known_methods()
+    known = list_methods()
     for m in methods:
-        if known is not None and m not in known:
-            raise _fail(where, f"methods: unknown method {m!r}{_hint(m, known)} "
+        if m not in known:
+            raise _fail(where, f"methods: unknown method {m!r}{did_you_mean(m, known)} "
                         f"(known: {', '.join(known)})")
         if not _NAME_RE.match(m):
             raise _fail(where, f"methods: {m!r} is not a plain name")
@@ -310,12 +241,12 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         names = list_followers()
         if plugin not in names:
             raise _fail(where, f"followers.{fid}.plugin: unknown follower {plugin!r}"
-                        f"{_hint(str(plugin), names)} (known: {', '.join(names)})")
+                        f"{did_you_mean(str(plugin), names)} (known: {', '.join(names)})")
         opts = {str(k): v for k, v in spec.items() if k != "plugin"}
         try:
             make_follower(plugin, **opts)
         except ScoutplanError as e:
-            raise _fail(where, f"followers.{fid}: {_one_line(e)}") from None
+            raise _fail(where, f"followers.{fid}: {one_line(e)}") from None
         followers[fid] = {"plugin": plugin, **opts}
 
     seeds_raw = raw["seeds"]
@@ -344,14 +275,9 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
     scout_options = {str(k): v for k, v in scout_options.items()}
     if scout_options:
         try:
-            from .episode import make_config
-        except ImportError:
-            pass
-        else:
-            try:
-                make_config(**scout_options)
-            except ScoutplanError as e:
-                raise _fail(where, f"scout_options: {_one_line(e)}") from None
+            make_config(**scout_options)
+        except ScoutplanError as e:
+            raise _fail(where, f"scout_options: {one_line(e)}") from None
     arrays = raw.get("arrays", True)
     if not isinstance(arrays, bool):
         raise _fail(where, f"'arrays' must be true or false, got {arrays!r}")
@@ -364,10 +290,6 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
                 raise SceneError(f"{where}: scenes[{i}]: {e}") from None
     return SweepConfig(scenes, methods, followers, seeds, maps_dir, budget, scout_options,
                        arrays)
-
-
-def _one_line(e: BaseException) -> str:
-    return " ".join(str(e).split()) or type(e).__name__
 
 
 def _resolve_dir(d: str, base_dir: str | os.PathLike[str] | None, where: str) -> str:
@@ -391,7 +313,7 @@ def load_config(path: str | os.PathLike[str]) -> SweepConfig:
     try:
         raw = yaml.safe_load(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise ValueError(f"{p}: not a readable YAML file ({_one_line(e)})") from None
+        raise ValueError(f"{p}: not a readable YAML file ({one_line(e)})") from None
     return validate_config(raw, base_dir=p.parent, where=p.name)
 
 
@@ -441,22 +363,8 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
             record["maps_dir"] = task["maps_dir"]
         return {"key": key, "record": to_jsonable(record)}
     except Exception as e:  # reported per run; the sweep goes on
-        return {"key": key, "error": f"{type(e).__name__}: {_one_line(e)}",
+        return {"key": key, "error": f"{type(e).__name__}: {one_line(e)}",
                 "traceback": traceback.format_exc()}
-
-
-def _finished(runs_dir: Path) -> set[str]:
-    """Stems of the complete run files (an unreadable one does not count)."""
-    done = set()
-    for p in runs_dir.glob("*.json"):
-        try:
-            with p.open(encoding="utf-8") as f:
-                d = json.load(f)
-        except (OSError, ValueError):
-            continue
-        if isinstance(d, dict) and "status" in d:
-            done.add(p.stem)
-    return done
 
 
 def _check_same_config(out: Path, cfg: SweepConfig) -> None:
@@ -560,7 +468,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
             stray.unlink(missing_ok=True)
         write_json_atomic(out / "config.json", cfg.to_dict())
         specs = cfg.runs()
-        finished = _finished(runs_dir)
+        finished = finished_runs(runs_dir)
         todo = [s for s in specs if s.key not in finished]
         summary = SweepSummary(len(specs), len(specs) - len(todo), 0, out_dir=str(out))
         say(f"sweep {out}: {summary.total} runs, {summary.skipped} already done, "
@@ -626,7 +534,7 @@ def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | Non
                 yield fut.result()
             except Exception as e:  # a worker died (e.g. killed by the OS)
                 yield {"key": futures[fut]["key"],
-                       "error": f"worker failed: {type(e).__name__}: {_one_line(e)}"}
+                       "error": f"worker failed: {type(e).__name__}: {one_line(e)}"}
         clean = True
     finally:
         # On an interrupt, drop queued runs instead of waiting for all of them.
@@ -650,7 +558,7 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
             client = Client(address, timeout=30)
         except OSError as e:
             raise ValueError(f"cannot reach the Dask scheduler {address!r}: "
-                             f"{_one_line(e)}") from None
+                             f"{one_line(e)}") from None
     try:
         futures = [client.submit(run_one, t, key=f"scoutplan-{t['key']}", pure=False)
                    for t in tasks]
@@ -660,35 +568,3 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
         client.close()
         if cluster is not None:
             cluster.close()
-
-
-# -- reading results --------------------------------------------------------------------
-def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """Every complete run record of a result folder (``runs/*.json`` and ``runs.jsonl``).
-
-    Raises
-    ------
-    ValueError
-        If the folder holds no runs.
-    """
-    out = Path(out_dir)
-    runs: list[dict[str, Any]] = []
-    for p in sorted((out / "runs").glob("*.json")):
-        try:
-            d = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            continue
-        if isinstance(d, dict) and "status" in d:
-            runs.append(d)
-    jsonl = out / "runs.jsonl"
-    if jsonl.is_file():
-        for line in jsonl.read_text(encoding="utf-8").splitlines():
-            try:
-                d = json.loads(line)
-            except ValueError:
-                continue  # a torn last line of a killed writer
-            if isinstance(d, dict) and "status" in d:
-                runs.append(d)
-    if not runs:
-        raise ValueError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
-    return runs

@@ -13,7 +13,7 @@ from scipy import ndimage
 
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
-from .maps import GridMap, path_cost
+from .maps import GridMap
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 
@@ -266,10 +266,6 @@ class FollowerSide:
         self.mode = Mode.C_MIN
         self._hint(self.partial.optimistic(self.c_min))
         self._replan_optimistic()
-
-    def true_cost(self, path: np.ndarray) -> float:
-        """Cost of a path on the true map."""
-        return path_cost(self.partial.truth, path)
 
 
 def _disconnected(traversable: np.ndarray, a: tuple[int, int], b: tuple[int, int]) -> bool:

@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from planners import _grid_search as gs
-from planners.grid_astar import GridAStar, _dominates
 from scoutplan.knowledge import PartialMap
 from scoutplan.maps import differing_cells
+from scoutplan.planners import _grid_search as gs
+from scoutplan.planners.grid_astar import GridAStar, _dominates
 
 
 @st.composite

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import scoutplan.followers as fl
-from planners.grid_astar import GridAStar
 from scoutplan.errors import PlanningError, UnknownNameError
 from scoutplan.followers import (
     Capabilities,
@@ -21,6 +20,7 @@ from scoutplan.followers import (
     register_follower,
 )
 from scoutplan.maps import GridMap, path_cost
+from scoutplan.planners.grid_astar import GridAStar
 
 
 @pytest.fixture(autouse=True)
@@ -119,7 +119,7 @@ def test_broken_lazy_factory_is_a_planning_error():
     register_follower("ghost", "no_such_module_xyz:Planner")
     with pytest.raises(PlanningError, match="follower 'ghost' cannot be loaded from"):
         make_follower("ghost")
-    register_follower("ghost2", "planners.grid_astar:NoSuchClass")
+    register_follower("ghost2", "scoutplan.planners.grid_astar:NoSuchClass")
     with pytest.raises(PlanningError, match="NoSuchClass"):
         make_follower("ghost2")
 

@@ -22,7 +22,6 @@ Methods (the paper's Section V baselines; only the gain differs between them):
 from __future__ import annotations
 
 import abc
-import difflib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -31,6 +30,7 @@ from typing import ClassVar
 import numpy as np
 from scipy import ndimage
 
+from .._text import did_you_mean
 from ..errors import PlanningError, UnknownNameError
 from ..knowledge import PartialMap
 
@@ -131,8 +131,9 @@ class PathAware(_WeightSum):
     Why the discount: in an unexplored stretch of the optimistic path only the cells next
     to explored space decide whether the path survives; once they are seen, the path
     usually moves, and a view of the stretch's far middle is wasted flight and coverage.
-    Measured on map_115 (20 seeds): coverage 0.303 with the discount vs 0.310 without
-    (direct routes, no reveal penalty); with the reveal penalty 2, 0.288 vs 0.303.
+    Measured (``results/ablation_scout.txt``, direct routes, grid A*): mean coverage on
+    map_115 (10 seeds) 0.295 with the discount vs 0.301 without, and with the reveal
+    penalty 2, 0.288 vs 0.307; on map_112 (5 seeds) 0.557 vs 0.646, and 0.551 vs 0.673.
     """
 
     name = "path_aware"
@@ -296,9 +297,8 @@ def make_gain(name: str) -> GainStrategy:
         For an unknown name, with a "did you mean" suggestion.
     """
     if name not in _METHODS:
-        close = difflib.get_close_matches(str(name), list(_METHODS), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
         raise UnknownNameError(
-            f"unknown method {name!r}{hint} (known: {', '.join(list_methods())})"
+            f"unknown method {name!r}{did_you_mean(name, _METHODS)} "
+            f"(known: {', '.join(list_methods())})"
         )
     return _METHODS[name]()

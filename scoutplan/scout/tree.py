@@ -276,14 +276,6 @@ class ViewpointTree:
         return moved
 
     # -- moving the root --------------------------------------------------------------
-    def path_to(self, v: int) -> list[int]:
-        """Nodes from the root's child down to ``v``."""
-        path = []
-        while v != self.root and v >= 0:
-            path.append(v)
-            v = self.parent[v]
-        return path[::-1]
-
     def attach_to_root(self, v: int) -> None:
         """Re-hang ``v`` (and its subtree) directly below the root: a straight flight."""
         if v == self.root:

@@ -10,11 +10,11 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
 
-from planners.grid_astar import GridAStar
 from scoutplan.errors import PlanningError
 from scoutplan.followers import PlanStatus, make_follower
 from scoutplan.mapio import load_authors_map, load_map, read_movingai_scen
 from scoutplan.maps import GridMap, path_cost
+from scoutplan.planners.grid_astar import GridAStar
 
 SQRT2 = math.sqrt(2.0)
 

@@ -7,7 +7,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planners import _grid_search as gs
+from scoutplan.planners import _grid_search as gs
 
 
 def _heap_flood(cost: np.ndarray, gi: int, gj: int, cc: bool, r: float) -> np.ndarray:

@@ -20,14 +20,14 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
-from planners.ompl_base import run_guarded, segment_cost
-from planners.ompl_prmstar import (
+from scoutplan.maps import _BORDER_EPS
+from scoutplan.planners.ompl_base import run_guarded, segment_cost
+from scoutplan.planners.ompl_prmstar import (
     OMPLPRMStar,
     PRMStarOptions,
     Roadmap,
     _segment_blocks,
 )
-from scoutplan.maps import _BORDER_EPS
 
 REPO = Path(__file__).resolve().parents[2]
 N = 1500  # milestones
@@ -270,7 +270,7 @@ def test_the_guard_contains_ompls_prmstar_solve_deadlock():
     out: dict = {}
     t = threading.Thread(
         target=lambda: out.update(
-            r=run_guarded("planners.ompl_prmstar:native_solve_job", (payload,), 1.0)
+            r=run_guarded("scoutplan.planners.ompl_prmstar:native_solve_job", (payload,), 1.0)
         ),
         daemon=True,
     )

@@ -1,4 +1,4 @@
-"""OMPL RRT*, and the machinery it shares with PRM* (planners/ompl_base.py).
+"""OMPL RRT*, and the machinery it shares with PRM* (planners/ompl_base.py and its modules).
 
 Budgets are iteration counts (fast and deterministic); no test asserts on wall time. The
 benchmark figures (2% on OMPL's disc demo, 1.10x grid A* on map_112 in 10 s) are printed
@@ -20,10 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from planners import ompl_base
-from planners.ompl_base import run_guarded, segment_cost, shortcut_path
-from planners.ompl_rrtstar import OMPLRRTStar, RRTStarOptions
 from scoutplan.maps import _BORDER_EPS, _path_cost_cells
+from scoutplan.planners import ompl_base
+from scoutplan.planners.ompl_base import run_guarded, segment_cost, shortcut_path
+from scoutplan.planners.ompl_rrtstar import OMPLRRTStar, RRTStarOptions
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -106,17 +106,18 @@ def test_attach_to_root_makes_a_straight_flight():
 def _planner(route: str, reveal_penalty: float):
     """A planner over a 200 x 100 m map (1 m cells), scout at (20, 50), nothing sampled."""
     import scoutplan as sp
-    from scoutplan.episode import _Planner
     from scoutplan.knowledge import PartialMap
     from scoutplan.scout.gains import make_gain
+    from scoutplan.scout.planner import SegmentPlanner
     from scoutplan.scout.sensor import Camera
 
     motion, camera = MotionModel(), Camera()
     partial = PartialMap(sp.GridMap(np.ones((100, 200)), resolution=1.0))
     cfg = TreeConfig(route=route, reveal_penalty=reveal_penalty, samples_per_step=1)
     tree = ViewpointTree((20.0, 50.0), (0, 0, 200, 100), motion.flight_time, cfg)
-    planner = _Planner(tree, make_gain("path_aware"), partial, camera, motion, (190.0, 50.0),
-                       np.random.default_rng(0), {"gains_s": 0.0, "tree_s": 0.0})
+    planner = SegmentPlanner(tree, make_gain("path_aware"), partial, camera, motion,
+                             (190.0, 50.0), np.random.default_rng(0),
+                             {"gains_s": 0.0, "tree_s": 0.0})
     return planner, tree, partial, motion
 
 

@@ -1,0 +1,147 @@
+"""Result files: JSON encoding of records, atomic writes, and reading run files back.
+
+The one place where scoutplan writes and reads result JSON (``scoutplan run``'s file,
+a sweep's ``DIR/config.json`` and ``DIR/runs/*.json``, ``DIR/runs.jsonl``), used by the
+CLI, the sweep and the plotting.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._text import one_line
+from .errors import ScoutplanError
+
+__all__ = [
+    "finished_runs",
+    "load_result",
+    "load_runs",
+    "read_run_file",
+    "to_jsonable",
+    "write_json_atomic",
+]
+
+
+def to_jsonable(obj: Any) -> Any:
+    """``obj`` with NumPy types made plain and non-finite floats made JSON-safe.
+
+    ``inf``/``-inf`` become the strings ``"inf"``/``"-inf"`` (as ``EpisodeResult`` writes
+    costs) and NaN becomes ``None``, so that the file is strict JSON.
+    """
+    if isinstance(obj, Mapping):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if math.isnan(x):
+            return None
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        return x
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
+    """Write ``obj`` as JSON to ``path`` so that no partial file ever exists there.
+
+    The text goes to a temporary file in the same folder (created if missing), is
+    flushed to disk, then renamed over ``path`` (``os.replace`` is atomic on POSIX and
+    Windows). On any error the temporary file is removed.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return target
+
+
+def read_run_file(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The run record in ``path``, or None if it is unreadable or not a complete record
+    (a complete record is a JSON object with a ``status``)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            d = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return d if isinstance(d, dict) and "status" in d else None
+
+
+def load_result(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The run record of one episode's JSON file (``scoutplan run --out``, a sweep's
+    ``runs/*.json``).
+
+    Raises
+    ------
+    ScoutplanError
+        With one line, if the file is missing, unreadable, or not a run record.
+    """
+    src = Path(path)
+    if not src.is_file():
+        raise ScoutplanError(f"no such result file {src}")
+    try:
+        record = json.loads(src.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise ScoutplanError(f"{src}: not a readable JSON result ({one_line(e)})") from None
+    if not isinstance(record, dict) or "scene" not in record:
+        raise ScoutplanError(f"{src}: not a scoutplan run result (no 'scene')")
+    return record
+
+
+def finished_runs(runs_dir: str | os.PathLike[str]) -> set[str]:
+    """Stems of the complete run files in ``runs_dir`` (an unreadable one does not count)."""
+    return {p.stem for p in Path(runs_dir).glob("*.json") if read_run_file(p) is not None}
+
+
+def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """Every complete run record of a result folder (``runs/*.json`` and ``runs.jsonl``).
+
+    Raises
+    ------
+    ValueError
+        If the folder holds no runs.
+    """
+    out = Path(out_dir)
+    runs = [d for p in sorted((out / "runs").glob("*.json"))
+            if (d := read_run_file(p)) is not None]
+    jsonl = out / "runs.jsonl"
+    if jsonl.is_file():
+        for line in jsonl.read_text(encoding="utf-8").splitlines():
+            try:
+                d = json.loads(line)
+            except ValueError:
+                continue  # a torn last line of a killed writer
+            if isinstance(d, dict) and "status" in d:
+                runs.append(d)
+    if not runs:
+        raise ValueError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
+    return runs
