@@ -45,8 +45,12 @@ _FORK_TIMEOUT = 30.0
 _ZYGOTE_START_TIMEOUT = 120.0
 
 
-class OMPLWorkerError(PlanningError):
-    """The OMPL stage raised a Python exception (a bug, not a hang or crash).
+class OMPLWorkerError(RuntimeError):
+    """The OMPL stage raised a Python exception (a bug, not a hang or crash), or the
+    worker process could not start.
+
+    Not a :class:`~scoutplan.ScoutplanError`: it is never the user's input, so the CLI
+    reports it as an internal error (exit 1), not as bad input (exit 2).
 
     The message carries the worker's traceback. Hangs and crashes do not raise: they
     return NOT_FOUND with ``info["guard"]`` set to ``"timeout"`` or ``"crash"``.

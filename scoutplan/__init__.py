@@ -4,7 +4,16 @@ The whole public API is re-exported here; see ``__all__``.
 """
 
 from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
-from .errors import MapError, PlanningError, SceneError, ScoutplanError, UnknownNameError
+from .errors import (
+    ConfigError,
+    MapError,
+    OutputError,
+    PlanningError,
+    ResultFileError,
+    SceneError,
+    ScoutplanError,
+    UnknownNameError,
+)
 from .followers import (
     Capabilities,
     FollowerPlanner,
@@ -24,14 +33,17 @@ __version__ = "0.1.0"
 __all__ = [
     "AuthorsMap",
     "Capabilities",
+    "ConfigError",
     "EpisodeResult",
     "EpisodeStatus",
     "FollowerPlanner",
     "GridMap",
     "MapError",
+    "OutputError",
     "PlanResult",
     "PlanStatus",
     "PlanningError",
+    "ResultFileError",
     "SceneError",
     "ScoutplanError",
     "UnknownNameError",

@@ -1,7 +1,10 @@
 """The ``scoutplan`` command: ``run``, ``sweep``, ``plot``, ``list``.
 
-Bad input (unknown scene, method or follower, a bad file or option) exits with code 2
-and one line on stderr naming the problem; no partial output file is ever left.
+Exit codes: 0 success; 2 bad input (unknown scene, method or follower, a bad file or
+option: a :class:`~scoutplan.ScoutplanError` or a command-line usage error), one line on
+stderr naming the problem; 1 anything else (a failed sweep run, or an internal error: a
+bug, reported in one line that says so; ``SCOUTPLAN_DEBUG=1`` adds the traceback);
+130 on Ctrl-C. No partial output file is ever left.
 """
 
 from __future__ import annotations
@@ -11,16 +14,20 @@ import math
 import os
 import sys
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 from ._text import one_line
-from .errors import ScoutplanError
+from .errors import OutputError, ScoutplanError
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+DEBUG_ENV = "SCOUTPLAN_DEBUG"
+"""Set to 1 to get the traceback of an internal error on stderr."""
 
 
 class _UsageError(Exception):
@@ -178,7 +185,10 @@ def _cmd_run(a: argparse.Namespace) -> int:
     if a.maps_dir:  # lets `scoutplan plot run.json` rebuild a paper: scene
         record["maps_dir"] = str(Path(a.maps_dir).resolve())
     record = to_jsonable(record)
-    write_json_atomic(out, record)
+    try:
+        write_json_atomic(out, record)
+    except OSError as e:
+        raise OutputError(f"cannot write --out {out}: {e.strerror or one_line(e)}") from None
 
     def fmt(v: Any) -> str:
         return "never" if v is None else f"{v:.1f} s"
@@ -195,9 +205,17 @@ def _cmd_run(a: argparse.Namespace) -> int:
             say("--plot needs the arrays; drawing without paths and explored area")
         from .plotting import plot_episode
 
-        png = plot_episode(record, scene, a.plot)
+        png = _writing(a.plot, lambda: plot_episode(record, scene, a.plot))
         say(f"episode drawn -> {png}")
     return EXIT_OK
+
+
+def _writing(target: Any, write: Callable[[], Any]) -> Any:
+    """``write()``, with an OS error (unwritable folder, disk full) made an OutputError."""
+    try:
+        return write()
+    except OSError as e:
+        raise OutputError(f"cannot write {target}: {e.strerror or one_line(e)}") from None
 
 
 def _check_run_names(method: str, follower: str, follower_options: dict[str, Any],
@@ -232,7 +250,7 @@ def _cmd_plot(a: argparse.Namespace) -> int:
 
     src = Path(a.source)
     if src.is_dir():
-        written = plot_results(src, a.out)
+        written = _writing(a.out or src, lambda: plot_results(src, a.out))
         for p in written:
             print(p)
         return EXIT_OK
@@ -245,7 +263,7 @@ def _cmd_plot(a: argparse.Namespace) -> int:
 
     scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir or record.get("maps_dir"))
     out = Path(a.out) / f"{src.stem}.png" if a.out else src.with_suffix(".png")
-    print(plot_episode(record, scene, out))
+    print(_writing(out, lambda: plot_episode(record, scene, out)))
     return EXIT_OK
 
 
@@ -286,25 +304,34 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 1 if some sweep runs failed, 2 on bad input (one line on stderr),
-        130 on Ctrl-C.
+        0 on success; 2 on bad input (a :class:`~scoutplan.ScoutplanError` or a usage
+        error; one line on stderr); 1 if some sweep runs failed or on an internal error
+        (one line saying it is a bug; ``SCOUTPLAN_DEBUG=1`` adds the traceback); 130 on
+        Ctrl-C.
     """
     parser = _build_parser()
     try:
         args = parser.parse_args(list(argv) if argv is not None else None)
         return _COMMANDS[args.command](args)
-    except _UsageError as e:
+    except (_UsageError, ScoutplanError) as e:
+        # Only our typed input errors are the user's fault.
         _err(f"error: {e}")
-        return EXIT_USAGE
-    except (ScoutplanError, ValueError) as e:
-        _err(f"error: {e}")
-        return EXIT_USAGE
-    except OSError as e:  # unwritable --out and the like: still bad input, one line
-        _err(f"error: {e.filename or ''}: {e.strerror or e}")
         return EXIT_USAGE
     except KeyboardInterrupt:
         _err("interrupted")
         return 130
+    except Exception as e:  # noqa: BLE001 - anything else is a bug of ours: say so
+        return _internal_error(e)
+
+
+def _internal_error(e: BaseException) -> int:
+    """Report an unexpected exception in one line (the traceback with SCOUTPLAN_DEBUG=1)."""
+    if os.environ.get(DEBUG_ENV, "").strip() not in ("", "0"):
+        traceback.print_exc(file=sys.stderr)
+    _err(f"internal error (a bug in scoutplan, not a problem with your input): "
+         f"{type(e).__name__}: {one_line(e)}; run again with {DEBUG_ENV}=1 for the "
+         "traceback, and please report it")
+    return EXIT_FAILED
 
 
 if __name__ == "__main__":  # python -m scoutplan.cli

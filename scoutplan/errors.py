@@ -25,3 +25,16 @@ class UnknownNameError(ScoutplanError, KeyError):
 
 class SceneError(ScoutplanError):
     """A scene spec is malformed or names data that cannot be found."""
+
+
+class ConfigError(ScoutplanError):
+    """A sweep config, a sweep's result folder or its options are not usable: unknown or
+    bad key, a folder holding a different sweep, a sweep already running on it, no Dask."""
+
+
+class ResultFileError(ScoutplanError):
+    """A result file or folder is missing, unreadable, or not scoutplan's."""
+
+
+class OutputError(ScoutplanError):
+    """An output file cannot be written (a folder in its place, no permission, disk full)."""

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from ._text import one_line
-from .errors import ScoutplanError
+from .errors import ResultFileError
 
 __all__ = [
     "finished_runs",
@@ -102,18 +102,18 @@ def load_result(path: str | os.PathLike[str]) -> dict[str, Any]:
 
     Raises
     ------
-    ScoutplanError
+    ResultFileError
         With one line, if the file is missing, unreadable, or not a run record.
     """
     src = Path(path)
     if not src.is_file():
-        raise ScoutplanError(f"no such result file {src}")
+        raise ResultFileError(f"no such result file {src}")
     try:
         record = json.loads(src.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise ScoutplanError(f"{src}: not a readable JSON result ({one_line(e)})") from None
+        raise ResultFileError(f"{src}: not a readable JSON result ({one_line(e)})") from None
     if not isinstance(record, dict) or "scene" not in record:
-        raise ScoutplanError(f"{src}: not a scoutplan run result (no 'scene')")
+        raise ResultFileError(f"{src}: not a scoutplan run result (no 'scene')")
     return record
 
 
@@ -127,7 +127,7 @@ def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
 
     Raises
     ------
-    ValueError
+    ResultFileError
         If the folder holds no runs.
     """
     out = Path(out_dir)
@@ -143,5 +143,5 @@ def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
             if isinstance(d, dict) and "status" in d:
                 runs.append(d)
     if not runs:
-        raise ValueError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
+        raise ResultFileError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
     return runs

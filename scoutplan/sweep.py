@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from ._text import did_you_mean, one_line
-from .errors import SceneError, ScoutplanError
+from .errors import ConfigError, SceneError, ScoutplanError
 from .results_io import finished_runs, load_runs, to_jsonable, write_json_atomic
 
 __all__ = [
@@ -147,8 +147,8 @@ def run_key(scene: str, method: str, follower_id: str, seed: int) -> str:
     return f"{_sanitise(scene)}__{method}__{follower_id}__{int(seed)}"
 
 
-def _fail(where: str, problem: str) -> ValueError:
-    return ValueError(f"{where}: {problem}")
+def _fail(where: str, problem: str) -> ConfigError:
+    return ConfigError(f"{where}: {problem}")
 
 
 def _str_list(raw: Any, key: str, where: str) -> tuple[str, ...]:
@@ -185,7 +185,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
 
     Raises
     ------
-    ValueError, SceneError
+    ConfigError, SceneError
         With one line naming the bad key (and a "did you mean" for misspelt keys,
         methods and followers).
     """
@@ -309,11 +309,11 @@ def load_config(path: str | os.PathLike[str]) -> SweepConfig:
 
     p = Path(path)
     if not p.is_file():
-        raise ValueError(f"no such config file {p}")
+        raise ConfigError(f"no such config file {p}")
     try:
         raw = yaml.safe_load(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise ValueError(f"{p}: not a readable YAML file ({one_line(e)})") from None
+        raise ConfigError(f"{p}: not a readable YAML file ({one_line(e)})") from None
     return validate_config(raw, base_dir=p.parent, where=p.name)
 
 
@@ -379,11 +379,11 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> None:
     new = to_jsonable(cfg.to_dict())
     for key in ("budget", "scout_options", "arrays"):
         if old.get(key) != new.get(key):
-            raise ValueError(f"{out} holds a sweep with {key}={old.get(key)!r}, not "
+            raise ConfigError(f"{out} holds a sweep with {key}={old.get(key)!r}, not "
                              f"{new.get(key)!r}; use another --out folder")
     for fid, spec in (old.get("followers") or {}).items():
         if fid in new["followers"] and new["followers"][fid] != spec:
-            raise ValueError(f"{out} holds follower {fid!r} as {spec}, not "
+            raise ConfigError(f"{out} holds follower {fid!r} as {spec}, not "
                              f"{new['followers'][fid]}; use another id or --out folder")
 
 
@@ -405,7 +405,7 @@ class _Lock:
         except OSError:
             os.close(self.fd)
             self.fd = None
-            raise ValueError(f"another sweep is running on {self.path.parent}") from None
+            raise ConfigError(f"another sweep is running on {self.path.parent}") from None
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -456,12 +456,16 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
     cfg = config if isinstance(config, SweepConfig) else load_config(config)
     say: Progress = progress or (lambda _line: None)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
-        raise ValueError(f"jobs must be an integer >= 1, got {jobs!r}")
+        raise ConfigError(f"jobs must be an integer >= 1, got {jobs!r}")
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} exists and is not a folder")
+        raise ConfigError(f"--out {out} exists and is not a folder")
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create the result folder {runs_dir}: "
+                          f"{e.strerror or one_line(e)}") from None
     with _Lock(out):
         _check_same_config(out, cfg)
         for stray in runs_dir.glob(".*.tmp"):  # left by a killed sweep; never complete
@@ -546,7 +550,7 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
-        raise ValueError("--scheduler needs dask.distributed "
+        raise ConfigError("--scheduler needs dask.distributed "
                          "(pip install 'dask[distributed]')") from None
     if address == "local":
         cluster = LocalCluster(n_workers=jobs or (os.cpu_count() or 1), threads_per_worker=1,
@@ -557,7 +561,7 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
         try:
             client = Client(address, timeout=30)
         except OSError as e:
-            raise ValueError(f"cannot reach the Dask scheduler {address!r}: "
+            raise ConfigError(f"cannot reach the Dask scheduler {address!r}: "
                              f"{one_line(e)}") from None
     try:
         futures = [client.submit(run_one, t, key=f"scoutplan-{t['key']}", pure=False)

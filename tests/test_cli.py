@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import scoutplan as sp
 from scoutplan.cli import main
 
 TINY = "mars:2?size=64x48&resolution=2"
@@ -164,3 +165,46 @@ def test_paper_closed_box_run_and_replot(capsys, tmp_path, maps_dir: Path, monke
     code, _, err = run_cli(capsys, "plot", str(out))
     assert code == 0, err
     assert out.with_suffix(".png").is_file()
+
+
+@pytest.mark.parametrize("exc", [ValueError("boom: a numpy-style failure"),
+                                 RuntimeError("boom"), ZeroDivisionError("boom")])
+def test_an_internal_error_exits_1_says_it_is_a_bug_and_leaves_no_file(
+        capsys, tmp_path, monkeypatch, exc):
+    # Only our typed input errors are bad input: a plain ValueError from deep inside
+    # (an OMPL worker error, a numpy error) is a bug and must not pose as exit 2.
+    import scoutplan.episode
+
+    def broken(*_a, **_k):
+        raise exc
+
+    monkeypatch.setattr(scoutplan.episode, "scout", broken)
+    monkeypatch.delenv("SCOUTPLAN_DEBUG", raising=False)
+    out = tmp_path / "run.json"
+    code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out), "-q")
+    assert code == 1
+    assert len(err) == 1, err
+    assert err[0].startswith("internal error") and "bug" in err[0]
+    assert type(exc).__name__ in err[0] and "boom" in err[0]
+    assert "SCOUTPLAN_DEBUG=1" in err[0]
+    assert not out.exists() and not list(tmp_path.iterdir())
+    # With the debug variable the traceback comes first, the one-line report last.
+    monkeypatch.setenv("SCOUTPLAN_DEBUG", "1")
+    code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out), "-q")
+    assert code == 1 and "Traceback" in "\n".join(err) and err[-1].startswith("internal")
+    assert not out.exists()
+
+
+def test_an_ompl_worker_error_is_internal_not_bad_input():
+    from scoutplan.planners.ompl_guard import OMPLWorkerError
+
+    assert not issubclass(OMPLWorkerError, sp.ScoutplanError)
+
+
+def test_an_unwritable_out_is_bad_input(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    out = blocker / "run.json"  # a file stands where the folder should be
+    code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out), "-q")
+    assert code == 2 and len(err) == 1 and "cannot write" in err[0]
+    assert blocker.read_text() == "x"
