@@ -6,6 +6,7 @@ The whole public API is re-exported here; see ``__all__``.
 from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
 from .errors import (
     ConfigError,
+    CostBoundError,
     MapError,
     OutputError,
     PlanningError,
@@ -34,6 +35,7 @@ __all__ = [
     "AuthorsMap",
     "Capabilities",
     "ConfigError",
+    "CostBoundError",
     "EpisodeResult",
     "EpisodeStatus",
     "FollowerPlanner",

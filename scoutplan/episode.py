@@ -28,14 +28,25 @@ __all__ = ["EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config", "scou
 
 
 class EpisodeStatus(enum.Enum):
-    """How an episode terminated."""
+    """How an episode terminated.
+
+    ``OPTIMAL`` and ``INFEASIBLE`` are verdicts (proofs); the other three say why the
+    episode stopped without one. With a complete follower (grid A*) an episode without
+    a budget always ends in a verdict; ``EXPLORED_NO_VERDICT`` and ``MAX_TIME_REACHED``
+    arise with incomplete followers (sampling planners on a short budget).
+    """
 
     OPTIMAL = "optimal"
     """The c_min optimistic path lies in explored space: it is the optimum (Cor. 1)."""
     INFEASIBLE = "infeasible"
     """No optimistic path exists: no path can exist (Prop. 2)."""
     BUDGET_EXHAUSTED = "budget_exhausted"
-    """The scout's time budget ran out first."""
+    """The scout's time budget (``budget=``, ``--budget``) ran out first."""
+    EXPLORED_NO_VERDICT = "explored_no_verdict"
+    """The whole map was seen and still no verdict: the follower found no path although
+    one may exist (an incomplete follower), so there was nothing left to learn."""
+    MAX_TIME_REACHED = "max_time_reached"
+    """No budget was given and the safety cap ``ScoutConfig.max_time`` ran out first."""
 
 
 @dataclass
@@ -153,11 +164,16 @@ class ScoutConfig:
     switch_rule : {"paper", "goal_seen"}
         See :class:`scoutplan.verdict.FollowerSide`.
     c_min, c_max : float or None
-        A-priori follower cost bounds; None takes them from the true map (the paper
-        assumes the range of C_F is known).
+        A-priori follower cost bounds, finite and > 0, ``c_min <= c_max``; None takes
+        them from the true map (the paper assumes the range of C_F is known). Both
+        verdicts rest on ``c_min`` being a lower bound: a revealed cell cheaper than it
+        stops the episode with :class:`~scoutplan.errors.CostBoundError`. ``c_max`` only
+        guides the scout before the switch to c_min mode (no verdict rests on it), so a
+        revealed cell dearer than ``c_max`` is allowed.
     opt_rtol : float or None
-        Relative tolerance for "the feasible path is optimal" (tau_opt). None: 1e-9 for
-        followers that are exactly optimal, 1e-2 for asymptotically optimal ones.
+        Relative tolerance for "the feasible path is optimal" (tau_opt), in [0, 1).
+        None: 1e-9 for followers that are exactly optimal, 1e-2 for asymptotically
+        optimal ones.
     defer_c_max : bool
         In c_max mode, re-plan the optimistic path once per flight segment, not at every
         frame, when the revealed cells leave it valid (see
@@ -185,11 +201,25 @@ class ScoutConfig:
             raise PlanningError(f"defer_c_max must be true or false, got {self.defer_c_max!r}")
         if not (math.isfinite(self.max_time) and self.max_time > 0):
             raise PlanningError(f"max_time must be > 0, got {self.max_time!r}")
+        for name in ("c_min", "c_max"):
+            v = getattr(self, name)
+            if v is not None and not (_is_number(v) and math.isfinite(v) and v > 0):
+                raise PlanningError(f"{name} must be a finite number > 0 (a follower cost "
+                                    f"per metre), got {v!r}")
+        if self.c_min is not None and self.c_max is not None and self.c_max < self.c_min:
+            raise PlanningError(f"c_max ({self.c_max!r}) must be >= c_min ({self.c_min!r})")
+        r = self.opt_rtol
+        if r is not None and not (_is_number(r) and math.isfinite(r) and 0 <= r < 1):
+            raise PlanningError(f"opt_rtol must be a number in [0, 1), got {r!r}")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["footprint_m"] = self.camera.footprint
         return d
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
 
 
 _CONFIG_FIELDS = {
@@ -264,7 +294,9 @@ def scout(
     follower_options : dict, optional
         Options for :func:`scoutplan.make_follower`.
     budget : float, optional
-        Scout time budget in simulated seconds; BUDGET_EXHAUSTED when it runs out.
+        Scout time budget in simulated seconds; BUDGET_EXHAUSTED when it runs out
+        (without a budget the episode runs to a verdict, to EXPLORED_NO_VERDICT when the
+        whole map is seen without one, or to MAX_TIME_REACHED at ``max_time``).
     config : ScoutConfig, optional
         Scout settings; or give them flat as ``**options`` (``v_max=8``, ``a_max=2``...).
     progress : callable, optional
@@ -316,6 +348,11 @@ class _Episode:
         self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 1e-2)
         self.c_min = config.c_min if config.c_min is not None else truth.c_min
         self.c_max = config.c_max if config.c_max is not None else truth.c_max
+        if self.c_max < self.c_min:
+            given = "c_max" if config.c_max is not None else "c_min"
+            raise PlanningError(
+                f"{given} {getattr(config, given)!r} leaves c_max ({self.c_max:g}) below "
+                f"c_min ({self.c_min:g}) on {scene.name}")
         self.partial = PartialMap(truth)
         self.side = FollowerSide(self.partial, scene.start, scene.goal, make(), self.c_min,
                                  self.c_max, config.switch_rule, config.defer_c_max)
@@ -420,9 +457,15 @@ class _Episode:
     def result(self, method: str, follower: str, seed: int, budget: float | None,
                wall_time: float) -> EpisodeResult:
         side = self.side
-        status = {Verdict.OPTIMAL: EpisodeStatus.OPTIMAL,
-                  Verdict.INFEASIBLE: EpisodeStatus.INFEASIBLE,
-                  None: EpisodeStatus.BUDGET_EXHAUSTED}[self.verdict]
+        if self.verdict is not None:
+            status = {Verdict.OPTIMAL: EpisodeStatus.OPTIMAL,
+                      Verdict.INFEASIBLE: EpisodeStatus.INFEASIBLE}[self.verdict]
+        elif self.partial.coverage >= 1.0:
+            status = EpisodeStatus.EXPLORED_NO_VERDICT
+        elif budget is not None:
+            status = EpisodeStatus.BUDGET_EXHAUSTED
+        else:
+            status = EpisodeStatus.MAX_TIME_REACHED
         timings = {**self.timings, "follower_s": side.plan_time,
                    "optimistic_plans": float(side.n_optimistic_plans),
                    "feasible_plans": float(side.n_feasible_plans),

@@ -16,6 +16,11 @@ class PlanningError(ScoutplanError):
     """A planning request is invalid: start/goal outside the map or blocked, bad option."""
 
 
+class CostBoundError(PlanningError):
+    """The scout revealed a cell cheaper than the given ``c_min``: the lower bound that
+    the optimality and infeasibility proofs rest on does not hold on this map."""
+
+
 class UnknownNameError(ScoutplanError, KeyError):
     """A follower, method or scene kind was asked for by a name nobody registered."""
 

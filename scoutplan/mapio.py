@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import os
 import zipfile
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,6 +51,7 @@ __all__ = [
     "load_map",
     "read_movingai_scen",
     "read_ros_occupancy",
+    "read_npz",
     "save_npz",
 ]
 
@@ -555,13 +557,38 @@ def read_movingai_scen(
 
 
 # -- npz ----------------------------------------------------------------------------------
-def _load_npz(path: Path, resolution: float | None) -> GridMap:
-    _check_file(path)
+# What a corrupt or truncated archive raises inside np.load / zipfile: a bad or cut
+# central directory (BadZipFile), a member cut short (EOFError, zlib.error, BadZipFile
+# on a CRC mismatch), a bad array header or a pickled object array (ValueError).
+_NPZ_READ_ERRORS = (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error)
+
+
+def read_npz(path: PathLike) -> dict[str, np.ndarray]:
+    """Every array of an ``.npz`` archive, read in full (no pickles).
+
+    The one npz reader of scoutplan: ``load_map`` and the ``file:`` and ``dem:`` scenes
+    use it.
+
+    Raises
+    ------
+    MapError
+        With one line naming the file, if it is missing, empty, truncated, corrupt or
+        not an npz archive.
+    """
+    p = Path(path)
+    _check_file(p)
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
-        raise _fail(path, f"cannot read .npz (corrupt or not an npz archive): {e}") from None
+        with np.load(p, allow_pickle=False) as z:
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError("it holds a single array (.npy), not an archive")
+            return {k: np.asarray(z[k]) for k in z.files}
+    except _NPZ_READ_ERRORS as e:
+        raise _fail(p, f"cannot read .npz (truncated, corrupt or not an npz archive): "
+                    f"{one_line(e)}") from None
+
+
+def _load_npz(path: Path, resolution: float | None) -> GridMap:
+    arrays = read_npz(path)
     if "cost" not in arrays:
         raise _fail(path, f"missing array 'cost' (has: {', '.join(sorted(arrays)) or 'none'})")
     cost = arrays["cost"]

@@ -553,8 +553,9 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
         raise ConfigError("--scheduler needs dask.distributed "
                          "(pip install 'dask[distributed]')") from None
     if address == "local":
+        # dashboard on a free port: the default 8787 may be taken by another cluster.
         cluster = LocalCluster(n_workers=jobs or (os.cpu_count() or 1), threads_per_worker=1,
-                               processes=True)
+                               processes=True, dashboard_address=":0")
         client = Client(cluster)
     else:
         cluster = None

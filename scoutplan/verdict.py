@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from .errors import CostBoundError
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
 from .maps import GridMap
@@ -222,6 +223,8 @@ class FollowerSide:
         start and goal to be disconnected on the optimistic map.
         """
         truth = self.partial.truth
+        if new_cells.size:
+            self._check_c_min(new_cells)
         if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
             self._replan_feasible()
         change = "path" if self._stale else self._optimistic_change(new_cells)
@@ -230,6 +233,18 @@ class FollowerSide:
         elif change != "none":
             self._replan_optimistic()
         return self._check()
+
+    def _check_c_min(self, new_cells: np.ndarray) -> None:
+        """Raise if a revealed cell is cheaper than ``c_min``: the lower bound (and with it
+        every verdict and the re-planning shortcuts above) would not hold."""
+        costs = self.partial.truth.cost[new_cells[:, 0], new_cells[:, 1]]  # inf: blocked
+        k = int(np.argmin(costs))
+        if costs[k] < self.c_min:
+            i, j = (int(v) for v in new_cells[k])
+            raise CostBoundError(
+                f"cell ({i}, {j}) costs {float(costs[k]):g}, below c_min = {self.c_min:g}: "
+                "c_min must not exceed the cheapest follower cost of the map (leave it "
+                "unset to take it from the map)")
 
     def refresh(self) -> Verdict | None:
         """Before the scout plans its next segment: re-plan a c_max path kept by

@@ -208,6 +208,15 @@ def test_same_seed_same_json():
     assert _without_wall_time(a) != _without_wall_time(c)
 
 
+def test_max_time_without_a_budget_is_named_as_such():
+    scene = sp.load_scene("mars:4?size=160x120")
+    res = sp.scout(scene, seed=0, max_time=3.0)
+    assert res.status is EpisodeStatus.MAX_TIME_REACHED
+    assert res.tau_term is None and res.sim_time_s == pytest.approx(3.0)
+    assert res.coverage < 1.0
+    assert res.to_dict(arrays=False)["status"] == "MAX_TIME_REACHED"
+
+
 def test_budget_exhausted():
     scene = sp.load_scene("mars:4?size=160x120")
     full = sp.scout(scene, seed=0)
@@ -266,7 +275,11 @@ def test_an_incomplete_followers_misses_never_prove_infeasibility(case):
     scene, opts, seed, rule = case
     res = sp.scout(scene, follower=_Flaky(seed), seed=seed, switch_rule=rule, **opts)
     ref = reference_optimum(scene.grid, scene.start, scene.goal, corner_cutting=True)
-    if math.isinf(ref):
+    if res.status is EpisodeStatus.EXPLORED_NO_VERDICT:
+        # The follower's last plans missed after everything was seen: no verdict, and
+        # above all no false one. Only an incomplete follower can end so.
+        assert res.coverage == 1.0 and res.tau_term is None
+    elif math.isinf(ref):
         assert res.status is EpisodeStatus.INFEASIBLE
     else:
         assert res.status is EpisodeStatus.OPTIMAL
@@ -291,8 +304,10 @@ def test_an_incomplete_follower_on_a_diagonal_squeeze_stops_unproven():
 
     res = sp.scout(scene, follower=NoCornerFlaky(), seed=0, altitude=2.0,
                    extension_range=4.0, rewire_range=4.5, min_node_distance=1.0)
-    assert res.status is EpisodeStatus.BUDGET_EXHAUSTED
-    assert res.coverage == 1.0
+    # No budget was given: the status names what happened (everything seen, no verdict).
+    assert res.status is EpisodeStatus.EXPLORED_NO_VERDICT
+    assert res.coverage == 1.0 and res.tau_term is None
+    assert res.config["budget"] is None
     # A complete follower proves it at once it has seen enough.
     res = sp.scout(scene, seed=0, altitude=2.0, extension_range=4.0, rewire_range=4.5,
                    min_node_distance=1.0)

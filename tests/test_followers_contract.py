@@ -11,6 +11,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import pytest
+from reference import grid_line_integral
 
 import scoutplan as sp
 
@@ -18,10 +19,10 @@ ITERATIONS = 3000
 TIME_LIMIT = 2.0
 
 
-def _follower(name: str) -> sp.FollowerPlanner:
+def _follower(name: str, time_limit: float = TIME_LIMIT) -> sp.FollowerPlanner:
     factory_probe = sp.make_follower(name)
     if factory_probe.capabilities.anytime:
-        return sp.make_follower(name, iterations=ITERATIONS, time_limit=TIME_LIMIT, seed=0)
+        return sp.make_follower(name, iterations=ITERATIONS, time_limit=time_limit, seed=0)
     return factory_probe
 
 
@@ -58,7 +59,7 @@ def test_finds_a_valid_path_whose_cost_is_path_cost(name: str):
     assert r.path.ndim == 2 and r.path.shape[1] == 2 and r.path.shape[0] >= 2
     assert np.allclose(r.path[0], start) and np.allclose(r.path[-1], goal)
     assert math.isfinite(r.cost) and r.cost > 0
-    assert r.cost == sp.path_cost(m, r.path)
+    assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
     # Every vertex is on a traversable cell (a finite cost already implies every piece is).
     cells = m.world_to_cells(r.path)
     assert m.traversable[cells[:, 0], cells[:, 1]].all()
@@ -89,7 +90,9 @@ def test_blocked_or_outside_ends_raise_planning_error(name: str):
 
 @pytest.mark.parametrize("name", sp.list_followers())
 def test_seeded_followers_repeat_themselves(name: str):
+    # A seed repeats a result when the iteration budget is what stops the planner: the
+    # time cap is made generous here, as under load 2 s can bind before 3000 iterations.
     m, start, goal = _map()
-    a = _follower(name).plan(m, start, goal)
-    b = _follower(name).plan(m, start, goal)
+    a = _follower(name, time_limit=120.0).plan(m, start, goal)
+    b = _follower(name, time_limit=120.0).plan(m, start, goal)
     assert np.array_equal(a.path, b.path) and a.cost == b.cost

@@ -5,7 +5,9 @@ from __future__ import annotations
 import os
 import re
 
+import pytest
 from conftest import REPO
+from reference import grid_line_integral
 
 
 def test_readme_python_blocks_run(shared_data, monkeypatch):
@@ -19,4 +21,6 @@ def test_readme_python_blocks_run(shared_data, monkeypatch):
         exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102
     assert namespace["res"].status.name == "OPTIMAL"
     assert namespace["res"].follower_cost == namespace["res"].optimal_cost
-    assert namespace["r"].cost == namespace["sp"].path_cost(namespace["m"], namespace["r"].path)
+    # Against an independent NumPy line integral (tests/reference.py), not path_cost.
+    r, m = namespace["r"], namespace["m"]
+    assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)

@@ -320,3 +320,29 @@ def test_make_scene_rejects_unknown_kind_and_option():
         make_scene("bax", variant="open")
     with pytest.raises(SceneError, match="unknown option 'obstacle'.*did you mean 'obstacles'"):
         make_scene("mars", obstacle=0.3)
+
+
+@pytest.mark.parametrize("keep", [0.5, 0.9, 30])
+def test_a_truncated_npz_is_a_one_line_scene_error(tmp_path, keep):
+    # One npz reader (scoutplan.mapio.read_npz) for file: and dem: scenes and load_map.
+    import scoutplan as sp
+
+    grid = sp.GridMap(np.arange(1.0, 401.0).reshape(20, 20), resolution=1.0)
+    full = tmp_path / "full.npz"
+    np.savez_compressed(full, cost=grid.cost, resolution=1.0, start=[0.5, 0.5],
+                        goal=[19.5, 19.5], height=grid.cost, traversable=grid.traversable)
+    data = full.read_bytes()
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(data[: int(len(data) * keep)] if keep < 1 else data[:keep])
+    for spec in (f"file:{cut}", f"dem:{cut}?cell=1"):
+        with pytest.raises(SceneError) as e:
+            load_scene(spec)
+        msg = str(e.value)
+        assert "\n" not in msg and "cannot read .npz" in msg and str(cut) in msg
+    with pytest.raises(sp.MapError, match="cannot read .npz"):
+        sp.load_map(cut)
+    assert load_scene(f"file:{full}").grid.shape == (20, 20)  # the whole file reads
+
+
+def test_dem_jacksboro_still_reads():
+    assert load_scene("dem:jacksboro?resolution=200").meta["kind"] == "dem"

@@ -235,13 +235,9 @@ def test_two_sweeps_cannot_share_a_folder(tmp_path):
         run_sweep(cfg, out, jobs=1)
 
 
-def test_scheduler_without_dask(tmp_path):
-    try:
-        import dask.distributed  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        pytest.skip("dask.distributed is installed")
+def test_scheduler_without_dask(tmp_path, monkeypatch):
+    # Dask is a test dependency: hide it to see what a user without it is told.
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import -> ImportError
     cfg = validate_config({**CONFIG, "scenes": [TINY], "seeds": [0]})
     with pytest.raises(ValueError, match="dask.distributed"):
         run_sweep(cfg, tmp_path / "out", scheduler="tcp://127.0.0.1:8786")
@@ -268,7 +264,9 @@ def test_sweep_command(tmp_path, capsys):
 
 
 def test_sweep_on_a_local_dask_cluster(tmp_path):
-    pytest.importorskip("dask.distributed")
+    # Not skipped when Dask is missing: it is in the test extra, and CI must run it.
+    import dask.distributed  # noqa: F401
+
     cfg = validate_config({**CONFIG, "scenes": [TINY], "methods": ["path_aware"],
                            "followers": {"astar": "grid_astar"}, "seeds": [0, 1]})
     s = run_sweep(cfg, tmp_path / "out", jobs=1, scheduler="local")

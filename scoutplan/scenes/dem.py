@@ -11,6 +11,7 @@ from scipy import ndimage
 
 from .._text import one_line
 from ..errors import SceneError
+from ..mapio import read_npz
 from ..maps import GridMap
 from .endpoints import endpoints
 from .spec import C_MIN, Scene, _gradient, _Option, _path, _point, _positive, _text, scene_kind
@@ -27,8 +28,8 @@ def _read_heights(path_or_name: str, cell: float | None
     if path_or_name == "jacksboro":
         import matplotlib.cbook as cbook
 
-        z = cbook.get_sample_data("jacksboro_fault_dem.npz")
-        return _from_npz({k: np.asarray(z[k]) for k in z.files}, "jacksboro", cell)
+        sample = cbook.get_sample_data("jacksboro_fault_dem.npz", asfileobj=False)
+        return _from_npz(read_npz(sample), "jacksboro", cell)
     path = _path(path_or_name)
     if not path.is_file():
         raise SceneError(f"no such file {path} (or use dem:jacksboro, matplotlib's sample DEM)")
@@ -41,12 +42,10 @@ def _read_heights(path_or_name: str, cell: float | None
             if cell is None:
                 raise SceneError(f"{path.name}: a .npy height array needs cell=METRES")
             return np.asarray(h, dtype=np.float64), cell, cell, (0.0, 0.0), {"path": str(path)}
-        if suffix == ".npz":
-            with np.load(path, allow_pickle=False) as z:
-                arrays = {k: np.asarray(z[k]) for k in z.files}
-            return _from_npz(arrays, str(path), cell)
     except (OSError, ValueError, EOFError) as e:
         raise SceneError(f"cannot read {path}: {one_line(e)}") from None
+    if suffix == ".npz":
+        return _from_npz(read_npz(path), str(path), cell)
     raise SceneError(f"{path.name}: unsupported height map type {suffix!r} "
                      "(use .tif, .npz or .npy)")
 

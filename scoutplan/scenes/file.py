@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 from .._text import one_line
 from ..errors import SceneError
+from ..mapio import read_npz
 from ..maps import GridMap
 from .endpoints import check_endpoints
 from .spec import Scene, _Option, _path, _point, scene_kind
@@ -21,11 +20,7 @@ __all__: list[str] = []
 def _file(spec: str, path: Path) -> Scene:
     if not path.is_file():
         raise SceneError(f"{spec}: no such file {path}")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: np.asarray(z[k]) for k in z.files}
-    except (OSError, ValueError, EOFError) as e:
-        raise SceneError(f"{spec}: cannot read {path} as .npz ({one_line(e)})") from None
+    arrays = read_npz(path)  # MapError: _build names the spec
     missing = [k for k in ("cost", "resolution", "start", "goal") if k not in arrays]
     if missing:
         raise SceneError(f"{spec}: {path.name} lacks array(s) {', '.join(missing)} "

@@ -154,10 +154,12 @@ def test_query_equals_dijkstra_on_the_joined_graph(roadmap):
 
 # -- planning ---------------------------------------------------------------------------
 def test_finds_a_path_from_exactly_start_to_exactly_goal():
+    from reference import grid_line_integral  # tests/: not importable in the children
+
     m, start, goal = _map()
     r = _prm(simplify=False).plan(m, start, goal)
     assert r.found and tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
-    assert r.cost == sp.path_cost(m, r.path)
+    assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
     assert r.cost == pytest.approx(r.info["graph_cost"], rel=1e-9)
     simp = _prm().plan(m, start, goal)
     assert simp.cost <= r.cost
@@ -255,26 +257,46 @@ def test_same_seed_same_path_in_a_fresh_process():
     assert not np.array_equal(other.path, here.path)
 
 
-def test_the_guard_contains_ompls_prmstar_solve_deadlock():
-    """OMPL's own PRMstar.solve with Python callbacks never returns; the guard does."""
-    m, start, goal = _map()
-    payload = {
-        "cost": m.cost,
-        "traversable": m.traversable,
-        "resolution": m.resolution,
-        "origin": m.origin,
-        "start": start,
-        "goal": goal,
-        "time_limit": 0.2,
-    }
+@pytest.mark.parametrize("target, detail", [
+    ("hang_holding_the_gil", "stopped at the guard timeout"),
+    ("hang_ignoring_sigalrm", "killed after"),
+])
+def test_the_guard_stops_a_hanging_call_and_keeps_serving(target, detail):
+    # Deliberate hangs: the guard must report a timeout (either by the worker's SIGALRM
+    # or by the parent's kill) and serve the next call; it can only pass by stopping it.
     out: dict = {}
-    t = threading.Thread(
+    th = threading.Thread(
         target=lambda: out.update(
-            r=run_guarded("scoutplan.planners.ompl_prmstar:native_solve_job", (payload,), 1.0)
-        ),
+            r=run_guarded(f"tests.planners._hangs:{target}", (), 2.0)),
         daemon=True,
     )
-    t.start()
-    t.join(120)
-    assert not t.is_alive()
-    assert out["r"].status in ("timeout", "ok")  # "ok" would mean OMPL fixed the bug
+    th.start()
+    th.join(120)
+    assert not th.is_alive(), "the guard did not return"
+    assert out["r"].status == "timeout" and detail in out["r"].detail
+    assert run_guarded("math:sqrt", (16.0,), 10.0).value == 4.0
+
+
+def test_prmstar_path_is_near_the_exact_optimum():
+    """Against an outside reference: scikit-image's MCP_Geometric on the same map.
+
+    MCP_Geometric's 8-connected optimum charges a move ``d * (c_a + c_b) / 2``, exactly
+    our line integral along the centre-to-centre segment, so it is the cost of a real
+    path: an upper bound on the any-angle optimum that PRM* converges to (8-connected
+    paths zig-zag). Measured on this map: PRM* at 0.979-0.982 of the MCP cost over seeds
+    0-4 at 1500 and 3000 milestones, grid A* (no corner cutting) at 1.0016. PRM* must
+    beat the 8-connected optimum by at least 0.5 % (a margin of 1.3 % over the worst
+    measured seed) and stay above the straight-line bound c_min * distance.
+    """
+    graph = pytest.importorskip("skimage.graph")
+    m, start, goal = _map()
+    # Ends at cell centres, so that both planners solve the same problem.
+    start, goal = m.cell_center(*m.cell_of(*start)), m.cell_center(*m.cell_of(*goal))
+    (si, sj), (gi, gj) = m.cell_of(*start), m.cell_of(*goal)
+    mcp = graph.MCP_Geometric(np.where(m.traversable, m.cost, np.inf), fully_connected=True)
+    costs, _ = mcp.find_costs([(si, sj)], [(gi, gj)])
+    reference = float(costs[gi, gj]) * m.resolution
+    r = _prm(iterations=3000).plan(m, start, goal)
+    assert r.found
+    assert r.cost <= reference * 0.995
+    assert r.cost >= m.c_min * math.dist(start, goal)

@@ -108,13 +108,15 @@ def test_budget_defaults():
 
 # -- planning ---------------------------------------------------------------------------
 def test_path_ends_exactly_and_cost_is_what_ompl_optimised():
+    from reference import grid_line_integral  # tests/: not importable in the children
+
     m, start, goal = _map()
     r = sp.make_follower("ompl_rrtstar", iterations=3000, seed=1, simplify=False).plan(
         m, start, goal
     )
     assert r.found
     assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
-    assert r.cost == sp.path_cost(m, r.path)
+    assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
     # OMPL summed our motion costs along its path; the base class integrated the polyline.
     assert r.cost == pytest.approx(r.info["ompl_cost"], rel=1e-9)
     assert r.info["iterations"] == 3000
@@ -198,19 +200,23 @@ def test_disc_demo_small_and_loose():
     ],
 )
 def test_planner_settings_reach_ompl(kw):
+    from reference import grid_line_integral  # tests/: not importable in the children
+
     m, start, goal = _map()
     r = sp.make_follower("ompl_rrtstar", iterations=1500, seed=0, **kw).plan(m, start, goal)
-    assert r.found and r.cost == sp.path_cost(m, r.path)
+    assert r.found and r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
     if "range" in kw:
         assert r.info["range"] == 3.0
 
 
 def test_inline_guard_plans_in_process():
+    from reference import grid_line_integral  # tests/: not importable in the children
+
     m, start, goal = _map()
     r = sp.make_follower("ompl_rrtstar", iterations=800, seed=0, guard="inline").plan(
         m, start, goal
     )
-    assert r.found and r.cost == sp.path_cost(m, r.path)
+    assert r.found and r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
 
 
 # -- the guard --------------------------------------------------------------------------
@@ -258,13 +264,37 @@ _coord = st.one_of(
 
 @settings(max_examples=400, deadline=None)
 @given(u0=_coord, v0=_coord, u1=_coord, v1=_coord, seed=st.integers(0, 9))
-def test_segment_cost_is_bit_identical_to_path_cost(u0, v0, u1, v1, seed):
+def test_segment_cost_equals_an_independent_line_integral(u0, v0, u1, v1, seed):
+    from reference import line_integral  # tests/: not importable in the children
+
+    # The reference (tests/reference.py) is a plain NumPy re-implementation of the
+    # documented rule, sharing no code with the numba kernel. Coordinates snap to half
+    # cells half of the time, so grid lines, borders and corners are hit often.
     rng = np.random.default_rng(seed)
     cost = rng.uniform(0.5, 5.0, (12, 12))
     cost[rng.random((12, 12)) < 0.1] = np.inf
     a = segment_cost(cost, u0, v0, u1, v1, _BORDER_EPS)
-    b = _path_cost_cells(cost, np.array([[u0, v0], [u1, v1]]), _BORDER_EPS)
-    assert a == b or (math.isinf(a) and math.isinf(b))
+    b = line_integral(cost, np.isfinite(cost), 1.0, (0.0, 0.0),
+                      np.array([[u0, v0], [u1, v1]]))
+    assert (math.isinf(a) and math.isinf(b)) or a == pytest.approx(b, rel=1e-12, abs=1e-12)
+    # The numba path_cost kernel is the same integral over a polyline.
+    c = _path_cost_cells(cost, np.array([[u0, v0], [u1, v1]]), _BORDER_EPS)
+    assert a == c or (math.isinf(a) and math.isinf(c))
+
+
+def test_segment_cost_by_hand():
+    # 2x2 cells of cost 1 (row 0) and 3 (row 1); u = column, v = row, in cells.
+    cost = np.array([[1.0, 1.0], [3.0, 3.0]])
+    assert segment_cost(cost, 0.0, 0.5, 2.0, 0.5, _BORDER_EPS) == pytest.approx(2.0)
+    assert segment_cost(cost, 0.5, 0.0, 0.5, 2.0, _BORDER_EPS) == pytest.approx(1.0 + 3.0)
+    # Along the border between the rows: the mean of both sides.
+    assert segment_cost(cost, 0.0, 1.0, 2.0, 1.0, _BORDER_EPS) == pytest.approx(2 * 2.0)
+    # The diagonal: half its length (sqrt 2) in each row.
+    assert segment_cost(cost, 0.0, 0.0, 2.0, 2.0, _BORDER_EPS) == pytest.approx(
+        math.sqrt(2) * 1.0 + math.sqrt(2) * 3.0)
+    blocked = cost.copy()
+    blocked[1, 1] = np.inf
+    assert segment_cost(blocked, 0.5, 0.5, 1.5, 1.5, _BORDER_EPS) == math.inf
 
 
 def test_shortcut_never_raises_the_cost_and_keeps_the_ends():

@@ -13,9 +13,17 @@ from scoutplan.scout.gains import GainContext, make_gain, summed_area, window_su
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.sensor import Camera
 
+# Distances are 0 or at least a nanometre. The finite-difference check below divides
+# position differences by dt**2, which below ~1e-9 m measures rounding, not the model;
+# tiny distances get their own test of what must hold there. Subnormal distances
+# (hypothesis once drew 5e-324 m) are out of both domains: a number with a few
+# significant bits cannot express a monotone profile through 100 samples, and no flight
+# in metres is that short (a zero-length flight is exactly 0 and is tested).
+_DISTANCES = st.one_of(st.just(0.0), st.floats(1e-9, 500.0))
+
 
 @settings(max_examples=60, deadline=None)
-@given(st.floats(0.0, 500.0), st.floats(0.5, 20.0), st.floats(0.2, 10.0))
+@given(_DISTANCES, st.floats(0.5, 20.0), st.floats(0.2, 10.0))
 def test_rest_to_rest_profile_respects_its_limits(distance, v_max, a_max):
     m = MotionModel(v_max=v_max, a_max=a_max)
     total = m.flight_time(distance)
@@ -30,6 +38,17 @@ def test_rest_to_rest_profile_respects_its_limits(distance, v_max, a_max):
         assert v.max() <= v_max * (1 + 1e-6) + 1e-9
         acc = np.abs(np.diff(v)) / dt
         assert acc.max() <= a_max * (1 + 1e-3) + 1e-6
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(1e-300, 1e-9), st.floats(0.5, 20.0), st.floats(0.2, 10.0))
+def test_tiny_flights_start_at_rest_and_arrive(distance, v_max, a_max):
+    m = MotionModel(v_max=v_max, a_max=a_max)
+    total = m.flight_time(distance)
+    assert 0.0 <= total <= 2.0 * np.sqrt(1e-9 / a_max) * (1 + 1e-12)
+    s = m.progress(distance, np.linspace(0.0, total, 101))
+    assert s[0] == 0.0 and s[-1] == distance
+    assert np.all(np.diff(s) >= 0.0) and np.all((s >= 0.0) & (s <= distance))
 
 
 def test_flight_times_by_hand():
