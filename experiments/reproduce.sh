@@ -21,15 +21,26 @@ if [[ $part == all || $part == episodes ]]; then
 fi
 
 if [[ $part == all || $part == sweeps ]]; then
-  for cfg in paper_maps box followers_small table1; do
+  for cfg in paper_maps box followers_small table1 followers; do
     $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
+  # A* vs RRT* on one episode (with arrays) and the follower study's figures and table.
+  mkdir -p results/followers
+  $SP run --scene paper:map_112 --maps-dir $MAPS --follower grid_astar --seed 0 -q \
+    --out results/followers/map_112_astar.json
+  $SP run --scene paper:map_112 --maps-dir $MAPS --follower rrtstar \
+    --follower-option iterations=1000 --seed 0 -q --out results/followers/map_112_rrtstar.json
+  $PY experiments/plot_followers.py --maps-dir $MAPS \
+    --episodes results/followers/map_112_astar.json results/followers/map_112_rrtstar.json \
+    --sweep results/sweeps/followers --out results/sweeps/followers/figures
 fi
 
 if [[ $part == all || $part == bench ]]; then
   $PY experiments/bench_grid_astar.py --out results/bench_grid_astar.txt
   $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench_scout.txt
+  $PY experiments/bench_followers.py --maps-dir $MAPS \
+    --out results/bench_followers.txt --log results/bench_followers.log
   $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation_scout.txt
   $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
   $PY experiments/plot_convergence.py results/ompl_bench.json

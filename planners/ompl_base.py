@@ -15,12 +15,15 @@ Their public names are re-exported here.
 
 Reproducibility
 ---------------
-A plan's OMPL stage always runs in a fresh process seeded with ``seed + 1`` (OMPL rejects
-seed 0). Hence, with ``guard="subprocess"`` (the default):
+The ``k``-th OMPL stage of an instance uses the seed ``call_seed(seed, k)``
+(:mod:`~scoutplan.planners.seeds`; ``seed`` itself for the first), so that the re-plans
+of an episode draw other samples, and runs in a fresh process seeded with that ``+ 1``
+(OMPL rejects seed 0). Hence, with ``guard="subprocess"`` (the default):
 
-* the same options and the same seed give the same OMPL result in any process, in any
-  order of calls, as long as the *iteration* budget is what stops the planner (a
-  ``time_limit`` that binds first makes the result depend on machine speed);
+* the same options and the same seed give the same sequence of OMPL results in any
+  process, as long as the *iteration* budget is what stops the planner (a
+  ``time_limit`` that binds first makes the result depend on machine speed); a fresh
+  instance's first call replays a plan by its ``info["seed"]``;
 * ``seed=None`` draws a fresh seed per call and reports it in ``info["seed"]``, so any
   result can be replayed.
 
@@ -45,6 +48,7 @@ from .ompl_guard import GUARD_MODES, GuardOutcome, OMPLWorkerError, run_guarded
 from .ompl_kernels import edge_costs, point_costs, segment_cost, shortcut_path
 from .ompl_options import MAX_SEED, OMPLOptions, ompl_seed
 from .ompl_problem import MapProblem, inline_seed, make_map_problem, ompl_modules
+from .seeds import call_seed
 
 __all__ = [
     "GUARD_MODES",
@@ -74,10 +78,17 @@ class OMPLFollower(FollowerPlanner):
     options: OMPLOptions
     options_class: ClassVar[type[OMPLOptions]] = OMPLOptions
 
+    _calls: int = 0
+
     def _call_seed(self) -> int:
-        """This call's seed: the option, or a fresh one (reported in ``info``)."""
+        """This call's seed (reported in ``info``): ``call_seed(seed, k)`` for the
+        ``k``-th OMPL stage of this instance (call 0 uses ``seed`` itself), so re-plans
+        draw other samples and one seed still gives one sequence of plans anywhere; a
+        fresh random seed when the option is None."""
+        k = self._calls
+        self._calls = k + 1
         if self.options.seed is not None:
-            return self.options.seed
+            return call_seed(self.options.seed, k)
         return secrets.randbelow(MAX_SEED + 1)
 
     def _guarded(self, target: str, payload: Mapping[str, Any]) -> GuardOutcome:

@@ -102,6 +102,23 @@ def _zygote_main(fd: int, workdir: str) -> None:  # pragma: no cover - zygote pr
     """
     conn = Connection(fd)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def leave() -> None:
+        # Every way out removes the parent's scratch directory: the parent may have
+        # been killed (SIGTERM, SIGKILL) without running its own clean-up.
+        shutil.rmtree(workdir, ignore_errors=True)
+        os._exit(0)
+
+    # A SIGTERM to the zygote itself (e.g. to a whole process tree) cleans up too.
+    signal.signal(signal.SIGTERM, lambda *_: leave())
+    try:
+        _serve(conn, fd, leave)
+    finally:  # any exception (e.g. a parent gone before "ready") cleans up too
+        leave()
+
+
+def _serve(conn: Connection, fd: int, leave: Any) -> None:  # pragma: no cover - zygote
+    """The zygote's work: warm up, say ready, then fork a worker per job."""
     # Pre-load what every worker needs so that a fork starts warm.
     from .ompl_kernels import warm_kernels
     from .ompl_problem import ompl_modules
@@ -116,21 +133,58 @@ def _zygote_main(fd: int, workdir: str) -> None:  # pragma: no cover - zygote pr
         try:
             target, args, result_path, timeout = conn.recv()
         except (EOFError, OSError):
-            shutil.rmtree(workdir, ignore_errors=True)
-            os._exit(0)
+            leave()
         pid = os.fork()
         if pid == 0:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
             _worker(fd, target, args, result_path, timeout)
         try:
             conn.send(("forked", pid))
         except OSError:
             os.kill(pid, signal.SIGKILL)
-            os._exit(0)
-        _, status = os.waitpid(pid, 0)
+            leave()
+        # Wait for the worker, but notice a parent that went away meanwhile (its end of
+        # the socket closes): then kill the worker and leave, instead of letting it run
+        # to its guard timeout with nobody to read its result.
+        status = _wait_worker(conn, pid)
+        if status is None:
+            leave()
         try:
             conn.send(("exit", pid, status))
         except OSError:
-            os._exit(0)
+            leave()
+
+
+def _wait_worker(conn: Connection, pid: int) -> int | None:  # pragma: no cover - zygote
+    """The worker's wait status, or None (worker killed) if the parent's end of the
+    socket closed first. Waits on a pidfd and the socket at once where Linux has pidfds,
+    else polls the socket every 50 ms."""
+    import select
+
+    try:
+        pidfd = os.pidfd_open(pid)
+    except (AttributeError, OSError):
+        pidfd = -1
+    try:
+        while True:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                return status
+            if pidfd >= 0:
+                ready, _, _ = select.select([conn.fileno(), pidfd], [], [])
+                parent_gone = conn.fileno() in ready
+            else:
+                parent_gone = conn.poll(0.05)
+            if parent_gone:
+                # The parent sends nothing while a job runs: readable means closed.
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGKILL)
+                with contextlib.suppress(OSError):
+                    os.waitpid(pid, 0)
+                return None
+    finally:
+        if pidfd >= 0:
+            os.close(pidfd)
 
 
 def _worker(
@@ -170,14 +224,21 @@ def _recv_within(conn: Connection, seconds: float) -> Any:
     return conn.recv()
 
 
+def _scratch_root() -> str | None:
+    """Where the workers' result files go: ``$SCOUTPLAN_OMPL_SCRATCH`` if set, else
+    /dev/shm (memory) where it exists, else the system's temporary folder."""
+    env = os.environ.get("SCOUTPLAN_OMPL_SCRATCH")
+    if env:
+        return env
+    return "/dev/shm" if os.path.isdir("/dev/shm") else None
+
+
 class _Zygote:
     """The parent's handle on one zygote process (see :func:`_zygote_main`)."""
 
     def __init__(self) -> None:
         self.owner = os.getpid()
-        self.dir = tempfile.mkdtemp(
-            prefix="scoutplan-ompl-", dir="/dev/shm" if os.path.isdir("/dev/shm") else None
-        )
+        self.dir = tempfile.mkdtemp(prefix="scoutplan-ompl-", dir=_scratch_root())
         ours, theirs = socket.socketpair()
         env = dict(os.environ)
         paths = [p if p else os.getcwd() for p in sys.path]

@@ -66,8 +66,10 @@ class OMPLOptions:
         PRM*. With both budgets the planner stops at whichever comes first. Results are
         reproducible under a seed when this budget is what stops the planner.
     seed : int or None
-        0 <= seed < 2**32 - 1. OMPL's generator is seeded with ``seed + 1`` in a fresh
-        worker for every call. None draws a fresh seed per call (see ``info["seed"]``).
+        0 <= seed < 2**32 - 1. The ``k``-th OMPL stage of an instance uses
+        ``scoutplan.planners.seeds.call_seed(seed, k)`` (``seed`` itself for the first),
+        and OMPL's generator is seeded with that + 1 in a fresh worker. None draws a
+        fresh seed per call (see ``info["seed"]``).
     simplify : bool
         Cost-aware shortcutting of the returned path (:func:`shortcut_path`); never
         increases the cost. Default True.

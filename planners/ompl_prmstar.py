@@ -26,6 +26,7 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 import numba
@@ -56,13 +57,14 @@ _FULL_REWEIGHT_FRACTION = 0.5
 # Wall-time model of everything after OMPL's growth, used to stop growing in time:
 # copying the roadmap out of OMPL (PlannerData: superlinear, ~kappa * E^1.5) and the
 # per-edge work here (extraction, transfer, weights, incidence: ~lam * E). Measured on
-# the development machine (2 cores): 1.6 M edges copy in ~5.2 s. Re-calibrated after
-# every build in the process.
+# the development machine (2 cores): 1.6 M edges copy in ~5.2 s. Constant on purpose:
+# refitting it after each build made a time-limited roadmap depend on the builds that
+# came before it in the process (issue 11).
 _KAPPA0 = 3.0e-9
 # Safety factor on the predicted post-growth time: the copy is memory-bound and slows
 # down more than growth when other processes share the machine.
 _MODEL_MARGIN = 1.25
-_COST_MODEL = {"kappa": _KAPPA0, "lam": 1.5e-6}
+_COST_MODEL: Mapping[str, float] = MappingProxyType({"kappa": _KAPPA0, "lam": 1.5e-6})
 
 
 @dataclass(frozen=True)
@@ -635,7 +637,6 @@ class OMPLPRMStar(OMPLFollower):
         t2 = time.perf_counter()
         build["index_time"] = t2 - t1
         build["build_time"] = t2 - t0
-        _calibrate(rm.m, res["copy_time"])
         return rm
 
     def _roadmap_for(self, grid: GridMap) -> tuple[Roadmap | None, dict[str, Any]]:
@@ -672,18 +673,6 @@ class OMPLPRMStar(OMPLFollower):
             )
             return None, info
         return self._finish_path(grid, path), info
-
-
-def _calibrate(m: int, copy_time: float) -> None:
-    """Refit the copy-out constant from a build large enough to measure, within 4x.
-
-    Only the worker-side copy is refitted: the parent-side time of a first build also
-    holds one-off numba compilation.
-    """
-    if m < 200_000:
-        return
-    kappa = copy_time / m**1.5
-    _COST_MODEL["kappa"] = min(max(kappa, _KAPPA0 / 4), 4 * _KAPPA0)
 
 
 def roadmap_job(p: dict[str, Any]) -> dict[str, Any]:

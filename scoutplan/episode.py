@@ -37,7 +37,13 @@ class EpisodeStatus(enum.Enum):
     """
 
     OPTIMAL = "optimal"
-    """The c_min optimistic path lies in explored space: it is the optimum (Cor. 1)."""
+    """The follower's c_min optimistic path lies in explored space, and no cell it
+    depends on was revealed since it was planned. For an exactly optimal follower (grid
+    A*) that path is the optimum (Cor. 1). For an asymptotically optimal one (RRT*,
+    PRM*) it is *the follower's* optimum: the best path it found with every unknown cell
+    at the lowest possible cost is now known to be feasible at that cost, so the scout
+    can tell it nothing more; how far that is from the true optimum depends on the
+    follower's own search, and every record says so in ``cost_ratio_to_exact``."""
     INFEASIBLE = "infeasible"
     """No optimistic path exists: no path can exist (Prop. 2)."""
     BUDGET_EXHAUSTED = "budget_exhausted"
@@ -77,6 +83,10 @@ class EpisodeResult:
         Cost of the final feasible path (inf if none).
     optimal_cost : float
         The same follower on the fully known map (inf if the goal is unreachable).
+    exact_optimal_cost : float
+        The exact 8-connected optimum on the true map (grid A*, no corner cutting), the
+        same reference for every follower; ``cost_ratio_to_exact`` is
+        ``follower_cost / exact_optimal_cost`` (below 1 is possible for any-angle paths).
     follower_path, optimistic_path : ndarray (N, 2)
         Final feasible path and last optimistic path, world (x, y).
     scout_path : ndarray (K, 3)
@@ -113,6 +123,15 @@ class EpisodeResult:
     timings: dict[str, float] = field(default_factory=dict)
     config: dict[str, Any] = field(default_factory=dict)
     free_coverage: float = math.nan
+    exact_optimal_cost: float = math.nan
+
+    @property
+    def cost_ratio_to_exact(self) -> float | None:
+        """``follower_cost / exact_optimal_cost``; None when either is not finite."""
+        a, b = self.follower_cost, self.exact_optimal_cost
+        if not (math.isfinite(a) and math.isfinite(b)) or b <= 0:
+            return None
+        return a / b
 
     def to_dict(self, *, arrays: bool = True) -> dict[str, Any]:
         """A JSON-ready dict: infinite costs become the string ``"inf"`` (JSON has no inf;
@@ -130,6 +149,8 @@ class EpisodeResult:
             "free_coverage": self.free_coverage,
             "follower_cost": _json_float(self.follower_cost),
             "optimal_cost": _json_float(self.optimal_cost),
+            "exact_optimal_cost": _json_float(self.exact_optimal_cost),
+            "cost_ratio_to_exact": self.cost_ratio_to_exact,
             "sim_time_s": self.sim_time_s,
             "wall_time_s": self.wall_time_s,
             "timings": dict(self.timings),
@@ -172,12 +193,20 @@ class ScoutConfig:
         revealed cell dearer than ``c_max`` is allowed.
     opt_rtol : float or None
         Relative tolerance for "the feasible path is optimal" (tau_opt), in [0, 1).
-        None: 1e-9 for followers that are exactly optimal, 1e-2 for asymptotically
-        optimal ones.
+        None: 1e-9 for followers that are exactly optimal, 3e-2 for asymptotically
+        optimal ones (whose ``optimal_cost`` is their best over repeated calls on the
+        known map).
     defer_c_max : bool
         In c_max mode, re-plan the optimistic path once per flight segment, not at every
         frame, when the revealed cells leave it valid (see
         :class:`scoutplan.verdict.FollowerSide`); c_min mode is always exact per frame.
+    replan : {"auto", "frame", "step"}
+        When the follower re-plans: at every camera frame, or at the scout's planning
+        steps (once per flight segment; the paths at hand are still checked at every
+        frame, see ``lazy`` in :class:`scoutplan.verdict.FollowerSide`). "auto" (default):
+        every frame for exactly optimal followers (grid A*), at the steps for sampling
+        followers (RRT*, PRM*), whose calls are dear. Verdicts stay sound either way;
+        "step" can only make ``tau_*`` later.
     max_time : float
         Safety cap on simulated scout seconds when no budget is given.
     """
@@ -190,12 +219,17 @@ class ScoutConfig:
     c_max: float | None = None
     opt_rtol: float | None = None
     defer_c_max: bool = True
+    replan: str = "auto"
     max_time: float = 36000.0
 
     def __post_init__(self) -> None:
         if self.switch_rule not in ("paper", "goal_seen"):
             raise PlanningError(
                 f"switch_rule must be 'paper' or 'goal_seen', got {self.switch_rule!r}"
+            )
+        if self.replan not in ("auto", "frame", "step"):
+            raise PlanningError(
+                f"replan must be 'auto', 'frame' or 'step', got {self.replan!r}"
             )
         if not isinstance(self.defer_c_max, bool):
             raise PlanningError(f"defer_c_max must be true or false, got {self.defer_c_max!r}")
@@ -342,10 +376,10 @@ class _Episode:
                         "reference_s": 0.0}
         t0 = time.perf_counter()
         reference_follower = make()
-        self.optimal_cost = reference_follower.plan(truth, scene.start, scene.goal).cost
-        self.timings["reference_s"] = time.perf_counter() - t0
         exact = reference_follower.capabilities.optimal
-        self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 1e-2)
+        self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 3e-2)
+        self.optimal_cost = _reference_cost(reference_follower, scene)
+        self.timings["reference_s"] = time.perf_counter() - t0
         self.c_min = config.c_min if config.c_min is not None else truth.c_min
         self.c_max = config.c_max if config.c_max is not None else truth.c_max
         if self.c_max < self.c_min:
@@ -353,9 +387,14 @@ class _Episode:
             raise PlanningError(
                 f"{given} {getattr(config, given)!r} leaves c_max ({self.c_max:g}) below "
                 f"c_min ({self.c_min:g}) on {scene.name}")
+        self.exact_optimal_cost = exact_optimal_cost(scene)
         self.partial = PartialMap(truth)
-        self.side = FollowerSide(self.partial, scene.start, scene.goal, make(), self.c_min,
-                                 self.c_max, config.switch_rule, config.defer_c_max)
+        follower = make()
+        lazy = config.replan == "step" or (
+            config.replan == "auto" and not follower.capabilities.optimal
+        )
+        self.side = FollowerSide(self.partial, scene.start, scene.goal, follower, self.c_min,
+                                 self.c_max, config.switch_rule, config.defer_c_max, lazy)
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
         self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
@@ -484,6 +523,7 @@ class _Episode:
             free_coverage=self.partial.free_coverage,
             follower_cost=side.upper_bound,
             optimal_cost=self.optimal_cost,
+            exact_optimal_cost=self.exact_optimal_cost,
             follower_path=feasible.path if feasible is not None else np.empty((0, 2)),
             optimistic_path=side.optimistic.path,
             scout_path=np.asarray(self.scout_path),
@@ -495,6 +535,49 @@ class _Episode:
             config={**self.config.to_dict(), "c_min": self.c_min, "c_max": self.c_max,
                     "opt_rtol": self.rtol, "budget": budget},
         )
+
+
+# An asymptotically optimal follower's reference cost on the known map: up to this many
+# calls of one instance (a follower that keeps work, like rrtstar, improves from call to
+# call), stopping once a call improves the best by less than _REFERENCE_GAIN.
+_REFERENCE_CALLS = 8
+_REFERENCE_GAIN = 1e-3
+
+
+def _reference_cost(follower: FollowerPlanner, scene: Scene) -> float:
+    """``optimal_cost``: the follower's best on the fully known map. One call for an
+    exact or deterministic follower; an asymptotically optimal one is given calls until
+    it stops improving (so its optimum is not one budget-limited try)."""
+    best = follower.plan(scene.grid, scene.start, scene.goal).cost
+    caps = follower.capabilities
+    if caps.optimal or caps.deterministic:
+        return best
+    for _ in range(_REFERENCE_CALLS - 1):
+        c = follower.plan(scene.grid, scene.start, scene.goal).cost
+        improved = c < best * (1 - _REFERENCE_GAIN) if math.isfinite(best) else c < best
+        best = min(best, c)
+        if not improved and math.isfinite(best):
+            break
+    return best
+
+
+_EXACT_CACHE: dict[tuple[Any, ...], float] = {}
+
+
+def exact_optimal_cost(scene: Scene) -> float:
+    """The exact 8-connected optimum of ``scene`` (grid A*, no corner cutting, on the
+    true map): the reference every run record compares its final cost with. Computed
+    once per scene and process (keyed by the map's bytes, start and goal)."""
+    import hashlib
+
+    g = scene.grid
+    digest = hashlib.sha1(np.ascontiguousarray(g.cost).tobytes()).hexdigest()
+    key = (digest, g.shape, g.resolution, g.origin, tuple(scene.start), tuple(scene.goal))
+    if key not in _EXACT_CACHE:
+        res = make_follower("grid_astar").plan(g, scene.start, scene.goal)
+        _EXACT_CACHE.clear()  # one scene at a time: sweeps run scene by scene
+        _EXACT_CACHE[key] = res.cost
+    return _EXACT_CACHE[key]
 
 
 def _sweep_window(window: Callable[[float, float], tuple[int, int, int, int]],

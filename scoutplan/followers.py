@@ -192,6 +192,7 @@ _REGISTRY: dict[str, Factory | str] = {
     "grid_astar": "scoutplan.planners.grid_astar:GridAStar",
     "ompl_rrtstar": "scoutplan.planners.ompl_rrtstar:OMPLRRTStar",
     "ompl_prmstar": "scoutplan.planners.ompl_prmstar:OMPLPRMStar",
+    "rrtstar": "scoutplan.planners.rrtstar:RRTStar",
 }
 _entry_points_loaded = False
 

@@ -14,7 +14,7 @@ from scipy import ndimage
 from .errors import CostBoundError
 from .followers import FollowerPlanner, PlanResult
 from .knowledge import PartialMap
-from .maps import GridMap
+from .maps import GridMap, path_cost
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 
@@ -52,6 +52,13 @@ class FollowerSide:
         unchanged) and are only cheaper elsewhere, keep the path until :meth:`refresh`
         (the scout calls it before planning its next segment) instead of re-planning at
         once. See Notes.
+    lazy : bool
+        Re-plan at the scout's planning steps (:meth:`refresh`) instead of at every frame
+        (for sampling followers, whose calls are dear). At a frame the paths at hand are
+        still checked: a revealed cell that changes the optimistic path marks it stale
+        (no verdict until it is re-planned), and an optimistic path found to lie in
+        explored space is adopted as the feasible path when it is cheaper. No verdict
+        is taken on a path planned on an older map than the cells it depends on.
 
     Notes
     -----
@@ -82,6 +89,7 @@ class FollowerSide:
     c_max: float
     switch_rule: str = "paper"
     defer_c_max: bool = True
+    lazy: bool = False
     mode: Mode = Mode.C_MAX
     optimistic: PlanResult | None = None
     optimistic_cells: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
@@ -93,6 +101,7 @@ class FollowerSide:
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
     _stale: bool = field(default=False, init=False, repr=False)
     _deferred: bool = field(default=False, init=False, repr=False)
+    _feasible_dirty: bool = field(default=False, init=False, repr=False)
     # optimistic_cells as a flat mask: "does a revealed cell touch the path" per frame.
     _on_path: np.ndarray = field(init=False, repr=False)
 
@@ -226,12 +235,20 @@ class FollowerSide:
         if new_cells.size:
             self._check_c_min(new_cells)
         if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
-            self._replan_feasible()
+            if self.lazy:
+                self._feasible_dirty = True
+            else:
+                self._replan_feasible()
         change = "path" if self._stale else self._optimistic_change(new_cells)
         if change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max:
             self._deferred = True
         elif change != "none":
-            self._replan_optimistic()
+            if self.lazy and self.optimistic is not None:
+                self._stale = True  # re-planned at the next planning step
+            else:
+                self._replan_optimistic()
+        if self.lazy:
+            self._adopt_optimistic()
         return self._check()
 
     def _check_c_min(self, new_cells: np.ndarray) -> None:
@@ -247,12 +264,36 @@ class FollowerSide:
                 "unset to take it from the map)")
 
     def refresh(self) -> Verdict | None:
-        """Before the scout plans its next segment: re-plan a c_max path kept by
-        ``defer_c_max``; returns a verdict if that settles one (as :meth:`update`)."""
-        if not self._deferred:
+        """Before the scout plans its next segment: re-plan what was left for it (a c_max
+        path kept by ``defer_c_max``; with ``lazy``, a stale optimistic path and the
+        feasible path); returns a verdict if that settles one (as :meth:`update`)."""
+        replanned = False
+        if self._feasible_dirty:
+            self._feasible_dirty = False
+            self._replan_feasible()
+            replanned = True
+        if self._deferred or (self.lazy and self._stale):
+            self._replan_optimistic()
+            replanned = True
+        if not replanned:
             return None
-        self._replan_optimistic()
+        if self.lazy:
+            self._adopt_optimistic()
         return self._check()
+
+    def _adopt_optimistic(self) -> None:
+        """A current optimistic path that lies in explored space is feasible: take it as
+        the feasible path if it is cheaper (its cost on the true map, which agrees with
+        the feasible map on every cell it depends on)."""
+        opt = self.optimistic
+        if self._stale or opt is None or not opt.found or self.optimistic_cells.size == 0:
+            return
+        if not self.partial.explored.reshape(-1)[self.optimistic_cells].all():
+            return
+        cost = path_cost(self.partial.truth, opt.path)
+        if cost < self.upper_bound:
+            self.feasible = PlanResult(opt.status, cost, opt.path, opt.planning_time,
+                                       {**opt.info, "adopted": "optimistic"})
 
     def _check(self) -> Verdict | None:
         """The checks of Alg. 1 on the paths at hand: switch, or a verdict."""

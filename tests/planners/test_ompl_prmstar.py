@@ -234,6 +234,21 @@ def test_time_budget_and_milestone_cap():
     assert r.info["milestones"] <= 800 and r.info["build"]["grow_time"] > 0
 
 
+def test_a_build_leaves_the_process_wide_time_model_alone():
+    """Issue 11: a time-limited roadmap must not depend on the builds before it in the
+    process, so no build may refit the module's copy-out model (the old code refitted it
+    after any build of 200k edges or more)."""
+    from scoutplan.planners import ompl_prmstar
+
+    before = dict(ompl_prmstar._COST_MODEL)
+    m, start, goal = _map()
+    r = sp.make_follower("ompl_prmstar", iterations=12000, seed=0).plan(m, start, goal)
+    assert r.info["edges"] >= 200_000
+    assert dict(ompl_prmstar._COST_MODEL) == before
+    with pytest.raises(TypeError):
+        ompl_prmstar._COST_MODEL["kappa"] = 1.0  # type: ignore[index]
+
+
 _CHILD = """
 import json, scoutplan as sp
 import tests.planners.test_ompl_prmstar as t

@@ -24,6 +24,7 @@ from scoutplan.maps import _BORDER_EPS, _path_cost_cells
 from scoutplan.planners import ompl_base
 from scoutplan.planners.ompl_base import run_guarded, segment_cost, shortcut_path
 from scoutplan.planners.ompl_rrtstar import OMPLRRTStar, RRTStarOptions
+from scoutplan.planners.seeds import call_seed
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -136,13 +137,24 @@ def test_simplification_only_lowers_the_cost():
     assert tuple(b.path[0]) == start and tuple(b.path[-1]) == goal
 
 
-def test_same_seed_same_path_in_any_order_within_a_process():
+def test_same_seed_same_sequence_in_any_order_within_a_process():
     m, start, goal = _map()
     f3 = sp.make_follower("ompl_rrtstar", iterations=1500, seed=3)
     f4 = sp.make_follower("ompl_rrtstar", iterations=1500, seed=4)
     a, b, c = f3.plan(m, start, goal), f4.plan(m, start, goal), f3.plan(m, start, goal)
-    assert np.array_equal(a.path, c.path) and a.cost == c.cost
+    again = sp.make_follower("ompl_rrtstar", iterations=1500, seed=3)
+    a2, c2 = again.plan(m, start, goal), again.plan(m, start, goal)
+    assert np.array_equal(a.path, a2.path) and np.array_equal(c.path, c2.path)
     assert not np.array_equal(a.path, b.path)
+
+
+def test_each_call_of_an_instance_draws_another_seed():
+    """Issue 11: re-plans of one follower must not repeat the same samples."""
+    m, start, goal = _map()
+    f = sp.make_follower("ompl_rrtstar", iterations=800, seed=3)
+    seeds = [f.plan(m, start, goal).info["seed"] for _ in range(4)]
+    assert seeds[0] == 3 and len(set(seeds)) == 4
+    assert seeds == [call_seed(3, k) for k in range(4)]
 
 
 def test_seed_none_reports_a_seed_that_replays_the_plan():
