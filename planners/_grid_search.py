@@ -90,20 +90,24 @@ def _pop(hk, hn, pos, size, popped_mark):
 
 
 @numba.njit(cache=True)
-def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws):
+def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws,
+            fill=True):
     """Best-first search from (si, sj) in the workspace ``ws`` (see :func:`new_workspace`,
     all entries clear). Stops when (gi, gj) is expanded; gi < 0 floods every reachable
     cell (Dijkstra). The heuristic is ``hfield[k]`` on the padded index ``k`` when
     ``hfield`` is non-empty (inf prunes the cell: the goal is unreachable from it), else
-    the octile distance times ``resolution * h_cost``. Returns ``(expansions, number of
-    touched cells)``; the caller reads ``ws`` and then calls :func:`_clear`.
+    the octile distance times ``resolution * h_cost``. ``fill=False``: the workspace's
+    padded cost already holds ``cost`` (see :func:`update_padded`). Returns
+    ``(expansions, number of touched cells)``; the caller reads ``ws`` and then calls
+    :func:`_clear`.
     """
     pc, g, parent, pos, hkg, hn, touched = ws
     h, w = cost.shape
     W = w + 2
-    for i in range(h):
-        for j in range(w):
-            pc[(i + 1) * W + j + 1] = cost[i, j]
+    if fill:
+        for i in range(h):
+            for j in range(w):
+                pc[(i + 1) * W + j + 1] = cost[i, j]
     use_field = hfield.size > 0
     off = np.empty(8, dtype=np.int64)
     for k in range(8):
@@ -218,6 +222,20 @@ def _search(cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
 
 
 @numba.njit(cache=True)
+def update_padded(ws: tuple, cost: np.ndarray, cells: np.ndarray) -> None:
+    """Copy ``cost`` into the workspace's padded cost on the flat cells ``i*W + j`` only
+    (the padded cost held a map equal to ``cost`` elsewhere): a query map that differs
+    from the last one on a few revealed cells need not be copied whole."""
+    pc = ws[0]
+    w = cost.shape[1]
+    flat = cost.reshape(-1)
+    for k in range(cells.size):
+        x = cells[k]
+        i = x // w
+        pc[(i + 1) * (w + 2) + (x - i * w) + 1] = flat[x]
+
+
+@numba.njit(cache=True)
 def _clear(ws, n_touched):
     """Reset the cells a search touched, leaving ``ws`` clear for the next one."""
     _, g, parent, pos, _, _, touched = ws
@@ -245,6 +263,7 @@ def astar(
     h_cost: float,
     hfield: np.ndarray,
     ws: tuple,
+    fill: bool = True,
 ) -> tuple[float, np.ndarray, int]:
     """A* from cell (si, sj) to (gi, gj) on a cost grid (inf = blocked).
 
@@ -255,13 +274,14 @@ def astar(
     smallest cost (c_min), admissible and consistent because every edge costs at least
     ``resolution * d * c_min``. ``h_cost = 0`` gives Dijkstra. ``ws`` is a clear
     workspace from :func:`new_workspace` for this grid's shape; it is clear again on
-    return.
+    return. ``fill=False`` trusts the workspace's padded cost to hold ``cost`` already
+    (kept from the last query and brought up to date by :func:`update_padded`).
 
     Returns ``(cost, path cells (N, 2) as (i, j), expansions)``; cost is inf and the
     path empty when the goal is unreachable.
     """
     expansions, n_touched = _search(
-        cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws
+        cost, si, sj, gi, gj, corner_cutting, resolution, h_cost, hfield, ws, fill
     )
     _, g, parent, pos, _, _, _ = ws
     W = cost.shape[1] + 2

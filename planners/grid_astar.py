@@ -23,6 +23,7 @@ from ._grid_search import (
     new_workspace,
     padded_cost_to_go,
     repair_decrease,
+    update_padded,
     walk_parents,
 )
 
@@ -107,6 +108,9 @@ class GridAStar(FollowerPlanner):
         self._recent: list[tuple[_Base, _Key]] = []
         # A* buffers for one grid shape (the padded border must match the shape).
         self._workspace: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
+        # The map whose costs the workspace's padded cost holds: the next query related
+        # to it by lineage updates only the cells where the two can differ.
+        self._padded_of: _Base | None = None
         # Tree repair buffers, likewise.
         self._repair_ws: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
 
@@ -222,18 +226,35 @@ class GridAStar(FollowerPlanner):
         field = self._heuristic(grid, (gi, gj))
         if self._workspace is None or self._workspace[0] != grid.shape:
             self._workspace = (grid.shape, new_workspace(*grid.shape))
+            self._padded_of = None
+        fill = self._refresh_padded(grid)
         # The octile heuristic needs the map's smallest cost (a whole-map pass); a field
         # does not.
         h_cost = grid.c_min if field.size == 0 else 0.0
         cost, cells, expansions = astar(
             grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution,
-            h_cost, field, self._workspace[1],
+            h_cost, field, self._workspace[1], fill,
         )
+        self._padded_of = _base(grid)
         info = {"expansions": int(expansions), "graph_cost": float(cost),
                 "search": "astar", "heuristic": "field" if field.size else "octile"}
         if not np.isfinite(cost):
             return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
         return grid.cells_to_world(cells), info
+
+    def _refresh_padded(self, grid: GridMap) -> bool:
+        """Bring the workspace's padded cost up to ``grid`` on the cells where it can
+        differ from the last query map; True if a whole copy is needed instead."""
+        last = self._padded_of
+        if last is None:
+            return True
+        if last[0] is grid.cost:
+            return False
+        cells = differing_cells(grid.lineage, last[1])
+        if cells is None or 4 * cells.size > grid.cost.size:
+            return True
+        update_padded(self._workspace[1], grid.cost, cells)
+        return False
 
     def __repr__(self) -> str:
         return f"GridAStar(corner_cutting={self.options.corner_cutting})"

@@ -3,6 +3,7 @@ follower plans on (optimistic and feasible)."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Hashable
 
 import numpy as np
@@ -31,12 +32,17 @@ class PartialMap:
 
     Notes
     -----
-    Every view is a fresh read-only array (a follower may keep earlier ones to compare
-    with), but built by copying the previous view of its kind and writing only the cells
-    revealed since, and the same map is returned while nothing new was revealed: the
-    scout asks for views at every camera frame, and whole-map ``np.where`` passes were
-    a good part of its time.
+    Every view is a read-only array nobody else holds (a follower may keep earlier ones
+    to compare with), and the same map is returned while nothing new was revealed: the
+    scout asks for views at every camera frame. A new view is built without a
+    whole-map pass when it can be: the arrays of an older view of its kind that nothing
+    outside this object references any more (Python's reference count says so) are
+    brought forward by writing only the cells revealed since that view; only when every
+    older array is still held is the previous view copied. On a 2560 x 1920 map a copy
+    is ~45 MB per view and frame.
     """
+
+    _MAX_SPARE = 4  # unreferenced view arrays kept for reuse, over all kinds
 
     def __init__(self, truth: GridMap) -> None:
         self.truth = truth
@@ -45,6 +51,11 @@ class PartialMap:
         self.log = CellLog()
         # kind -> the latest view of that kind (its lineage says when it was built).
         self._views: dict[Hashable, GridMap] = {}
+        # Arrays of views built so far, [kind, version, cost, traversable], oldest first;
+        # one is reused once only this list references it (see _spare).
+        self._pool: list[list] = []
+        probe = [None, 0, np.empty(0), np.empty(0)]
+        self._unheld = sys.getrefcount(probe[2])  # the count of an array only _pool holds
 
     @property
     def coverage(self) -> float:
@@ -108,18 +119,52 @@ class PartialMap:
         if last is not None and last.lineage.version == version:
             return last
         t = self.truth
+        entry = None if last is None else self._spare(kind)
         if last is None:
             cost = np.where(self.explored, t.cost, unknown_cost)
             trav = np.where(self.explored, t.traversable, unknown_cost != np.inf)
+        elif entry is not None:
+            # An older view's arrays that nobody holds: only the cells revealed since
+            # that view differ from the new one (they now show the truth, inf where
+            # blocked), in both arrays.
+            cost, trav = entry[2], entry[3]
+            cost.flags.writeable = trav.flags.writeable = True
+            new = self.log.between(entry[1], version)
+            cost.reshape(-1)[new] = t.cost.reshape(-1)[new]
+            trav.reshape(-1)[new] = t.traversable.reshape(-1)[new]
         else:
-            # Only the cells revealed since the last view changed: they now show the
-            # truth (inf where blocked), in both views.
+            # Likewise from a copy of the last view (every older array is still held).
             new = self.log.between(last.lineage.version, version)
             cost = last.cost.copy()
             trav = last.traversable.copy()
             cost.reshape(-1)[new] = t.cost.reshape(-1)[new]
             trav.reshape(-1)[new] = t.traversable.reshape(-1)[new]
-        view = GridMap._trusted(cost, trav, t.resolution, t.origin,
+        if entry is None:
+            entry = [kind, version, cost, trav]
+        else:
+            self._pool.remove(entry)
+            entry[1] = version
+        self._pool.append(entry)
+        del cost, trav  # local references would make the arrays look held
+        self._trim()
+        view = GridMap._trusted(entry[2], entry[3], t.resolution, t.origin,
                                 Lineage(self.log, kind, version))
         self._views[kind] = view
         return view
+
+    def _unreferenced(self, entry: list) -> bool:
+        return (sys.getrefcount(entry[2]) <= self._unheld
+                and sys.getrefcount(entry[3]) <= self._unheld)
+
+    def _spare(self, kind: Hashable) -> list | None:
+        """The oldest pooled arrays of ``kind`` nothing outside the pool references."""
+        for entry in self._pool:
+            if entry[0] == kind and self._unreferenced(entry):
+                return entry
+        return None
+
+    def _trim(self) -> None:
+        """Drop the oldest unreferenced arrays beyond ``_MAX_SPARE`` (they are freed)."""
+        spare = [e for e in self._pool if self._unreferenced(e)]
+        for entry in spare[: max(len(spare) - self._MAX_SPARE, 0)]:
+            self._pool.remove(entry)

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -39,6 +40,7 @@ __all__ = [
     "GainStrategy",
     "Scorer",
     "summed_area",
+    "unexplored_table",
     "list_methods",
     "make_gain",
     "register_method",
@@ -71,11 +73,57 @@ class GainContext:
 
 
 def summed_area(weight: np.ndarray) -> np.ndarray:
-    """Zero-padded summed-area table ``S`` with ``S[i, j] = weight[:i, :j].sum()``."""
-    s = np.zeros((weight.shape[0] + 1, weight.shape[1] + 1))
-    np.cumsum(weight, axis=0, out=s[1:, 1:])
-    np.cumsum(s[1:, 1:], axis=1, out=s[1:, 1:])
+    """Zero-padded summed-area table ``S`` with ``S[i, j] = weight[:i, :j].sum()``.
+
+    The sums are those of ``cumsum`` down the columns, then along the rows (the same
+    floating-point additions in the same order, so the same bits), in one compiled pass
+    over the map instead of four (allocate, two cumsums, and the caller's cast).
+    """
+    w = np.ascontiguousarray(weight, dtype=np.float64)
+    if w.ndim != 2:
+        raise PlanningError(f"summed_area needs a 2D weight, got shape {w.shape}")
+    s = np.empty((w.shape[0] + 1, w.shape[1] + 1))
+    _summed_area_into(w, s)
     return s
+
+
+def unexplored_table(explored: np.ndarray) -> np.ndarray:
+    """``summed_area`` of the unexplored indicator (1.0 where ``explored`` is False),
+    without building the float weight map (counts are exact in float64)."""
+    s = np.empty((explored.shape[0] + 1, explored.shape[1] + 1))
+    _unexplored_into(np.ascontiguousarray(explored), s)
+    return s
+
+
+@numba.njit(cache=True)
+def _summed_area_into(weight: np.ndarray, s: np.ndarray) -> None:
+    # col[j] runs down column j as cumsum(axis=0) does; r along row i as cumsum(axis=1)
+    # does on those column sums. 0.0 + x == x, so starting from zero changes no bit.
+    h, w = weight.shape
+    col = np.zeros(w)
+    s[0, :] = 0.0
+    for i in range(h):
+        s[i + 1, 0] = 0.0
+        r = 0.0
+        for j in range(w):
+            col[j] += weight[i, j]
+            r += col[j]
+            s[i + 1, j + 1] = r
+
+
+@numba.njit(cache=True)
+def _unexplored_into(explored: np.ndarray, s: np.ndarray) -> None:
+    h, w = explored.shape
+    col = np.zeros(w)
+    s[0, :] = 0.0
+    for i in range(h):
+        s[i + 1, 0] = 0.0
+        r = 0.0
+        for j in range(w):
+            if not explored[i, j]:
+                col[j] += 1.0
+            r += col[j]
+            s[i + 1, j + 1] = r
 
 
 def window_sums(table: np.ndarray, windows: np.ndarray) -> np.ndarray:
@@ -144,18 +192,36 @@ class PathAware(_WeightSum):
         if not 0 < far_weight <= 1:
             raise PlanningError(f"far_weight must be in (0, 1], got {far_weight!r}")
         self.horizon, self.far_weight = float(horizon), float(far_weight)
+        self._zeros: np.ndarray | None = None  # all zero between calls (see prepare)
+        self._painted: np.ndarray | None = None  # likewise, flat
 
     def weight(self, ctx: GainContext) -> np.ndarray:
         w = np.zeros(ctx.partial.explored.shape)
-        flat = w.reshape(-1)
+        cells, values = self._sparse_weight(ctx)
+        w.reshape(-1)[cells] = values
+        return w
+
+    def prepare(self, ctx: GainContext) -> Scorer:
+        # The weight is zero off the path: write it into a zero map kept between steps
+        # and clear those cells again, instead of allocating a whole map per step.
+        shape = ctx.partial.explored.shape
+        if self._zeros is None or self._zeros.shape != shape:
+            self._zeros = np.zeros(shape)
+        cells, values = self._sparse_weight(ctx)
+        flat = self._zeros.reshape(-1)
+        flat[cells] = values
+        table = summed_area(self._zeros)
+        flat[cells] = 0.0
+        return lambda windows: window_sums(table, windows)
+
+    def _sparse_weight(self, ctx: GainContext) -> tuple[np.ndarray, np.ndarray]:
+        """The nonzero part of :meth:`weight`: flat cells (no repeats) and their weights."""
         cells = ctx.optimistic_cells
         unexplored = ~ctx.partial.explored.reshape(-1)[cells]
         path = ctx.optimistic_path
         if math.isinf(self.horizon) or path is None or len(path) < 2 or not unexplored.any():
-            flat[cells] = unexplored
-            return w
-        flat[cells] = unexplored * self._cell_weights(ctx.partial, path, cells)
-        return w
+            return cells, unexplored.astype(np.float64)
+        return cells, unexplored * self._cell_weights(ctx.partial, path, cells)
 
     def _cell_weights(self, partial: PartialMap, path: np.ndarray,
                       cells: np.ndarray) -> np.ndarray:
@@ -182,8 +248,11 @@ class PathAware(_WeightSum):
         before = np.maximum.accumulate(np.where(seen, s, -np.inf))
         after = np.minimum.accumulate(np.where(seen, s, np.inf)[::-1])[::-1]
         near = np.minimum(s - before, after - s) <= self.horizon
-        painted = np.zeros(h * w)
-        np.maximum.at(painted, i * w + j, np.where(near, 1.0, self.far_weight))
+        if self._painted is None or self._painted.size != h * w:
+            self._painted = np.zeros(h * w)
+        painted = self._painted
+        at = i * w + j
+        np.maximum.at(painted, at, np.where(near, 1.0, self.far_weight))
         # Cells the path only touches (beside a diagonal step) take their neighbours'.
         ci, cj = np.divmod(cells, w)
         around = np.zeros(cells.size)
@@ -192,6 +261,7 @@ class PathAware(_WeightSum):
                 ni, nj = np.clip(ci + di, 0, h - 1), np.clip(cj + dj, 0, w - 1)
                 around = np.maximum(around, painted[ni * w + nj])
         own = painted[cells]
+        painted[at] = 0.0  # all zero again for the next call
         best = np.where(own > 0, own, around)
         return np.where(best > 0, best, self.far_weight)
 
@@ -203,6 +273,10 @@ class Exploration(_WeightSum):
 
     def weight(self, ctx: GainContext) -> np.ndarray:
         return (~ctx.partial.explored).astype(np.float64)
+
+    def prepare(self, ctx: GainContext) -> Scorer:
+        table = unexplored_table(ctx.partial.explored)
+        return lambda windows: window_sums(table, windows)
 
 
 class GoalAware(_WeightSum):
@@ -241,7 +315,7 @@ class CostAware(GainStrategy):
         p = ctx.partial
         known = p.explored & p.truth.traversable
         known_cost = np.where(known, p.truth.cost, 0.0)
-        t_unexplored = summed_area((~p.explored).astype(np.float64))
+        t_unexplored = unexplored_table(p.explored)
         t_known = summed_area(known.astype(np.float64))
         t_cost = summed_area(known_cost)
         total = known.sum()

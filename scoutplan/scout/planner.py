@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from ..knowledge import PartialMap
-from .gains import GainContext, GainStrategy, Scorer, summed_area, window_sums
+from .gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
 from .motion import MotionModel
 from .sensor import Camera
 from .tree import ViewpointTree
@@ -71,22 +71,22 @@ class SegmentPlanner:
         tg = time.perf_counter()
         ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path)
         score = self.gain.prepare(ctx)
-        unexplored_table = summed_area((~self.partial.explored).astype(np.float64))
+        unexplored = unexplored_table(self.partial.explored)
         n = tree.n
         windows = self.windows(tree.pos[:n])
-        tree.closed[:n] |= window_sums(unexplored_table, windows) == 0
+        tree.closed[:n] |= window_sums(unexplored, windows) == 0
         tree.gain[:n] = np.where(tree.closed[:n], 0.0, score(windows))
         tree.gain[tree.root] = 0.0
         timings["gains_s"] += time.perf_counter() - tg
 
         tt = time.perf_counter()
-        self._grow(score, unexplored_table)
+        self._grow(score, unexplored)
         if tree.config.route == "direct":
-            target = self._direct(unexplored_table)
+            target = self._direct(unexplored)
         else:
             target = self._tree_child()
         if target is None:
-            target = self._fallback(score, unexplored_table)
+            target = self._fallback(score, unexplored)
         timings["tree_s"] += time.perf_counter() - tt
         return target
 
