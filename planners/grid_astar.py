@@ -18,7 +18,6 @@ from ._grid_search import (
     decreased_cells,
     dominates,
     flood_from,
-    mostly_open,
     new_repair_workspace,
     new_workspace,
     padded_cost_to_go,
@@ -111,6 +110,8 @@ class GridAStar(FollowerPlanner):
         # The map whose costs the workspace's padded cost holds: the next query related
         # to it by lineage updates only the cells where the two can differ.
         self._padded_of: _Base | None = None
+        # A map and its exact number of open (finite-cost) cells, see _mostly_open.
+        self._open_count: tuple[_Base, int] | None = None
         # Tree repair buffers, likewise.
         self._repair_ws: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
 
@@ -185,7 +186,7 @@ class GridAStar(FollowerPlanner):
         # feasible maps (unknown = blocked). A decrease near the start of a mostly open
         # map improves every cell behind it, so there a fresh A* is cheaper than repair.
         earlier = [base for base, cell in self._recent if cell == key]
-        if not earlier or mostly_open(cost, self._MAX_TREE_OPEN):
+        if not earlier or self._mostly_open(grid):
             return None
         for base in earlier:
             if self._decrease_only(base, grid) is not None:
@@ -193,6 +194,29 @@ class GridAStar(FollowerPlanner):
                 self._tree = (_base(grid), key, dist, parent)
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
+
+    def _mostly_open(self, grid: GridMap) -> bool:
+        """``mostly_open(grid.cost, _MAX_TREE_OPEN)`` from an exact count of the open
+        cells, kept for the last map asked about and brought forward on the cells where
+        a related map can differ (the scout asks this of every optimistic query)."""
+        cost = grid.cost
+        count = None
+        if self._open_count is not None:
+            (old, lineage), n_open = self._open_count
+            if old is cost:
+                count = n_open
+            elif old.shape == cost.shape:
+                cells = differing_cells(grid.lineage, lineage)
+                if cells is not None and 4 * cells.size <= cost.size:
+                    cells = np.unique(cells)
+                    count = (n_open + int(np.isfinite(cost.reshape(-1)[cells]).sum())
+                             - int(np.isfinite(old.reshape(-1)[cells]).sum()))
+        if count is None:
+            count = int(np.isfinite(cost).sum())
+        self._open_count = (_base(grid), count)
+        # count / size > fraction is exactly what mostly_open decides (it only stops
+        # counting once the answer is certain).
+        return count / cost.size > self._MAX_TREE_OPEN
 
     def support_cells(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
         """The path's cells and, without corner cutting, the two cells beside every

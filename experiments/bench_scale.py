@@ -1,0 +1,156 @@
+"""How an episode's cost grows with the map: procedural scenes at several sizes.
+
+Each run (size, seed, code) is one episode of ``path_aware`` + ``grid_astar`` on
+``mars:1?size=WxH`` at the authors' 0.5 m/cell, in a fresh subprocess, so that its peak
+memory (``ru_maxrss``, which includes the interpreter and the compiled kernels) is its
+own. The child first runs a tiny episode so that compilation is not timed. Printed per
+run: simulated flight time over wall time (the real-time factor) and over CPU time, wall
+time per camera frame, peak memory, and the split of wall time (the episode's
+``timings``).
+
+``--ref PATH`` also runs every episode with the code of another checkout (e.g. a
+worktree of main before a change) put first on ``PYTHONPATH``, alternating with this
+checkout's runs, so that the two are compared under the same machine load (the machine
+these figures come from is shared: compare the ratios, not the absolute times).
+
+Results are appended to ``--out`` (JSON lines) as they come, and runs already there are
+skipped: an interrupted benchmark resumes where it stopped. Print the table of a saved
+file with ``--table``; plot it with ``experiments/plot_scale.py``.
+
+    python experiments/bench_scale.py --out results/scale/bench_scale.jsonl \\
+        --runs 640x480:0,1 1280x960:0,1 2560x1920:0 --ref ../wt-before
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+DEFAULT_RUNS = ["640x480:0,1", "1280x960:0,1", "2560x1920:0,1"]
+PARTS = ["follower_s", "gains_s", "tree_s", "sensing_s", "reference_s"]
+
+
+def _child(size: str, seed: int) -> None:
+    """Run one episode here and print its record as one JSON line on stdout."""
+    import scoutplan as sp
+
+    sp.scout(sp.load_scene("mars:1?size=64x48"), method="path_aware", seed=0)  # compile
+    scene = sp.load_scene(f"mars:1?size={size}")
+    w0, c0 = time.perf_counter(), time.process_time()
+    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    h, w = scene.grid.shape
+    print(json.dumps({
+        "size": size, "cells": h * w, "seed": seed, "status": r.status.name,
+        "sim_s": r.sim_time_s, "wall_s": wall, "cpu_s": cpu, "frames": len(r.frames),
+        "timings": r.timings, "tau_term": r.tau_term, "coverage": r.coverage,
+        "maxrss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }))
+
+
+def _run(size: str, seed: int, code: str, ref: str | None) -> dict:
+    env = dict(os.environ)
+    if code == "ref":
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
+    out = subprocess.run(
+        [sys.executable, __file__, "--child", size, str(seed)],
+        env=env, capture_output=True, text=True, check=False,
+    )
+    if out.returncode != 0:
+        raise RuntimeError(f"{size} seed {seed} ({code}) failed: {out.stderr.strip()[-500:]}")
+    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    rec["code"] = code
+    return rec
+
+
+def _parse_runs(items: list[str]) -> list[tuple[str, int]]:
+    runs = []
+    for item in items:
+        size, _, seeds = item.partition(":")
+        w, _, h = size.partition("x")
+        if not (w.isdigit() and h.isdigit() and seeds):
+            raise SystemExit(f"bench_scale: bad run {item!r} (want WxH:SEED[,SEED...])")
+        runs += [(size, int(s)) for s in seeds.split(",")]
+    return runs
+
+
+def _load(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def table(records: list[dict]) -> str:
+    """The printout: one line per run, then the same-run ratios against ``ref``."""
+    lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'status':>8} "
+             f"{'sim s':>7} {'wall s':>8} {'cpu s':>8} {'sim/wall':>8} {'sim/cpu':>8} "
+             f"{'ms/frame':>8} {'peak MiB':>8}  wall split (follower/gains/tree/sensing/ref %)"]
+    for r in records:
+        t = r["timings"]
+        parts = "/".join(f"{100 * t.get(p, 0.0) / r['wall_s']:.0f}" for p in PARTS)
+        lines.append(
+            f"{r['size']:>10} {r['cells']:>9} {r['seed']:>4} {r['code']:>4} "
+            f"{r['status'][:8]:>8} {r['sim_s']:7.1f} {r['wall_s']:8.1f} {r['cpu_s']:8.1f} "
+            f"{r['sim_s'] / r['wall_s']:8.1f} {r['sim_s'] / r['cpu_s']:8.1f} "
+            f"{1000 * r['wall_s'] / r['frames']:8.2f} {r['maxrss_mib']:8.0f}  {parts}")
+    pairs = {}
+    for r in records:
+        pairs.setdefault((r["size"], r["seed"]), {})[r["code"]] = r
+    ratio_lines = []
+    for (size, seed), p in pairs.items():
+        if "new" in p and "ref" in p:
+            n, o = p["new"], p["ref"]
+            same = "same episode" if (n["sim_s"], n["frames"], n["status"]) == (
+                o["sim_s"], o["frames"], o["status"]) else "EPISODES DIFFER"
+            ratio_lines.append(
+                f"{size:>10} seed {seed}: ref/new wall {o['wall_s'] / n['wall_s']:.2f}x, "
+                f"cpu {o['cpu_s'] / n['cpu_s']:.2f}x ({same})")
+    if ratio_lines:
+        lines += ["", "speed-up of this code over --ref, same run:"] + ratio_lines
+    return "\n".join(lines)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--child", nargs=2, metavar=("SIZE", "SEED"), help=argparse.SUPPRESS)
+    ap.add_argument("--runs", nargs="*", default=DEFAULT_RUNS,
+                    help="WxH:SEED[,SEED...] items (default: %(default)s)")
+    ap.add_argument("--ref", default=None, help="checkout of the code to compare with")
+    ap.add_argument("--out", default="bench_scale.jsonl", help="JSON lines, appended")
+    ap.add_argument("--table", action="store_true", help="only print the table of --out")
+    a = ap.parse_args()
+    if a.child:
+        _child(a.child[0], int(a.child[1]))
+        return 0
+    out = Path(a.out)
+    if a.table:
+        print(table(_load(out)))
+        return 0
+    if a.ref is not None and not (Path(a.ref) / "scoutplan").is_dir():
+        print(f"bench_scale: --ref {a.ref!r} is not a checkout (no scoutplan/ in it)",
+              file=sys.stderr)
+        return 2
+    runs = _parse_runs(a.runs)
+    done = {(r["size"], r["seed"], r["code"]) for r in _load(out)}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    codes = ["new", "ref"] if a.ref else ["new"]
+    for size, seed in runs:
+        for code in codes:
+            if (size, seed, code) in done:
+                continue
+            print(f"bench_scale: {size} seed {seed} ({code}) ...", file=sys.stderr, flush=True)
+            rec = _run(size, seed, code, a.ref)
+            with out.open("a") as f:
+                f.write(json.dumps(rec) + "\n")
+    print(table(_load(out)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

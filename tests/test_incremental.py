@@ -1,0 +1,137 @@
+"""The per-update shortcuts of issue 13 against fresh whole-map computations: each
+incremental structure must give the same bits as the computation it replaces."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import scoutplan as sp
+from planners import _grid_search as gs
+from planners.grid_astar import GridAStar
+from scoutplan.knowledge import PartialMap
+from scoutplan.scout.gains import GainContext, make_gain, summed_area, unexplored_table
+
+SETTINGS = settings(max_examples=60, deadline=None, derandomize=True)
+
+
+def _cumsum_table(weight: np.ndarray) -> np.ndarray:
+    """The summed-area table as it was built before: two numpy cumsums."""
+    s = np.zeros((weight.shape[0] + 1, weight.shape[1] + 1))
+    np.cumsum(weight, axis=0, out=s[1:, 1:])
+    np.cumsum(s[1:, 1:], axis=1, out=s[1:, 1:])
+    return s
+
+
+@SETTINGS
+@given(st.integers(0, 2**31 - 1), st.integers(1, 40), st.integers(1, 40))
+def test_summed_area_has_the_bits_of_the_two_cumsums(seed, h, w):
+    rng = np.random.default_rng(seed)
+    # Sparse tenths and ones (the path-aware weights) and dense uniform weights.
+    sparse = np.where(rng.random((h, w)) < 0.2, rng.choice([0.1, 1.0], (h, w)), 0.0)
+    dense = rng.random((h, w))
+    for weight in (sparse, dense):
+        assert np.array_equal(summed_area(weight), _cumsum_table(weight))
+    explored = rng.random((h, w)) < rng.random()
+    assert np.array_equal(unexplored_table(explored),
+                          _cumsum_table((~explored).astype(np.float64)))
+
+
+@st.composite
+def episodes(draw):
+    """A true map and a sequence of reveal windows."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
+    h, w = draw(st.integers(3, 24)), draw(st.integers(3, 24))
+    cost = np.round(rng.uniform(1.0, 4.0, (h, w)), 1)
+    trav = rng.random((h, w)) > draw(st.sampled_from([0.0, 0.2]))
+    trav[0, 0] = trav[h - 1, w - 1] = True
+    windows = []
+    for _ in range(draw(st.integers(1, 10))):
+        i0, j0 = int(rng.integers(0, h)), int(rng.integers(0, w))
+        windows.append((i0, min(i0 + int(rng.integers(1, 6)), h),
+                        j0, min(j0 + int(rng.integers(1, 6)), w)))
+    hold = [bool(b) for b in rng.random(len(windows)) < 0.5]
+    return sp.GridMap(cost, trav, resolution=0.5), windows, hold
+
+
+@SETTINGS
+@given(episodes())
+def test_views_on_reused_arrays_equal_fresh_views_and_held_views_never_change(case):
+    truth, windows, hold = case
+    pm = PartialMap(truth)
+    held = []  # (view, the cost and traversability it had when built)
+    for win, keep in zip(windows, hold, strict=True):
+        pm.reveal(*win)
+        for c in (1.0, 4.0, np.inf):
+            view = pm.feasible() if c == np.inf else pm.optimistic(c)
+            cost = np.where(pm.explored, truth.cost, c)
+            assert np.array_equal(view.cost, cost)
+            assert np.array_equal(view.traversable, np.isfinite(cost))
+            assert not view.cost.flags.writeable and not view.traversable.flags.writeable
+            if keep:
+                held.append((view, cost, np.isfinite(cost)))
+        for view, cost, trav in held:  # a view someone holds is never written again
+            assert np.array_equal(view.cost, cost)
+            assert np.array_equal(view.traversable, trav)
+    assert sum(pm._unreferenced(e) for e in pm._pool) <= PartialMap._MAX_SPARE + 1
+
+
+@SETTINGS
+@given(episodes())
+def test_path_aware_scores_equal_the_dense_weight_table(case):
+    truth, windows, _ = case
+    pm = PartialMap(truth)
+    gain = make_gain("path_aware")  # one instance: its zero maps are reused
+    h, w = truth.shape
+    f = GridAStar()
+    for win in windows:
+        pm.reveal(*win)
+        res = f.plan(pm.optimistic(4.0), truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1))
+        if not res.found:
+            continue
+        cells = f.support_cells(truth, res.path)
+        ctx = GainContext(pm, cells, truth.cell_center(h - 1, w - 1), res.path)
+        score = gain.prepare(ctx)
+        wins = np.array([[0, h, 0, w], list(win), [h // 2, h, 0, w // 2]])
+        want = _cumsum_table(gain.weight(ctx))
+        i0, i1, j0, j1 = wins.T
+        expect = want[i1, j1] - want[i0, j1] - want[i1, j0] + want[i0, j0]
+        assert np.array_equal(score(wins), expect)
+
+
+@SETTINGS
+@given(episodes())
+def test_a_follower_reusing_its_padded_map_answers_as_one_that_copies_it(case):
+    truth, windows, _ = case
+    h, w = truth.shape
+    start, goal = truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1)
+    for c in (4.0, 1.0, np.inf):
+        pm = PartialMap(truth)
+        kept, copying = GridAStar(), GridAStar()
+        copying._refresh_padded = lambda grid: True  # always the whole-map copy
+        for win in windows:
+            pm.reveal(*win)
+            grid = pm.feasible() if c == np.inf else pm.optimistic(c)
+            if not (grid.traversable[0, 0] and grid.traversable[h - 1, w - 1]):
+                continue
+            a, b = kept.plan(grid, start, goal), copying.plan(grid, start, goal)
+            assert a.status == b.status and a.cost == b.cost
+            assert np.array_equal(a.path, b.path)
+            assert a.cost == GridAStar().plan(grid, start, goal).cost
+
+
+@SETTINGS
+@given(episodes())
+def test_the_kept_open_count_decides_as_the_whole_map_scan(case):
+    truth, windows, _ = case
+    pm = PartialMap(truth)
+    f = GridAStar()
+    for win in windows:
+        pm.reveal(*win)
+        for grid in (pm.optimistic(4.0), pm.optimistic(4.0), pm.feasible(),
+                     pm.optimistic_bound(4.0, win, 1.0), pm.optimistic(1.0)):
+            for frac in (f._MAX_TREE_OPEN, float(np.isfinite(grid.cost).mean())):
+                f._MAX_TREE_OPEN = frac
+                assert f._mostly_open(grid) == gs.mostly_open(grid.cost, frac)
+            f._MAX_TREE_OPEN = GridAStar._MAX_TREE_OPEN
