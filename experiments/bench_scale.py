@@ -9,9 +9,11 @@ time per camera frame, peak memory, and the split of wall time (the episode's
 ``timings``).
 
 ``--ref PATH`` also runs every episode with the code of another checkout (e.g. a
-worktree of main before a change) put first on ``PYTHONPATH``, alternating with this
-checkout's runs, so that the two are compared under the same machine load (the machine
-these figures come from is shared: compare the ratios, not the absolute times).
+worktree of main before a change), with that checkout's own ``.venv/bin/python`` (an
+editable install there; without one, the checkout is put first on ``PYTHONPATH``),
+alternating with this checkout's runs, so that the two are compared under the same
+machine load (the machine these figures come from is shared: compare the ratios, not
+the absolute times).
 
 Results are appended to ``--out`` (JSON lines) as they come, and runs already there are
 skipped: an interrupted benchmark resumes where it stopped. Print the table of a saved
@@ -56,10 +58,15 @@ def _child(size: str, seed: int) -> None:
 
 def _run(size: str, seed: int, code: str, ref: str | None) -> dict:
     env = dict(os.environ)
+    python = sys.executable
     if code == "ref":
-        env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
+        own = Path(ref) / ".venv" / "bin" / "python"
+        if own.exists():
+            python = str(own)
+        else:
+            env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
     out = subprocess.run(
-        [sys.executable, __file__, "--child", size, str(seed)],
+        [python, os.path.abspath(__file__), "--child", size, str(seed)],
         env=env, capture_output=True, text=True, check=False,
     )
     if out.returncode != 0:

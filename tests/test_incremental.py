@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from planners import _grid_search as gs
-from planners.grid_astar import GridAStar
 from scoutplan.knowledge import PartialMap
+from scoutplan.planners import _grid_search as gs
+from scoutplan.planners.grid_astar import GridAStar
 from scoutplan.scout.gains import GainContext, make_gain, summed_area, unexplored_table
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True)
