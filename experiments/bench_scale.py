@@ -38,25 +38,26 @@ DEFAULT_RUNS = ["640x480:0,1", "1280x960:0,1", "2560x1920:0,1"]
 PARTS = ["follower_s", "gains_s", "tree_s", "sensing_s", "reference_s"]
 
 
-def _child(size: str, seed: int) -> None:
+def _child(size: str, seed: int, budget: float | None) -> None:
     """Run one episode here and print its record as one JSON line on stdout."""
     import scoutplan as sp
 
     sp.scout(sp.load_scene("mars:1?size=64x48"), method="path_aware", seed=0)  # compile
     scene = sp.load_scene(f"mars:1?size={size}")
     w0, c0 = time.perf_counter(), time.process_time()
-    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed)
+    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed, budget=budget)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     h, w = scene.grid.shape
     print(json.dumps({
-        "size": size, "cells": h * w, "seed": seed, "status": r.status.name,
+        "size": size, "cells": h * w, "seed": seed, "budget": budget,
+        "status": r.status.name,
         "sim_s": r.sim_time_s, "wall_s": wall, "cpu_s": cpu, "frames": len(r.frames),
         "timings": r.timings, "tau_term": r.tau_term, "coverage": r.coverage,
         "maxrss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }))
 
 
-def _run(size: str, seed: int, code: str, ref: str | None) -> dict:
+def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None) -> dict:
     env = dict(os.environ)
     python = sys.executable
     if code == "ref":
@@ -66,7 +67,8 @@ def _run(size: str, seed: int, code: str, ref: str | None) -> dict:
         else:
             env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
     out = subprocess.run(
-        [python, os.path.abspath(__file__), "--child", size, str(seed)],
+        [python, os.path.abspath(__file__), "--child", size, str(seed),
+         "none" if budget is None else repr(budget)],
         env=env, capture_output=True, text=True, check=False,
     )
     if out.returncode != 0:
@@ -95,7 +97,7 @@ def _load(path: Path) -> list[dict]:
 
 def table(records: list[dict]) -> str:
     """The printout: one line per run, then the same-run ratios against ``ref``."""
-    lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'status':>8} "
+    lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'budget':>6} {'status':>8} "
              f"{'sim s':>7} {'wall s':>8} {'cpu s':>8} {'sim/wall':>8} {'sim/cpu':>8} "
              f"{'ms/frame':>8} {'peak MiB':>8}  wall split (follower/gains/tree/sensing/ref %)"]
     for r in records:
@@ -103,20 +105,22 @@ def table(records: list[dict]) -> str:
         parts = "/".join(f"{100 * t.get(p, 0.0) / r['wall_s']:.0f}" for p in PARTS)
         lines.append(
             f"{r['size']:>10} {r['cells']:>9} {r['seed']:>4} {r['code']:>4} "
+            f"{'-' if r.get('budget') is None else format(r['budget'], 'g'):>6} "
             f"{r['status'][:8]:>8} {r['sim_s']:7.1f} {r['wall_s']:8.1f} {r['cpu_s']:8.1f} "
             f"{r['sim_s'] / r['wall_s']:8.1f} {r['sim_s'] / r['cpu_s']:8.1f} "
             f"{1000 * r['wall_s'] / r['frames']:8.2f} {r['maxrss_mib']:8.0f}  {parts}")
     pairs = {}
     for r in records:
-        pairs.setdefault((r["size"], r["seed"]), {})[r["code"]] = r
+        pairs.setdefault((r["size"], r["seed"], r.get("budget")), {})[r["code"]] = r
     ratio_lines = []
-    for (size, seed), p in pairs.items():
+    for (size, seed, budget), p in pairs.items():
         if "new" in p and "ref" in p:
             n, o = p["new"], p["ref"]
             same = "same episode" if (n["sim_s"], n["frames"], n["status"]) == (
                 o["sim_s"], o["frames"], o["status"]) else "EPISODES DIFFER"
+            upto = "" if budget is None else f" (first {budget:g} s)"
             ratio_lines.append(
-                f"{size:>10} seed {seed}: ref/new wall {o['wall_s'] / n['wall_s']:.2f}x, "
+                f"{size:>10} seed {seed}{upto}: ref/new wall {o['wall_s'] / n['wall_s']:.2f}x, "
                 f"cpu {o['cpu_s'] / n['cpu_s']:.2f}x ({same})")
     if ratio_lines:
         lines += ["", "speed-up of this code over --ref, same run:"] + ratio_lines
@@ -125,7 +129,10 @@ def table(records: list[dict]) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--child", nargs=2, metavar=("SIZE", "SEED"), help=argparse.SUPPRESS)
+    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)  # SIZE SEED [BUDGET]
+    ap.add_argument("--budget", type=float, default=None,
+                    help="simulated seconds per episode (default: to the verdict); a "
+                         "budgeted run measures the first part of the episode only")
     ap.add_argument("--runs", nargs="*", default=DEFAULT_RUNS,
                     help="WxH:SEED[,SEED...] items (default: %(default)s)")
     ap.add_argument("--ref", default=None, help="checkout of the code to compare with")
@@ -133,7 +140,8 @@ def main() -> int:
     ap.add_argument("--table", action="store_true", help="only print the table of --out")
     a = ap.parse_args()
     if a.child:
-        _child(a.child[0], int(a.child[1]))
+        size, seed, budget = (a.child + ["none"])[:3]
+        _child(size, int(seed), None if budget == "none" else float(budget))
         return 0
     out = Path(a.out)
     if a.table:
@@ -144,15 +152,18 @@ def main() -> int:
               file=sys.stderr)
         return 2
     runs = _parse_runs(a.runs)
-    done = {(r["size"], r["seed"], r["code"]) for r in _load(out)}
+    if a.budget is not None and not a.budget > 0:
+        print(f"bench_scale: --budget must be > 0, got {a.budget}", file=sys.stderr)
+        return 2
+    done = {(r["size"], r["seed"], r["code"], r.get("budget")) for r in _load(out)}
     out.parent.mkdir(parents=True, exist_ok=True)
     codes = ["new", "ref"] if a.ref else ["new"]
     for size, seed in runs:
         for code in codes:
-            if (size, seed, code) in done:
+            if (size, seed, code, a.budget) in done:
                 continue
             print(f"bench_scale: {size} seed {seed} ({code}) ...", file=sys.stderr, flush=True)
-            rec = _run(size, seed, code, a.ref)
+            rec = _run(size, seed, code, a.ref, a.budget)
             with out.open("a") as f:
                 f.write(json.dumps(rec) + "\n")
     print(table(_load(out)))
