@@ -82,6 +82,8 @@ def _key_value(text: str) -> tuple[str, Any]:
         parsed = value
     if isinstance(parsed, (dict, list)):
         parsed = value  # only scalars; keep the text as given
+    elif isinstance(parsed, str) and parsed.strip().lower() in ("inf", "+inf", "infinity"):
+        parsed = math.inf  # horizon=inf (eq. 7 as written); YAML spells it .inf
     return key.strip(), parsed
 
 
@@ -117,7 +119,8 @@ def _build_parser() -> _Parser:
     r.add_argument("--follower-option", type=_key_value, action="append", metavar="KEY=VALUE",
                    help="follower option, repeatable (e.g. time_limit=5)")
     r.add_argument("--scout-option", type=_key_value, action="append", metavar="KEY=VALUE",
-                   help="scout option, repeatable (e.g. v_max=8, a_max=2)")
+                   help="scout option, repeatable (e.g. preset=paper, v_max=8, a_max=2; "
+                   "an explicit option overrides the preset's value)")
     r.add_argument("--no-arrays", action="store_true",
                    help="leave paths, frames and the trajectory out of the JSON")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")

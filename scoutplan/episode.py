@@ -17,14 +17,19 @@ from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
 from .scenes import Scene
-from .scout.gains import GainStrategy, make_gain
+from .scout.gains import GainConfig, GainStrategy, make_gain
 from .scout.motion import MotionModel
 from .scout.planner import SegmentPlanner
+from .scout.presets import apply_preset, list_presets
 from .scout.sensor import Camera
 from .scout.tree import TreeConfig, ViewpointTree
 from .verdict import FollowerSide, Verdict
 
-__all__ = ["EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config", "scout"]
+__all__ = ["EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config", "reachable_cells",
+           "scout", "scout_option_names"]
+
+# tau* read as the authors read it: the feasible cost within these fractions of the optimum.
+_OPT_TOLERANCES = {"tau_opt_1pct": 0.01, "tau_opt_5pct": 0.05}
 
 
 class EpisodeStatus(enum.Enum):
@@ -64,7 +69,8 @@ class EpisodeResult:
     Attributes
     ----------
     scene, method, follower : str
-        Scene spec, gain method name, follower name (or instance id).
+        Scene spec, method name (or, in a sweep, the method instance id), follower name
+        (or instance id).
     seed : int
     status : EpisodeStatus
     tau_first : float or None
@@ -74,11 +80,20 @@ class EpisodeResult:
         follower's tolerance).
     tau_term : float or None
         Termination time (set for OPTIMAL and INFEASIBLE).
+    tau_opt_1pct, tau_opt_5pct : float or None
+        First time the feasible path's cost was within 1 % / 5 % of ``optimal_cost``
+        (the authors read tau* so; they sample every 10 s, we at every frame).
     coverage : float
         Explored fraction of the scene's cells at termination, in [0, 1].
     free_coverage : float
         Explored fraction of the follower-traversable cells at termination (the paper's
         "explored free space"), in [0, 1].
+    reachable_coverage : float
+        Explored fraction of the free space reachable from the start (the authors' flood
+        fill: traversable cells 4-connected to the start cell, which is what an
+        8-connected follower without corner cutting can reach), in [0, 1].
+    method_plugin : str
+        The registered method that ran (equal to ``method`` outside a sweep).
     follower_cost : float
         Cost of the final feasible path (inf if none).
     optimal_cost : float
@@ -132,6 +147,10 @@ class EpisodeResult:
         if not (math.isfinite(a) and math.isfinite(b)) or b <= 0:
             return None
         return a / b
+    reachable_coverage: float = math.nan
+    tau_opt_1pct: float | None = None
+    tau_opt_5pct: float | None = None
+    method_plugin: str = ""
 
     def to_dict(self, *, arrays: bool = True) -> dict[str, Any]:
         """A JSON-ready dict: infinite costs become the string ``"inf"`` (JSON has no inf;
@@ -139,14 +158,18 @@ class EpisodeResult:
         d: dict[str, Any] = {
             "scene": self.scene,
             "method": self.method,
+            "method_plugin": self.method_plugin or self.method,
             "follower": self.follower,
             "seed": self.seed,
             "status": self.status.name,
             "tau_first": self.tau_first,
             "tau_opt": self.tau_opt,
             "tau_term": self.tau_term,
+            "tau_opt_1pct": self.tau_opt_1pct,
+            "tau_opt_5pct": self.tau_opt_5pct,
             "coverage": self.coverage,
             "free_coverage": self.free_coverage,
+            "reachable_coverage": self.reachable_coverage,
             "follower_cost": _json_float(self.follower_cost),
             "optimal_cost": _json_float(self.optimal_cost),
             "exact_optimal_cost": _json_float(self.exact_optimal_cost),
@@ -172,16 +195,26 @@ def _json_float(x: float) -> float | str:
 
 @dataclass(frozen=True)
 class ScoutConfig:
-    """Settings of the scout and its planner (defaults: the paper's and the authors').
+    """Settings of the scout and its planner.
+
+    The defaults are ours (``preset="default"``): the paper's sensor and speed and the
+    authors' tree ranges, but straight flights with a reveal penalty and path-aware's
+    40 m horizon, which the paper does not have. ``make_config(preset="paper")`` gives
+    the planner as the paper describes it (see :mod:`scoutplan.scout.presets`).
 
     Attributes
     ----------
     motion : MotionModel
         v_max 10 m/s (paper), a_max 3 m/s^2 (our choice; the paper gives none).
     camera : Camera
-        20 m altitude, 90 deg FoV (40 x 40 m footprint), 2 Hz.
+        20 m altitude, 90 deg FoV (40 x 40 m footprint), 2 Hz (paper).
     tree : TreeConfig
-        The authors' tree settings.
+        The authors' tree ranges (paper); ``route`` and ``reveal_penalty`` are ours.
+    gain : GainConfig
+        Gain parameters (path-aware's ``horizon``, ours; ``inf`` is eq. 7 as written).
+    preset : str
+        The preset these settings started from (``"default"`` or ``"paper"``); explicit
+        options given beside it may have changed some of its values.
     switch_rule : {"paper", "goal_seen"}
         See :class:`scoutplan.verdict.FollowerSide`.
     c_min, c_max : float or None
@@ -214,6 +247,8 @@ class ScoutConfig:
     motion: MotionModel = field(default_factory=MotionModel)
     camera: Camera = field(default_factory=Camera)
     tree: TreeConfig = field(default_factory=TreeConfig)
+    gain: GainConfig = field(default_factory=GainConfig)
+    preset: str = "default"
     switch_rule: str = "paper"
     c_min: float | None = None
     c_max: float | None = None
@@ -223,6 +258,9 @@ class ScoutConfig:
     max_time: float = 36000.0
 
     def __post_init__(self) -> None:
+        if self.preset not in list_presets():
+            raise PlanningError(f"unknown preset {self.preset!r} (choices: "
+                                f"{', '.join(list_presets())})")
         if self.switch_rule not in ("paper", "goal_seen"):
             raise PlanningError(
                 f"switch_rule must be 'paper' or 'goal_seen', got {self.switch_rule!r}"
@@ -263,34 +301,49 @@ _CONFIG_FIELDS = {
     "fov_deg": ("camera", "fov_deg"),
     "frame_rate": ("camera", "frame_rate"),
     **{f: ("tree", f) for f in TreeConfig.__dataclass_fields__},
+    **{f: ("gain", f) for f in GainConfig.__dataclass_fields__},
 }
+
+
+def scout_option_names() -> list[str]:
+    """Every flat option :func:`make_config` takes, sorted (``preset`` included)."""
+    top = set(ScoutConfig.__dataclass_fields__) - {"motion", "camera", "tree", "gain"}
+    return sorted(set(_CONFIG_FIELDS) | top)
 
 
 def make_config(**options: Any) -> ScoutConfig:
     """A :class:`ScoutConfig` from flat keyword options (``v_max=8, rewire_k=20, ...``).
 
+    ``preset="paper"`` (or ``"default"``) sets the preset's options first; every other
+    option given overrides them (see :mod:`scoutplan.scout.presets`).
+
     Raises
     ------
     PlanningError
-        For an unknown option name (with a suggestion) or a bad value.
+        For an unknown option name or preset (naming it, a suggestion and the choices)
+        or a bad value.
     """
-    groups: dict[str, dict[str, Any]] = {"motion": {}, "camera": {}, "tree": {}}
-    top: dict[str, Any] = {}
-    top_fields = set(ScoutConfig.__dataclass_fields__) - set(groups)
+    for key in options:
+        if key not in _CONFIG_FIELDS and key not in ScoutConfig.__dataclass_fields__ or \
+                key in ("motion", "camera", "tree", "gain"):
+            known = scout_option_names()
+            raise PlanningError(f"unknown scout option {key!r}{did_you_mean(key, known)} "
+                                f"(choices: {', '.join(known)})")
+    preset, options = apply_preset(options)
+    groups: dict[str, dict[str, Any]] = {"motion": {}, "camera": {}, "tree": {}, "gain": {}}
+    top: dict[str, Any] = {"preset": preset}
     for key, value in options.items():
         if key in _CONFIG_FIELDS:
             g, f = _CONFIG_FIELDS[key]
             groups[g][f] = value
-        elif key in top_fields:
-            top[key] = value
         else:
-            known = sorted(set(_CONFIG_FIELDS) | top_fields)
-            raise PlanningError(f"unknown scout option {key!r}{did_you_mean(key, known)}")
+            top[key] = value
     try:
         return ScoutConfig(
             motion=MotionModel(**groups["motion"]),
             camera=Camera(**groups["camera"]),
             tree=TreeConfig(**groups["tree"]),
+            gain=GainConfig(**groups["gain"]),
             **top,
         )
     except TypeError as e:
@@ -355,7 +408,7 @@ def scout(
         raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
     if budget is not None and not (isinstance(budget, (int, float)) and budget > 0):
         raise PlanningError(f"budget must be a number of seconds > 0, got {budget!r}")
-    gain = make_gain(method)
+    gain = make_gain(method, **asdict(config.gain))
     follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
     scene.grid.free_cell_of(*scene.start, "scene start")
     scene.grid.free_cell_of(*scene.goal, "scene goal")
@@ -404,6 +457,8 @@ class _Episode:
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
         self.tau_first: float | None = None
         self.tau_opt: float | None = None
+        self.tau_within: dict[str, float | None] = dict.fromkeys(_OPT_TOLERANCES)
+        self.reachable = reachable_cells(truth, scene.start)
         self.verdict: Verdict | None = None
         self.t = 0.0
         self.pos = np.asarray(scene.start, dtype=np.float64)
@@ -435,6 +490,10 @@ class _Episode:
             and ub <= self.optimal_cost * (1 + self.rtol)
         ):
             self.tau_opt = t
+        if math.isfinite(ub) and math.isfinite(self.optimal_cost):
+            for key, tol in _OPT_TOLERANCES.items():
+                if self.tau_within[key] is None and ub <= self.optimal_cost * (1 + tol):
+                    self.tau_within[key] = t
         opt = self.side.optimistic
         self.history.append({
             "t": t,
@@ -513,6 +572,7 @@ class _Episode:
         return EpisodeResult(
             scene=self.scene.name,
             method=method,
+            method_plugin=method,
             follower=follower,
             seed=seed,
             status=status,
@@ -521,6 +581,10 @@ class _Episode:
             tau_term=self.t if self.verdict is not None else None,
             coverage=self.partial.coverage,
             free_coverage=self.partial.free_coverage,
+            reachable_coverage=float((self.partial.explored & self.reachable).sum()
+                                     / max(int(self.reachable.sum()), 1)),
+            tau_opt_1pct=self.tau_within["tau_opt_1pct"],
+            tau_opt_5pct=self.tau_within["tau_opt_5pct"],
             follower_cost=side.upper_bound,
             optimal_cost=self.optimal_cost,
             exact_optimal_cost=self.exact_optimal_cost,
@@ -578,6 +642,19 @@ def exact_optimal_cost(scene: Scene) -> float:
         _EXACT_CACHE.clear()  # one scene at a time: sweeps run scene by scene
         _EXACT_CACHE[key] = res.cost
     return _EXACT_CACHE[key]
+
+
+def reachable_cells(grid: Any, start: tuple[float, float]) -> np.ndarray:
+    """Traversable cells 4-connected to the cell of ``start``: the free space the authors
+    flood-fill from the start. An 8-connected follower that may not cut corners reaches
+    exactly these (each of its diagonal steps has both orthogonal steps free)."""
+    from scipy import ndimage
+
+    i, j = grid.cell_of(*start)
+    labels, _ = ndimage.label(grid.traversable)  # 4-connectivity by default
+    if labels[i, j] == 0:
+        return np.zeros(grid.shape, dtype=bool)
+    return labels == labels[i, j]
 
 
 def _sweep_window(window: Callable[[float, float], tuple[int, int, int, int]],

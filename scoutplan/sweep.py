@@ -4,17 +4,23 @@ A config (see ``docs/interface.md``)::
 
     scenes: [paper:map_112, "mars:1?gradient=high"]
     maps_dir: ../shared/data/scouting-ipp-maps      # optional
-    methods: [path_aware, goal_aware]
+    methods: [path_aware, goal_aware]            # or instance id -> method and options:
+    # methods:
+    #   path_aware: {}
+    #   pa_paper: {plugin: path_aware, preset: paper}
     followers:                                      # instance id -> plugin and options
       astar: {plugin: grid_astar}
       rrt_5s: {plugin: ompl_rrtstar, time_limit: 5}
     seeds: [0, 1, 2]
     budget: 1200             # optional: scout seconds per episode
-    scout_options: {}        # optional: flat scout options (v_max, a_max, ...)
+    scout_options: {}        # optional: flat scout options (v_max, a_max, preset, ...)
     arrays: true             # optional: keep paths and frames in each run file
 
 Results: ``DIR/config.json`` (the resolved config) and one file per finished run,
-``DIR/runs/<scene>__<method>__<follower_id>__<seed>.json``. A run file appears only by
+``DIR/runs/<scene>__<method_id>__<follower_id>__<seed>.json``. A run's scout options are
+the sweep's ``scout_options`` with its method's options laid over them (a method's
+``preset`` replaces the sweep's preset values, its explicit options override both; see
+:func:`scoutplan.scout.presets.layer_options`). A run file appears only by
 an atomic rename of a complete temporary file, so a killed sweep loses at most the runs
 in flight, never leaves a partial file, and re-running skips what is there. Runs are
 computed by worker processes (or Dask workers) and written by the parent alone.
@@ -68,7 +74,10 @@ class SweepConfig:
 
     Attributes
     ----------
-    scenes, methods : tuple of str
+    scenes : tuple of str
+    methods : dict
+        Method instance id -> ``{"plugin": method name, **scout options}`` (a list of
+        names in the YAML gives ``{name: {"plugin": name}}``).
     followers : dict
         Instance id -> ``{"plugin": name, **options}``.
     seeds : tuple of int
@@ -83,7 +92,7 @@ class SweepConfig:
     """
 
     scenes: tuple[str, ...]
-    methods: tuple[str, ...]
+    methods: dict[str, dict[str, Any]]
     followers: dict[str, dict[str, Any]]
     seeds: tuple[int, ...]
     maps_dir: str | None = None
@@ -95,7 +104,7 @@ class SweepConfig:
         """The resolved config as written to ``DIR/config.json``."""
         return {
             "scenes": list(self.scenes), "maps_dir": self.maps_dir,
-            "methods": list(self.methods),
+            "methods": {k: dict(v) for k, v in self.methods.items()},
             "followers": {k: dict(v) for k, v in self.followers.items()},
             "seeds": list(self.seeds), "budget": self.budget,
             "scout_options": dict(self.scout_options), "arrays": self.arrays,
@@ -105,7 +114,9 @@ class SweepConfig:
         """Every combination, scene-major (so a worker's scene cache is reused)."""
         return [
             RunSpec(s, m, fid, self.followers[fid]["plugin"],
-                    {k: v for k, v in self.followers[fid].items() if k != "plugin"}, seed)
+                    {k: v for k, v in self.followers[fid].items() if k != "plugin"}, seed,
+                    self.methods[m]["plugin"],
+                    {k: v for k, v in self.methods[m].items() if k != "plugin"})
             for s in self.scenes for fid in self.followers for m in self.methods
             for seed in self.seeds
         ]
@@ -113,7 +124,8 @@ class SweepConfig:
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One episode of a sweep."""
+    """One episode of a sweep (``method`` is the method instance id, ``plugin`` the
+    follower's planner)."""
 
     scene: str
     method: str
@@ -121,6 +133,8 @@ class RunSpec:
     plugin: str
     follower_options: dict[str, Any]
     seed: int
+    method_plugin: str = ""
+    method_options: dict[str, Any] = field(default_factory=dict)
 
     @property
     def key(self) -> str:
@@ -192,7 +206,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
     from .episode import make_config
     from .followers import list_followers, make_follower
     from .scenes import load_scene
-    from .scout.gains import list_methods
+    from .scout.presets import layer_options
 
     if not isinstance(raw, Mapping):
         raise _fail(where, "a sweep config must be a YAML mapping of scenes, methods, "
@@ -214,14 +228,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
                         f"{stem!r}; write one of them differently")
         stems[stem] = s
 
-    methods = _str_list(raw["methods"], "methods", where)
-    known = list_methods()
-    for m in methods:
-        if m not in known:
-            raise _fail(where, f"methods: unknown method {m!r}{did_you_mean(m, known)} "
-                        f"(known: {', '.join(known)})")
-        if not _NAME_RE.match(m):
-            raise _fail(where, f"methods: {m!r} is not a plain name")
+    methods = _methods(raw["methods"], where)
 
     followers_raw = raw["followers"]
     if not isinstance(followers_raw, Mapping) or not followers_raw:
@@ -273,11 +280,16 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
     if not isinstance(scout_options, Mapping):
         raise _fail(where, "'scout_options' must be a mapping")
     scout_options = {str(k): v for k, v in scout_options.items()}
-    if scout_options:
+    try:
+        make_config(**scout_options)
+    except ScoutplanError as e:
+        raise _fail(where, f"scout_options: {one_line(e)}") from None
+    for mid, spec in methods.items():
+        opts = {k: v for k, v in spec.items() if k != "plugin"}
         try:
-            make_config(**scout_options)
+            make_config(**layer_options([scout_options, opts]))
         except ScoutplanError as e:
-            raise _fail(where, f"scout_options: {one_line(e)}") from None
+            raise _fail(where, f"methods.{mid}: {one_line(e)}") from None
     arrays = raw.get("arrays", True)
     if not isinstance(arrays, bool):
         raise _fail(where, f"'arrays' must be true or false, got {arrays!r}")
@@ -290,6 +302,39 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
                 raise SceneError(f"{where}: scenes[{i}]: {e}") from None
     return SweepConfig(scenes, methods, followers, seeds, maps_dir, budget, scout_options,
                        arrays)
+
+
+def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
+    """``methods:`` as instance id -> ``{"plugin": name, **options}``: a list of names
+    (each its own id) or a mapping of ids (``{}`` or no ``plugin``: the id is the name)."""
+    if isinstance(raw, (str, list)):
+        raw = {m: {} for m in _str_list(raw, "methods", where)}
+    if not isinstance(raw, Mapping) or not raw:
+        raise _fail(where, "'methods' must be a non-empty list of method names or a "
+                    "mapping of instance id -> {plugin: NAME, options...}")
+    from .scout.gains import list_methods
+
+    known = list_methods()
+    out: dict[str, dict[str, Any]] = {}
+    for mid, spec in raw.items():
+        mid = str(mid)
+        if not _NAME_RE.match(mid) or "__" in mid:
+            raise _fail(where, f"methods: {mid!r} is not a plain name (letters, digits, "
+                        "_ . - =, no '__')")
+        if spec is None:
+            spec = {}
+        if isinstance(spec, str):  # shorthand: `pa: path_aware`
+            spec = {"plugin": spec}
+        if not isinstance(spec, Mapping):
+            raise _fail(where, f"methods.{mid} must be a mapping of options "
+                        "({plugin: NAME, preset: ..., ...})")
+        plugin = spec.get("plugin", mid)
+        if not isinstance(plugin, str) or plugin not in known:
+            what = f"methods.{mid}.plugin" if "plugin" in spec else "methods"
+            raise _fail(where, f"{what}: unknown method {plugin!r}"
+                        f"{did_you_mean(str(plugin), known)} (known: {', '.join(known)})")
+        out[mid] = {"plugin": plugin, **{str(k): v for k, v in spec.items() if k != "plugin"}}
+    return out
 
 
 def _resolve_dir(d: str, base_dir: str | os.PathLike[str] | None, where: str) -> str:
@@ -348,16 +393,22 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
     raises, so one bad run cannot stop the others.
     """
     from .episode import scout
+    from .scout.presets import layer_options
 
     key = task["key"]
     try:
         scene = _scene(task["scene"], task["maps_dir"])
-        result = scout(scene, method=task["method"], follower=task["plugin"],
+        plugin = task.get("method_plugin") or task["method"]
+        method_options = dict(task.get("method_options") or {})
+        options = layer_options([task["scout_options"], method_options])
+        result = scout(scene, method=plugin, follower=task["plugin"],
                        seed=task["seed"], follower_options=dict(task["follower_options"]),
-                       budget=task["budget"], **task["scout_options"])
+                       budget=task["budget"], **options)
         record = result.to_dict(arrays=task["arrays"])
-        # The config's scene string (not an alias's expansion) identifies the run.
-        record.update(scene=task["scene"], follower_id=task["follower_id"],
+        # The config's scene string (not an alias's expansion) identifies the run; the
+        # method instance id names the method, the plugin what ran.
+        record.update(scene=task["scene"], method=task["method"], method_plugin=plugin,
+                      method_options=method_options, follower_id=task["follower_id"],
                       follower_options=dict(task["follower_options"]), run_key=key)
         if task["maps_dir"]:  # lets `scoutplan plot RUN.json` rebuild a paper: scene
             record["maps_dir"] = task["maps_dir"]
@@ -381,6 +432,13 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> None:
         if old.get(key) != new.get(key):
             raise ConfigError(f"{out} holds a sweep with {key}={old.get(key)!r}, not "
                              f"{new.get(key)!r}; use another --out folder")
+    old_methods = old.get("methods") or {}
+    if isinstance(old_methods, list):  # written before methods had instance ids
+        old_methods = {m: {"plugin": m} for m in old_methods}
+    for mid, spec in old_methods.items():
+        if mid in new["methods"] and new["methods"][mid] != spec:
+            raise ValueError(f"{out} holds method {mid!r} as {spec}, not "
+                             f"{new['methods'][mid]}; use another id or --out folder")
     for fid, spec in (old.get("followers") or {}).items():
         if fid in new["followers"] and new["followers"][fid] != spec:
             raise ConfigError(f"{out} holds follower {fid!r} as {spec}, not "
@@ -480,7 +538,9 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
         if not todo:
             return summary
         tasks = [{"key": s.key, "scene": s.scene, "method": s.method,
-                  "follower_id": s.follower_id, "plugin": s.plugin,
+                  "method_plugin": s.method_plugin or s.method,
+                  "method_options": s.method_options, "follower_id": s.follower_id,
+                  "plugin": s.plugin,
                   "follower_options": s.follower_options, "seed": s.seed,
                   "maps_dir": cfg.maps_dir, "budget": cfg.budget,
                   "scout_options": cfg.scout_options, "arrays": cfg.arrays} for s in todo]

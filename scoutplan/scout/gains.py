@@ -22,10 +22,11 @@ Methods (the paper's Section V baselines; only the gain differs between them):
 from __future__ import annotations
 
 import abc
+import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numba
 import numpy as np
@@ -36,9 +37,11 @@ from ..errors import PlanningError, UnknownNameError
 from ..knowledge import PartialMap
 
 __all__ = [
+    "GainConfig",
     "GainContext",
     "GainStrategy",
     "Scorer",
+    "gain_parameters",
     "summed_area",
     "unexplored_table",
     "list_methods",
@@ -46,6 +49,37 @@ __all__ = [
     "register_method",
     "window_sums",
 ]
+
+
+@dataclass(frozen=True)
+class GainConfig:
+    """The gain parameters a scout configuration carries (flat scout options of the same
+    names). Each method takes the ones its factory accepts (:func:`gain_parameters`).
+
+    Attributes
+    ----------
+    horizon : float
+        ``path_aware``: unexplored path cells farther than this (m, along the path) from
+        every explored path point weigh ``far_weight`` (see :class:`PathAware`). ``inf``
+        is eq. 7 as written. 40 m (one footprint) is our default, not the paper's.
+    far_weight : float
+        ``path_aware``: the weight of those far cells, in (0, 1].
+    d_cap : float
+        ``goal_aware``: distances below this (m) count as ``d_cap``.
+    """
+
+    horizon: float = 40.0
+    far_weight: float = 0.1
+    d_cap: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.horizon, (int, float)) and self.horizon > 0):
+            raise PlanningError(f"horizon must be > 0 (inf: eq. 7), got {self.horizon!r}")
+        if not (isinstance(self.far_weight, (int, float)) and 0 < self.far_weight <= 1):
+            raise PlanningError(f"far_weight must be in (0, 1], got {self.far_weight!r}")
+        if not (isinstance(self.d_cap, (int, float)) and math.isfinite(self.d_cap)
+                and self.d_cap > 0):
+            raise PlanningError(f"d_cap must be a finite number > 0, got {self.d_cap!r}")
 
 
 @dataclass
@@ -186,7 +220,8 @@ class PathAware(_WeightSum):
 
     name = "path_aware"
 
-    def __init__(self, horizon: float = 40.0, far_weight: float = 0.1) -> None:
+    def __init__(self, horizon: float = GainConfig.horizon,
+                 far_weight: float = GainConfig.far_weight) -> None:
         if not horizon > 0:
             raise PlanningError(f"horizon must be > 0, got {horizon!r}")
         if not 0 < far_weight <= 1:
@@ -290,7 +325,7 @@ class GoalAware(_WeightSum):
 
     name = "goal_aware"
 
-    def __init__(self, d_cap: float = 1.0) -> None:
+    def __init__(self, d_cap: float = GainConfig.d_cap) -> None:
         self.d_cap = d_cap
         self._inv_dist: np.ndarray | None = None
 
@@ -350,6 +385,7 @@ _METHODS: dict[str, Callable[[], GainStrategy]] = {
 }
 # The paper's eq. 7 as written: every unexplored optimistic-path cell in view counts 1.
 _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)
+# (no parameters: the scout's ``horizon`` option does not reach it, eq. 7 stays eq. 7)
 
 
 def list_methods() -> list[str]:
@@ -362,17 +398,50 @@ def register_method(name: str, factory: Callable[[], GainStrategy]) -> None:
     _METHODS[name] = factory
 
 
-def make_gain(name: str) -> GainStrategy:
-    """The gain strategy of method ``name``.
+def gain_parameters(name: str) -> tuple[str, ...]:
+    """The keyword parameters the factory of method ``name`` takes (e.g. ``path_aware``:
+    ``horizon``, ``far_weight``); the scout passes its options of those names on.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unknown name.
+    """
+    factory = _factory(name)
+    try:
+        sig = inspect.signature(factory)
+    except (TypeError, ValueError):  # a builtin or C callable: takes nothing we know of
+        return ()
+    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    return tuple(p.name for p in sig.parameters.values() if p.kind in kinds)
+
+
+def _factory(name: str) -> Callable[..., GainStrategy]:
+    if name not in _METHODS:
+        raise UnknownNameError(
+            f"unknown method {name!r}{did_you_mean(name, _METHODS)} "
+            f"(known: {', '.join(list_methods())})"
+        )
+    return _METHODS[name]
+
+
+def make_gain(name: str, **params: Any) -> GainStrategy:
+    """The gain strategy of method ``name``, built with ``params``.
+
+    Parameters
+    ----------
+    name : str
+        A registered method (see :func:`list_methods`).
+    **params
+        Passed to the method's factory where it takes a parameter of that name (see
+        :func:`gain_parameters`); the others are ignored, so one set of scout options
+        can serve every method (``horizon`` means nothing to ``exploration``).
 
     Raises
     ------
     UnknownNameError
         For an unknown name, with a "did you mean" suggestion.
     """
-    if name not in _METHODS:
-        raise UnknownNameError(
-            f"unknown method {name!r}{did_you_mean(name, _METHODS)} "
-            f"(known: {', '.join(list_methods())})"
-        )
-    return _METHODS[name]()
+    factory = _factory(name)
+    accepted = set(gain_parameters(name))
+    return factory(**{k: v for k, v in params.items() if k in accepted})
