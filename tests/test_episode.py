@@ -77,7 +77,10 @@ def check_guarantees(scene: sp.Scene, res: sp.EpisodeResult, corner_cutting=Fals
         assert res.optimal_cost == pytest.approx(ref, rel=1e-9)
         assert sp.path_cost(scene.grid, res.follower_path) == pytest.approx(ref, rel=1e-9)
         assert res.tau_first <= res.tau_opt <= res.tau_term
+        # The authors' looser readings of tau* come no later than the exact one.
+        assert res.tau_first <= res.tau_opt_5pct <= res.tau_opt_1pct <= res.tau_opt
     assert 0.0 < res.coverage <= 1.0
+    assert 0.0 < res.reachable_coverage <= 1.0
     # Bounds never cross, and the lower bound never exceeds the true optimum.
     for e in res.history:
         if e["ub"] is not None:
