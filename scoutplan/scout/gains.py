@@ -7,8 +7,9 @@ table, so re-scoring the whole tree after every flight segment costs one pass ov
 Methods (the paper's Section V baselines; only the gain differs between them):
 
 - ``path_aware`` (the paper's eq. 7): unexplored cells of the optimistic path in view;
-  cells deep inside a long unexplored stretch of the path count 0.1 (see
-  :class:`PathAware`). ``path_aware_eq7`` counts every such cell 1, as eq. 7 is written.
+  by our default, cells deep inside a long unexplored stretch of the path count 0.1 (see
+  :class:`PathAware`; the scout option ``horizon=inf``, set by ``preset=paper``, turns
+  that off). ``path_aware_eq7`` counts every such cell 1, as eq. 7 is written.
 - ``exploration`` (Schmid et al. 2020): unexplored cells in view.
 - ``goal_aware`` (after Oleynikova et al. 2018): unexplored cells in view weighted by
   ``min(1 / d(cell, goal), 1 / d_cap)`` (the authors' capped inverse distance).

@@ -25,7 +25,10 @@ _VALUE_EPS = 1e-12  # values closer than this count as equal
 
 @dataclass(frozen=True)
 class TreeConfig:
-    """Tree settings (the authors' values, in metres at 0.5 m/cell).
+    """Tree settings. The ranges are the authors' values (in metres at 0.5 m/cell);
+    ``route="direct"`` and ``reveal_penalty=2`` are our defaults, not the paper's
+    (``preset="paper"`` sets ``route="tree"`` and ``reveal_penalty=0``, see
+    :mod:`scoutplan.scout.presets`).
 
     Attributes
     ----------
