@@ -2,7 +2,7 @@
 # Regenerate everything under results/ from the committed scripts and configs.
 # Needs ../shared/data beside the checkout. About an hour on 2 cores.
 #   bash experiments/reproduce.sh            # all
-#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|bench
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|bench
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -34,6 +34,32 @@ if [[ $part == all || $part == sweeps ]]; then
   $PY experiments/plot_followers.py --maps-dir $MAPS \
     --episodes results/followers/map_112_astar.json results/followers/map_112_rrtstar.json \
     --sweep results/sweeps/followers --out results/sweeps/followers/figures
+fi
+
+if [[ $part == all || $part == studies ]]; then
+  # The paper's evaluation with both presets (issue 9): Fig. 6, Fig. 7, Fig. 10, Table I.
+  # Several hours on 2 cores; each sweep resumes where it stopped.
+  for cfg in box gradients obstacles table1_paper; do
+    $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
+    $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
+  done
+  # Fig. 10: the explored area at termination, seed 0, both presets.
+  tmp=$(mktemp -d)
+  for m in map_115 map_116; do
+    for preset in default paper; do
+      $SP run --scene paper:$m --maps-dir $MAPS --seed 0 -q --scout-option preset=$preset \
+        --out "$tmp/$m.json" --plot results/sweeps/box/figures/explored_${m}_$preset.png
+    done
+  done
+  rm -rf "$tmp"
+  $PY experiments/paper_tables.py density results/sweeps/obstacles \
+    --out results/sweeps/obstacles/figures/density.png
+  $PY experiments/paper_tables.py gradients results/sweeps/gradients \
+    --out results/sweeps/gradients/figures/gradients.png
+  T1="results/sweeps/gradients results/sweeps/table1 results/sweeps/table1_paper results/sweeps/paper_maps"
+  $PY experiments/paper_tables.py table1 $T1 --out results/sweeps/table1_paper/table1.md
+  $PY experiments/paper_tables.py claims $T1 results/sweeps/box results/sweeps/obstacles \
+    --out results/claims.md
 fi
 
 if [[ $part == all || $part == bench ]]; then
