@@ -159,12 +159,17 @@ def plot_episode(result: Mapping[str, Any], scene: Any, out_png: str | os.PathLi
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     cov = _num(result.get("coverage"))
-    head = title or (f"{result.get('scene', scene.name)} · {result.get('method', '?')} · "
+    preset = (result.get("config") or {}).get("preset")
+    method = str(result.get("method", "?")) + (f" (preset {preset})" if preset else "")
+    head = title or (f"{result.get('scene', scene.name)} · {method} · "
                      f"{result.get('follower_id', result.get('follower', '?'))} · "
                      f"seed {result.get('seed', '?')}")
     ax.set_title(f"{head}\n{result.get('status', '?')}: τ1 {_fmt(result.get('tau_first'))}, "
                  f"τ* {_fmt(_tau(result, 'tau_opt'))}, τ∞ {_fmt(result.get('tau_term'))}, "
-                 f"coverage {'–' if cov is None else f'{cov:.0%}'}", fontsize=10)
+                 f"coverage {'–' if cov is None else f'{cov:.0%}'}"
+                 + (f" (reachable free space {rc:.0%})"
+                    if (rc := _num(result.get("reachable_coverage"))) is not None else ""),
+                 fontsize=10)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     fig.colorbar(im, ax=ax, fraction=0.035, pad=0.02, label="follower cost $C_F$")
     return _save(fig, out_png)
