@@ -437,7 +437,7 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> None:
         old_methods = {m: {"plugin": m} for m in old_methods}
     for mid, spec in old_methods.items():
         if mid in new["methods"] and new["methods"][mid] != spec:
-            raise ValueError(f"{out} holds method {mid!r} as {spec}, not "
+            raise ConfigError(f"{out} holds method {mid!r} as {spec}, not "
                              f"{new['methods'][mid]}; use another id or --out folder")
     for fid, spec in (old.get("followers") or {}).items():
         if fid in new["followers"] and new["followers"][fid] != spec:
