@@ -57,7 +57,7 @@ if [[ $part == all || $part == studies ]]; then
   $PY experiments/paper_tables.py gradients results/sweeps/gradients \
     --out results/sweeps/gradients/figures/gradients.png
   T1="results/sweeps/gradients results/sweeps/table1 results/sweeps/table1_paper results/sweeps/paper_maps"
-  $PY experiments/paper_tables.py table1 $T1 --out results/sweeps/table1_paper/table1.md
+  $PY experiments/paper_tables.py table1 $T1 --out results/table1_presets.md
   $PY experiments/paper_tables.py claims $T1 results/sweeps/box results/sweeps/obstacles \
     --out results/claims.md
 fi
