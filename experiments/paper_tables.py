@@ -149,8 +149,9 @@ def _col_key(name: str) -> tuple[int, int, str]:
 
 
 def _cell(runs: Sequence[Run], key: str, pooled: bool) -> str:
-    if not any(key in r for r in runs):
-        return "–"  # not recorded (a record older than the field)
+    runs = [r for r in runs if key in r]  # records older than the field do not count
+    if not runs:
+        return "–"
     m, s, p, k, n = stats(runs, key)
     if k == 0:
         return "N/A" if n else "–"

@@ -139,6 +139,10 @@ class EpisodeResult:
     config: dict[str, Any] = field(default_factory=dict)
     free_coverage: float = math.nan
     exact_optimal_cost: float = math.nan
+    reachable_coverage: float = math.nan
+    tau_opt_1pct: float | None = None
+    tau_opt_5pct: float | None = None
+    method_plugin: str = ""
 
     @property
     def cost_ratio_to_exact(self) -> float | None:
@@ -147,10 +151,6 @@ class EpisodeResult:
         if not (math.isfinite(a) and math.isfinite(b)) or b <= 0:
             return None
         return a / b
-    reachable_coverage: float = math.nan
-    tau_opt_1pct: float | None = None
-    tau_opt_5pct: float | None = None
-    method_plugin: str = ""
 
     def to_dict(self, *, arrays: bool = True) -> dict[str, Any]:
         """A JSON-ready dict: infinite costs become the string ``"inf"`` (JSON has no inf;
