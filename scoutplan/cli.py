@@ -78,7 +78,7 @@ def _key_value(text: str) -> tuple[str, Any]:
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
     try:
         parsed = yaml.safe_load(value) if value.strip() else ""
-    except yaml.YAMLError:
+    except (yaml.YAMLError, ValueError, TypeError, RecursionError):  # "2001-13-45" too
         parsed = value
     if isinstance(parsed, (dict, list)):
         parsed = value  # only scalars; keep the text as given
@@ -132,6 +132,11 @@ def _build_parser() -> _Parser:
     s.add_argument("--jobs", type=_positive_int, help="worker processes (default: CPUs)")
     s.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask scheduler address, or 'local' (needs dask.distributed)")
+    s.add_argument("--run-timeout", type=_positive_float, metavar="SECONDS",
+                   help="wall-time bound per run (overrides the config's run_timeout_s); "
+                   "an overrun is stopped and recorded as FAILED")
+    s.add_argument("--skip-failed", action="store_true",
+                   help="keep runs recorded as FAILED instead of retrying them")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
     pl = sub.add_parser("plot", help="figures from a result folder or one run's JSON",
@@ -151,6 +156,7 @@ def _build_parser() -> _Parser:
 # -- commands ---------------------------------------------------------------------------
 def _cmd_run(a: argparse.Namespace) -> int:
     from .episode import scout
+    from .provenance import provenance
     from .results_io import to_jsonable, write_json_atomic
     from .scenes import load_scene
 
@@ -187,6 +193,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
         record["scene_alias"] = "default"
     if a.maps_dir:  # lets `scoutplan plot run.json` rebuild a paper: scene
         record["maps_dir"] = str(Path(a.maps_dir).resolve())
+    record.update(provenance())
     record = to_jsonable(record)
     try:
         write_json_atomic(out, record)
@@ -234,14 +241,21 @@ def _check_run_names(method: str, follower: str, follower_options: dict[str, Any
 
 
 def _cmd_sweep(a: argparse.Namespace) -> int:
-    from .sweep import load_config, run_sweep
+    from .sweep import SweepWorkerError, load_config, run_sweep
 
     cfg = load_config(a.config)
-    summary = run_sweep(cfg, a.out, jobs=a.jobs, scheduler=a.scheduler,
-                        progress=None if a.quiet else _err)
+    try:
+        summary = run_sweep(cfg, a.out, jobs=a.jobs, scheduler=a.scheduler,
+                            progress=None if a.quiet else _err, run_timeout=a.run_timeout,
+                            retry_failed=not a.skip_failed, warn=_err)
+    except SweepWorkerError as e:  # the environment, not the input: exit 1
+        _err(f"error: {e}")
+        return EXIT_FAILED
     if summary.failed:
-        _err(f"{len(summary.failed)} run(s) failed (details in {Path(a.out) / 'errors'}); "
-             "re-run the same command to retry them")
+        retry = "re-run without --skip-failed" if a.skip_failed else "re-run the same command"
+        _err(f"{len(summary.failed)} run(s) failed (recorded as FAILED in "
+             f"{Path(a.out) / 'runs'}, details in {Path(a.out) / 'errors'}); {retry} to "
+             "retry them")
         return EXIT_FAILED
     if not a.quiet:
         _err(f"sweep complete: {summary.total} runs in {a.out} ({summary.done} new)")

@@ -244,6 +244,10 @@ def list_followers() -> list[str]:
 
 def _resolve(name: str) -> Factory:
     _load_entry_points()
+    if name not in _REGISTRY and is_import_path(name):
+        # "package.module:Class": a follower used without registering it (sweep configs,
+        # --follower); imported here like a lazy registration.
+        _REGISTRY[name] = name
     if name not in _REGISTRY:
         raise UnknownNameError(
             f"unknown follower {name!r}{did_you_mean(name, _REGISTRY)} "
@@ -258,6 +262,14 @@ def _resolve(name: str) -> Factory:
             raise PlanningError(f"follower {name!r} cannot be loaded from {factory!r}: {e}") from e
         _REGISTRY[name] = factory
     return factory
+
+
+def is_import_path(name: Any) -> bool:
+    """``"package.module:attribute"`` (dotted identifiers on both sides of one colon)."""
+    if not isinstance(name, str) or name.count(":") != 1:
+        return False
+    module, attr = name.split(":")
+    return all(p.isidentifier() for p in module.split(".")) and attr.isidentifier()
 
 
 def _check_option_names(name: str, factory: Factory, options: dict[str, Any]) -> None:
@@ -283,6 +295,9 @@ def _check_option_names(name: str, factory: Factory, options: dict[str, Any]) ->
 
 def make_follower(name: str, **options: Any) -> FollowerPlanner:
     """Build the follower registered as ``name`` with its options.
+
+    ``name`` may also be an import path ``"package.module:Class"`` of an unregistered
+    follower (a factory or FollowerPlanner subclass); it is imported on first use.
 
     Raises
     ------

@@ -31,8 +31,6 @@ from __future__ import annotations
 
 import math
 import os
-import zipfile
-import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +40,8 @@ import numpy as np
 
 from ._text import one_line
 from .errors import MapError
+from .limits import check_cells, max_cells, scalar
+from .limits import read_npz as _read_npz_checked
 from .maps import GridMap, check_resolution
 
 __all__ = [
@@ -50,8 +50,8 @@ __all__ = [
     "load_authors_map",
     "load_map",
     "read_movingai_scen",
-    "read_ros_occupancy",
     "read_npz",
+    "read_ros_occupancy",
     "save_npz",
 ]
 
@@ -98,14 +98,20 @@ def _read_yaml(path: Path) -> dict[str, Any]:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise _fail(path, f"cannot read YAML: {e}") from None
+    # PyYAML also raises ValueError (an impossible date, "!!float abc") and RecursionError
+    # (deep nesting), not only YAMLError.
+    bad_yaml = (yaml.YAMLError, ValueError, TypeError, RecursionError)
+    # libyaml's loader where PyYAML has it: the same safe types, and it refuses deep
+    # nesting at once where the pure-Python one takes seconds to hit the recursion limit.
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
+        data = yaml.load(text, Loader=loader)
+    except bad_yaml as e:
         if "\t" not in text:
             raise _fail(path, f"corrupt YAML: {e}") from None
         try:
-            data = yaml.safe_load(text.replace("\t", " "))
-        except yaml.YAMLError as e2:
+            data = yaml.load(text.replace("\t", " "), Loader=loader)
+        except bad_yaml as e2:
             raise _fail(path, f"corrupt YAML: {e2}") from None
     if not isinstance(data, dict):
         raise _fail(path, f"YAML must be a mapping of keys, got {type(data).__name__}")
@@ -113,13 +119,27 @@ def _read_yaml(path: Path) -> dict[str, Any]:
 
 
 def _open_image(path: Path) -> Any:
+    """Open and decode an image, refusing one whose header claims too many pixels before
+    any pixel is decoded."""
+    import warnings
+
     from PIL import Image
 
     _check_file(path)
     try:
-        img = Image.open(path)
+        with warnings.catch_warnings():
+            # Our own cell limit (below) is stricter than Pillow's bomb warning.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(path)
+    except Image.DecompressionBombError as e:
+        raise _fail(path, f"image too large ({e}); more than the limit of {max_cells():,} "
+                    "cells") from None
+    except Exception as e:  # noqa: BLE001 - Pillow's decoders raise many kinds on bad bytes
+        raise _fail(path, f"cannot read image (corrupt or unsupported): {e}") from None
+    check_cells((img.height, img.width), os.fspath(path))
+    try:
         img.load()
-    except (OSError, SyntaxError, ValueError, Image.DecompressionBombError) as e:
+    except Exception as e:  # noqa: BLE001 - as above: truncated data, bad chunks, ...
         raise _fail(path, f"cannot read image (corrupt or unsupported): {e}") from None
     return img
 
@@ -494,6 +514,7 @@ def _load_movingai(path: Path, resolution: float | None) -> GridMap:
         raise _fail(path, f"MovingAI header has a non-integer height/width: {header}") from None
     if h < 1 or w < 1:
         raise _fail(path, f"MovingAI header has height {h}, width {w}; both must be >= 1")
+    check_cells((h, w), os.fspath(path))
     rows = lines[k : k + h]
     if len(rows) < h:
         raise _fail(path, f"truncated: header says {h} rows, found {len(rows)}")
@@ -557,34 +578,22 @@ def read_movingai_scen(
 
 
 # -- npz ----------------------------------------------------------------------------------
-# What a corrupt or truncated archive raises inside np.load / zipfile: a bad or cut
-# central directory (BadZipFile), a member cut short (EOFError, zlib.error, BadZipFile
-# on a CRC mismatch), a bad array header or a pickled object array (ValueError).
-_NPZ_READ_ERRORS = (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile, zlib.error)
-
-
 def read_npz(path: PathLike) -> dict[str, np.ndarray]:
-    """Every array of an ``.npz`` archive, read in full (no pickles).
+    """Every array of an ``.npz`` archive (numbers and booleans only, no pickles).
 
     The one npz reader of scoutplan: ``load_map`` and the ``file:`` and ``dem:`` scenes
-    use it.
+    use it. Each member's header is checked before its data is read
+    (:func:`scoutplan.limits.read_npz`): a member claiming more cells than the limit, an
+    object or string array, a truncated or corrupt archive end in a MapError.
 
     Raises
     ------
     MapError
-        With one line naming the file, if it is missing, empty, truncated, corrupt or
-        not an npz archive.
+        With one line naming the file.
     """
     p = Path(path)
     _check_file(p)
-    try:
-        with np.load(p, allow_pickle=False) as z:
-            if not isinstance(z, np.lib.npyio.NpzFile):
-                raise ValueError("it holds a single array (.npy), not an archive")
-            return {k: np.asarray(z[k]) for k in z.files}
-    except _NPZ_READ_ERRORS as e:
-        raise _fail(p, f"cannot read .npz (truncated, corrupt or not an npz archive): "
-                    f"{one_line(e)}") from None
+    return _read_npz_checked(p)
 
 
 def _load_npz(path: Path, resolution: float | None) -> GridMap:
@@ -599,15 +608,13 @@ def _load_npz(path: Path, resolution: float | None) -> GridMap:
     if resolution is None:
         if "resolution" not in arrays:
             raise _fail(path, "missing scalar 'resolution'")
-        res_a = arrays["resolution"]
-        if res_a.size != 1:
-            raise _fail(path, f"'resolution' must be a scalar, got shape {res_a.shape}")
-        resolution = float(res_a.reshape(-1)[0])
+        resolution = scalar(arrays, "resolution", os.fspath(path))
     origin: Any = (0.0, 0.0)
     if "origin" in arrays:
         origin = arrays["origin"].reshape(-1)
         if origin.size != 2:
             raise _fail(path, f"'origin' must hold (x, y), got {origin.size} values")
+        origin = tuple(float(v) for v in origin)
     try:
         return GridMap(cost, trav, resolution=resolution, origin=tuple(origin))
     except MapError as e:

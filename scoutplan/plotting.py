@@ -260,12 +260,14 @@ def summary_table(runs: Sequence[Mapping[str, Any]], title: str = "") -> str:
     """A markdown table like the paper's Table I: mean ± std per method (and follower).
 
     Rows: τ1, τ*, τ∞ (scout seconds), coverage and free-space coverage (%), runs with
-    each status. A metric
+    each status. Failed sweep runs (``status: "FAILED"``) count in the status row only.
+    A metric
     reached by only some runs shows ``(k/n)``; never reached: N/A.
     """
     cols = sorted(group_runs(runs, ("method", "follower")),
                   key=lambda k: (_method_key(k[0]), k[1]))
-    groups = group_runs(runs, ("method", "follower"))
+    everything = group_runs(runs, ("method", "follower"))
+    groups = {c: [r for r in rs if r.get("status") != "FAILED"] for c, rs in everything.items()}
     several = len({f for _, f in cols}) > 1
     names = [f"{m} ({f})" if several else m for m, f in cols]
     lines = [f"### {title}", ""] if title else []
@@ -281,7 +283,8 @@ def summary_table(runs: Sequence[Mapping[str, Any]], title: str = "") -> str:
             _cell([None if _num(r.get(key)) is None else 100 * _num(r.get(key))
                    for r in groups[c]]) for c in cols) + " |")
     lines.append("| status | " + " | ".join(
-        ", ".join(f"{s} {n}" for s, n in sorted(_count(r.get("status") for r in groups[c]).items()))
+        ", ".join(f"{s} {n}" for s, n in
+                  sorted(_count(r.get("status") for r in everything[c]).items()))
         for c in cols) + " |")
     return "\n".join(lines) + "\n"
 
@@ -424,28 +427,40 @@ def plot_results(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     ValueError
         If there are no runs.
     """
-    from .results_io import load_runs
+    from .results_io import is_failed, load_runs
 
     if isinstance(source, (str, os.PathLike)):
-        runs: Sequence[Mapping[str, Any]] = load_runs(source)
+        everything: Sequence[Mapping[str, Any]] = load_runs(source, include_failed=True)
         out = Path(fig_dir) if fig_dir is not None else Path(source) / "figures"
     else:
-        runs = list(source)
-        if not runs:
+        everything = list(source)
+        if not everything:
             raise ValueError("no runs to plot")
         if fig_dir is None:
             raise ValueError("fig_dir is required when plotting runs given in memory")
         out = Path(fig_dir)
+    # Failed runs measured nothing: they are left out of the figures and the metrics,
+    # counted in the status rows and listed at the end of the summary.
+    runs = [r for r in everything if not is_failed(r)]
+    failed = [r for r in everything if is_failed(r)]
+    if not runs:
+        raise ValueError(f"all {len(failed)} runs failed; nothing to plot")
     written = _plot_curves(runs, out)
     written.append(_plot_taus(runs, out))
     scenes = sorted({str(r.get("scene")) for r in runs})
     parts = ["# Results summary", "",
              f"{len(runs)} runs; times are simulated scout seconds, mean ± std over runs "
              "(`(k/n)`: reached in k of n runs).", ""]
-    parts.append(summary_table(runs, "All scenes" if len(scenes) > 1 else scenes[0]))
+    parts.append(summary_table(everything, "All scenes" if len(scenes) > 1 else scenes[0]))
     if len(scenes) > 1:
         for s in scenes:
-            parts.append(summary_table([r for r in runs if str(r.get("scene")) == s], s))
+            parts.append(summary_table([r for r in everything if str(r.get("scene")) == s],
+                                       s))
+    if failed:
+        parts += [f"### {len(failed)} runs failed (not in the figures or the metrics)", ""]
+        parts += [f"- `{r.get('run_key', '?')}`: {r.get('failure', 'error')}, "
+                  f"{r.get('error', '')}" for r in failed]
+        parts.append("")
     md = out / "summary.md"
     fd, tmp = tempfile.mkstemp(dir=out, prefix=".summary.", suffix=".md")
     with os.fdopen(fd, "w", encoding="utf-8") as f:

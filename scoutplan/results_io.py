@@ -21,7 +21,10 @@ from ._text import one_line
 from .errors import ResultFileError
 
 __all__ = [
+    "FAILED",
+    "failed_runs",
     "finished_runs",
+    "is_failed",
     "load_result",
     "load_runs",
     "read_run_file",
@@ -117,13 +120,36 @@ def load_result(path: str | os.PathLike[str]) -> dict[str, Any]:
     return record
 
 
+FAILED = "FAILED"
+"""``status`` of a sweep run that ended without a result (error, timeout or crash)."""
+
+
+def is_failed(record: Mapping[str, Any]) -> bool:
+    """True for the record of a failed sweep run (``status: "FAILED"``)."""
+    return record.get("status") == FAILED
+
+
 def finished_runs(runs_dir: str | os.PathLike[str]) -> set[str]:
-    """Stems of the complete run files in ``runs_dir`` (an unreadable one does not count)."""
-    return {p.stem for p in Path(runs_dir).glob("*.json") if read_run_file(p) is not None}
+    """Stems of the complete run files in ``runs_dir`` (an unreadable one, or the record
+    of a failed run, does not count)."""
+    return {p.stem for p in Path(runs_dir).glob("*.json")
+            if (d := read_run_file(p)) is not None and not is_failed(d)}
 
 
-def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
+def failed_runs(runs_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """Stem -> record of the failed runs in ``runs_dir``."""
+    return {p.stem: d for p in Path(runs_dir).glob("*.json")
+            if (d := read_run_file(p)) is not None and is_failed(d)}
+
+
+def load_runs(out_dir: str | os.PathLike[str], *,
+              include_failed: bool = False) -> list[dict[str, Any]]:
     """Every complete run record of a result folder (``runs/*.json`` and ``runs.jsonl``).
+
+    Parameters
+    ----------
+    include_failed : bool
+        Also return the records of failed runs (``status: "FAILED"``, no measurements).
 
     Raises
     ------
@@ -132,7 +158,7 @@ def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """
     out = Path(out_dir)
     runs = [d for p in sorted((out / "runs").glob("*.json"))
-            if (d := read_run_file(p)) is not None]
+            if (d := read_run_file(p)) is not None and (include_failed or not is_failed(d))]
     jsonl = out / "runs.jsonl"
     if jsonl.is_file():
         for line in jsonl.read_text(encoding="utf-8").splitlines():
@@ -140,7 +166,7 @@ def load_runs(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
                 d = json.loads(line)
             except ValueError:
                 continue  # a torn last line of a killed writer
-            if isinstance(d, dict) and "status" in d:
+            if isinstance(d, dict) and "status" in d and (include_failed or not is_failed(d)):
                 runs.append(d)
     if not runs:
         raise ResultFileError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")

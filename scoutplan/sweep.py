@@ -15,6 +15,7 @@ A config (see ``docs/interface.md``)::
     budget: 1200             # optional: scout seconds per episode
     scout_options: {}        # optional: flat scout options (v_max, a_max, preset, ...)
     arrays: true             # optional: keep paths and frames in each run file
+    run_timeout_s: 600       # optional: wall seconds per run; an overrun is stopped
 
 Results: ``DIR/config.json`` (the resolved config) and one file per finished run,
 ``DIR/runs/<scene>__<method_id>__<follower_id>__<seed>.json``. A run's scout options are
@@ -24,6 +25,11 @@ the sweep's ``scout_options`` with its method's options laid over them (a method
 an atomic rename of a complete temporary file, so a killed sweep loses at most the runs
 in flight, never leaves a partial file, and re-running skips what is there. Runs are
 computed by worker processes (or Dask workers) and written by the parent alone.
+
+A run that raises, overruns ``run_timeout_s`` or kills its worker process is recorded
+as ``{"status": "FAILED", "failure": "error"|"timeout"|"crash", "error": ...}`` in its
+run file (traceback in ``DIR/errors/<key>.txt``); the sweep goes on. Re-running retries
+failed runs unless ``retry_failed=False`` (``--skip-failed``).
 """
 
 from __future__ import annotations
@@ -43,7 +49,17 @@ from typing import Any
 
 from ._text import did_you_mean, one_line
 from .errors import ConfigError, SceneError, ScoutplanError
-from .results_io import finished_runs, load_runs, to_jsonable, write_json_atomic
+from .followers import is_import_path
+from .provenance import provenance
+from .results_io import (
+    FAILED,
+    failed_runs,
+    finished_runs,
+    load_runs,
+    read_run_file,
+    to_jsonable,
+    write_json_atomic,
+)
 
 __all__ = [
     "RunSpec",
@@ -59,7 +75,7 @@ __all__ = [
 ]
 
 _KEYS = ("scenes", "maps_dir", "methods", "followers", "seeds", "budget", "scout_options",
-         "arrays")
+         "arrays", "run_timeout_s")
 _REQUIRED = ("scenes", "methods", "followers", "seeds")
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.=-]+$")
 _MAX_STEM = 80  # longer scene names are cut and suffixed with a hash
@@ -89,6 +105,8 @@ class SweepConfig:
         Flat scout options passed to :func:`scoutplan.episode.scout`.
     arrays : bool
         Keep paths, frames and the scout trajectory in each run file.
+    run_timeout_s : float or None
+        Wall seconds per run; a run that overruns is stopped and recorded as failed.
     """
 
     scenes: tuple[str, ...]
@@ -99,6 +117,7 @@ class SweepConfig:
     budget: float | None = None
     scout_options: dict[str, Any] = field(default_factory=dict)
     arrays: bool = True
+    run_timeout_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved config as written to ``DIR/config.json``."""
@@ -108,6 +127,7 @@ class SweepConfig:
             "followers": {k: dict(v) for k, v in self.followers.items()},
             "seeds": list(self.seeds), "budget": self.budget,
             "scout_options": dict(self.scout_options), "arrays": self.arrays,
+            "run_timeout_s": self.run_timeout_s,
         }
 
     def runs(self) -> list[RunSpec]:
@@ -246,7 +266,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
             raise _fail(where, f"followers.{fid} must be a mapping with a 'plugin' key")
         plugin = spec["plugin"]
         names = list_followers()
-        if plugin not in names:
+        if plugin not in names and not is_import_path(plugin):
             raise _fail(where, f"followers.{fid}.plugin: unknown follower {plugin!r}"
                         f"{did_you_mean(str(plugin), names)} (known: {', '.join(names)})")
         opts = {str(k): v for k, v in spec.items() if k != "plugin"}
@@ -293,6 +313,9 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
     arrays = raw.get("arrays", True)
     if not isinstance(arrays, bool):
         raise _fail(where, f"'arrays' must be true or false, got {arrays!r}")
+    run_timeout = raw.get("run_timeout_s")
+    if run_timeout is not None:
+        run_timeout = check_run_timeout(run_timeout, where)
 
     if check_scenes:
         for i, s in enumerate(scenes):
@@ -301,7 +324,16 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
             except SceneError as e:
                 raise SceneError(f"{where}: scenes[{i}]: {e}") from None
     return SweepConfig(scenes, methods, followers, seeds, maps_dir, budget, scout_options,
-                       arrays)
+                       arrays, run_timeout)
+
+
+def check_run_timeout(value: Any, where: str = "config") -> float:
+    """``value`` as a per-run wall-time bound in seconds (a finite number > 0)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not (math.isfinite(value) and value > 0):
+        raise ConfigError(f"{where}: 'run_timeout_s' must be a number of seconds > 0, "
+                          f"got {value!r}")
+    return float(value)
 
 
 def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
@@ -356,8 +388,12 @@ def load_config(path: str | os.PathLike[str]) -> SweepConfig:
     if not p.is_file():
         raise ConfigError(f"no such config file {p}")
     try:
-        raw = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        # libyaml where available (refuses absurd nesting at once); PyYAML also raises
+        # ValueError (an impossible date) and RecursionError, not only YAMLError.
+        raw = yaml.load(p.read_text(encoding="utf-8"),
+                        Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError, ValueError, TypeError,
+            RecursionError) as e:
         raise ConfigError(f"{p}: not a readable YAML file ({one_line(e)})") from None
     return validate_config(raw, base_dir=p.parent, where=p.name)
 
@@ -412,21 +448,57 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
                       follower_options=dict(task["follower_options"]), run_key=key)
         if task["maps_dir"]:  # lets `scoutplan plot RUN.json` rebuild a paper: scene
             record["maps_dir"] = task["maps_dir"]
+        record.update(provenance())  # of the code that ran it (a cluster's worker's own)
         return {"key": key, "record": to_jsonable(record)}
     except Exception as e:  # reported per run; the sweep goes on
-        return {"key": key, "error": f"{type(e).__name__}: {one_line(e)}",
+        return {"key": key, "failure": "error", "error": f"{type(e).__name__}: {one_line(e)}",
                 "traceback": traceback.format_exc()}
 
 
-def _check_same_config(out: Path, cfg: SweepConfig) -> None:
-    """Refuse to mix runs of different settings under the same names in one folder."""
+_WARM_SCENE = "mars:0?size=32x24&resolution=2"
+
+
+def warm_up() -> None:
+    """Load (or compile) the numba kernels with one tiny episode, so that a worker's first
+    run does not pay for them against its time bound."""
+    from .episode import scout
+
+    scout(_scene(_WARM_SCENE, None), method="path_aware", follower="grid_astar", seed=0)
+    _scene.cache_clear()
+
+
+def run_one_bounded(task: dict[str, Any], timeout: float) -> dict[str, Any]:
+    """:func:`run_one` in a worker process of the calling thread, within ``timeout``
+    seconds (the Dask path: the Dask worker's thread only waits)."""
+    from .workers import run_bounded
+
+    return _from_outcome(run_bounded(_TARGET, task, timeout, init=_INIT))
+
+
+_TARGET, _INIT = "scoutplan.sweep:run_one", "scoutplan.sweep:warm_up"
+
+
+def _from_outcome(o: Any) -> dict[str, Any]:
+    """A ``run_one``-style result from a :class:`~scoutplan.workers.TaskOutcome`."""
+    if o.ok:
+        return o.value
+    return {"key": o.task["key"], "failure": o.status, "error": o.error,
+            "traceback": o.detail or o.error, "wall_time_s": o.seconds}
+
+
+def _check_same_config(out: Path, cfg: SweepConfig) -> dict[str, Any] | None:
+    """Refuse to mix runs of different settings under the same names in one folder.
+
+    Returns the folder's previous ``config.json`` (None for a new folder)."""
     path = out / "config.json"
     if not path.is_file():
-        return
+        return None
     try:
         old = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return
+        return None
+    if not isinstance(old, dict):
+        return None
     new = to_jsonable(cfg.to_dict())
     for key in ("budget", "scout_options", "arrays"):
         if old.get(key) != new.get(key):
@@ -443,6 +515,7 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> None:
         if fid in new["followers"] and new["followers"][fid] != spec:
             raise ConfigError(f"{out} holds follower {fid!r} as {spec}, not "
                              f"{new['followers'][fid]}; use another id or --out folder")
+    return old
 
 
 class _Lock:
@@ -484,7 +557,8 @@ def _fmt_t(v: Any) -> str:
 
 def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.PathLike[str],
               *, jobs: int | None = None, scheduler: str | None = None,
-              progress: Progress | None = None) -> SweepSummary:
+              progress: Progress | None = None, run_timeout: float | None = None,
+              retry_failed: bool = True, warn: Progress | None = None) -> SweepSummary:
     """Run every unfinished combination of a sweep config into ``out_dir``.
 
     Parameters
@@ -494,27 +568,44 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
     out_dir : path
         Result folder; created if missing. Finished runs already in it are skipped.
     jobs : int, optional
-        Local worker processes (default: the number of CPUs; 1 runs in this process).
+        Local worker processes (default: the number of CPUs). With 1 and no time bound
+        the runs execute in this process.
     scheduler : str, optional
         Address of a Dask scheduler (``tcp://host:8786``), or ``"local"`` for a local
         Dask cluster of ``jobs`` workers; needs ``dask.distributed``.
     progress : callable, optional
         Receives one line of text per finished run (done/total, status, ETA).
+    run_timeout : float, optional
+        Wall seconds per run, overriding the config's ``run_timeout_s``. Each run then
+        executes in a worker process that is stopped when the run overruns.
+    retry_failed : bool
+        Re-run runs recorded as failed (default); False keeps them as they are.
+    warn : callable, optional
+        Receives one-line warnings and notes (another scoutplan version made the finished
+        runs, a moved maps folder).
 
     Returns
     -------
     SweepSummary
+        ``failed`` lists the runs recorded as failed when the call ends (new failures,
+        and the kept ones when ``retry_failed`` is False).
 
     Raises
     ------
-    ValueError
-        For a bad config, a folder holding a different sweep, a sweep already running
-        on the folder, or a missing Dask.
+    ConfigError
+        For a bad config, a folder holding a different sweep (other settings or other
+        map files under the same scene names), a sweep already running on the folder,
+        or a missing Dask.
     """
+    from .resume import check_inputs, check_provenance, scene_inputs
+
     cfg = config if isinstance(config, SweepConfig) else load_config(config)
     say: Progress = progress or (lambda _line: None)
+    tell: Progress = warn or (lambda _line: None)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ConfigError(f"jobs must be an integer >= 1, got {jobs!r}")
+    timeout = cfg.run_timeout_s if run_timeout is None else \
+        check_run_timeout(run_timeout, "--run-timeout")
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out} exists and is not a folder")
@@ -525,18 +616,33 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
         raise ConfigError(f"cannot create the result folder {runs_dir}: "
                           f"{e.strerror or one_line(e)}") from None
     with _Lock(out):
-        _check_same_config(out, cfg)
+        old = _check_same_config(out, cfg)
+        inputs = scene_inputs(cfg.scenes, cfg.maps_dir)
+        if old is not None:
+            check_inputs(out, old, cfg.maps_dir, inputs, tell)
         for stray in runs_dir.glob(".*.tmp"):  # left by a killed sweep; never complete
             stray.unlink(missing_ok=True)
-        write_json_atomic(out / "config.json", cfg.to_dict())
+        stored = dict((old or {}).get("inputs") or {})
+        write_json_atomic(out / "config.json", {**cfg.to_dict(), "inputs": {**stored, **inputs}})
         specs = cfg.runs()
         finished = finished_runs(runs_dir)
-        todo = [s for s in specs if s.key not in finished]
-        summary = SweepSummary(len(specs), len(specs) - len(todo), 0, out_dir=str(out))
-        say(f"sweep {out}: {summary.total} runs, {summary.skipped} already done, "
-            f"{len(todo)} to go")
+        failed = failed_runs(runs_dir)
+        if finished:
+            check_provenance(out, (d for p in runs_dir.glob("*.json") if p.stem in finished
+                                   and (d := read_run_file(p)) is not None), tell)
+        todo = [s for s in specs if s.key not in finished
+                and (retry_failed or s.key not in failed)]
+        kept = [s.key for s in specs if s.key in failed and not retry_failed]
+        summary = SweepSummary(len(specs), len(specs) - len(todo), 0, failed=list(kept),
+                               out_dir=str(out))
+        retried = sum(s.key in failed for s in todo)
+        say(f"sweep {out}: {summary.total} runs, {summary.skipped} already done"
+            + (f" ({len(kept)} of them failed, kept)" if kept else "")
+            + f", {len(todo)} to go" + (f" ({retried} failed before, retried)" if retried
+                                        else ""))
         if not todo:
             return summary
+        by_key = {s.key: s for s in todo}
         tasks = [{"key": s.key, "scene": s.scene, "method": s.method,
                   "method_plugin": s.method_plugin or s.method,
                   "method_options": s.method_options, "follower_id": s.follower_id,
@@ -546,7 +652,7 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
                   "scout_options": cfg.scout_options, "arrays": cfg.arrays} for s in todo]
         t0 = time.perf_counter()
         errors_dir = out / "errors"
-        for n, res in enumerate(_execute(tasks, jobs, scheduler), start=1):
+        for n, res in enumerate(_execute(tasks, jobs, scheduler, timeout), start=1):
             key = res["key"]
             if "record" in res:
                 write_json_atomic(runs_dir / f"{key}.json", res["record"])
@@ -557,10 +663,12 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
                         f"tau*={_fmt_t(r['tau_opt'])} tau_end={_fmt_t(r['tau_term'])}")
             else:
                 errors_dir.mkdir(exist_ok=True)
-                (errors_dir / f"{key}.txt").write_text(res.get("traceback", res["error"]),
-                                                       encoding="utf-8")
+                write_text_atomic(errors_dir / f"{key}.txt", res.get("traceback") or res["error"])
+                attempts = int((failed.get(key) or {}).get("attempts", 0) or 0) + 1
+                write_json_atomic(runs_dir / f"{key}.json",
+                                  _failed_record(by_key[key], res, attempts, cfg.maps_dir))
                 summary.failed.append(key)
-                what = f"FAILED {res['error']}"
+                what = f"FAILED ({res.get('failure', 'error')}) {res['error']}"
             elapsed = time.perf_counter() - t0
             eta = elapsed / n * (len(tasks) - n)
             say(f"[{summary.skipped + n}/{summary.total}] {key}: {what}  "
@@ -568,45 +676,62 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
         return summary
 
 
-def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | None
-             ) -> Iterator[dict[str, Any]]:
-    """Results of ``run_one`` over ``tasks`` in completion order."""
+def _failed_record(spec: RunSpec, res: Mapping[str, Any], attempts: int,
+                   maps_dir: str | None) -> dict[str, Any]:
+    """The run file of a run that ended without a result: who it was and why."""
+    rec: dict[str, Any] = {
+        "scene": spec.scene, "method": spec.method, "follower": spec.plugin,
+        "follower_id": spec.follower_id, "follower_options": dict(spec.follower_options),
+        "seed": spec.seed, "run_key": spec.key, "status": FAILED,
+        "failure": res.get("failure", "error"), "error": res["error"], "attempts": attempts,
+    }
+    if res.get("wall_time_s") is not None:
+        rec["wall_time_s"] = float(res["wall_time_s"])
+    if maps_dir:
+        rec["maps_dir"] = maps_dir
+    rec.update(provenance())
+    return rec
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """``path.write_text(text)`` without a window in which the file is partial."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | None,
+             timeout: float | None) -> Iterator[dict[str, Any]]:
+    """Results of ``run_one`` over ``tasks`` in completion order.
+
+    In this process for one job without a time bound; otherwise in bounded worker
+    processes (:mod:`scoutplan.workers`), so that a crash or an overrun costs one run.
+    """
     if scheduler:
-        yield from _execute_dask(tasks, jobs, scheduler)
+        yield from _execute_dask(tasks, jobs, scheduler, timeout)
         return
     n = jobs if jobs is not None else (os.cpu_count() or 1)
     n = min(n, len(tasks))
-    if n <= 1:
+    if n <= 1 and timeout is None:
         for t in tasks:
             yield run_one(t)
         return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from .workers import BoundedPool, WorkerStartError
 
-    # forkserver: workers fork from a clean single-threaded server (safer than fork with
-    # BLAS/numba threads, faster than spawn); fall back where it does not exist.
-    methods = multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-    if ctx.get_start_method() == "forkserver":
-        ctx.set_forkserver_preload(["scoutplan.sweep", "scoutplan.episode"])
-    pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
-    futures = {pool.submit(run_one, t): t for t in tasks}
-    clean = False
+    pool = BoundedPool(_TARGET, workers=n, timeout=timeout, init=_INIT)
     try:
-        for fut in as_completed(futures):
-            try:
-                yield fut.result()
-            except Exception as e:  # a worker died (e.g. killed by the OS)
-                yield {"key": futures[fut]["key"],
-                       "error": f"worker failed: {type(e).__name__}: {one_line(e)}"}
-        clean = True
-    finally:
-        # On an interrupt, drop queued runs instead of waiting for all of them.
-        pool.shutdown(wait=clean, cancel_futures=not clean)
+        for o in pool.map_unordered(tasks):
+            yield _from_outcome(o)
+    except WorkerStartError as e:
+        raise SweepWorkerError(f"cannot start a sweep worker process: {e}") from None
 
 
-def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
-                  ) -> Iterator[dict[str, Any]]:
+class SweepWorkerError(RuntimeError):
+    """A worker process of the sweep could not start (not a fault of one run)."""
+
+
+def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str,
+                  timeout: float | None) -> Iterator[dict[str, Any]]:
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -625,11 +750,21 @@ def _execute_dask(tasks: list[dict[str, Any]], jobs: int | None, address: str
             raise ConfigError(f"cannot reach the Dask scheduler {address!r}: "
                              f"{one_line(e)}") from None
     try:
-        futures = [client.submit(run_one, t, key=f"scoutplan-{t['key']}", pure=False)
-                   for t in tasks]
+        # With a bound, the Dask worker's thread hands the run to a process of its own
+        # and only waits, so a hang cannot take the Dask worker with it.
+        futures = {client.submit(run_one_bounded, t, timeout, key=f"scoutplan-{t['key']}",
+                                 pure=False) if timeout is not None else
+                   client.submit(run_one, t, key=f"scoutplan-{t['key']}", pure=False): t
+                   for t in tasks}
         for fut in as_completed(futures):
-            yield fut.result()
+            try:
+                yield fut.result()
+            except Exception as e:  # the Dask worker died (KilledWorker) or the task broke
+                yield {"key": futures[fut]["key"], "failure": "crash",
+                       "error": f"the Dask task failed: {type(e).__name__}: {one_line(e)}"}
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+

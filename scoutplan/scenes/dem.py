@@ -10,7 +10,8 @@ import numpy as np
 from scipy import ndimage
 
 from .._text import one_line
-from ..errors import SceneError
+from ..errors import SceneError, ScoutplanError
+from ..limits import check_cells, max_cells, read_npy, scalar
 from ..mapio import read_npz
 from ..maps import GridMap
 from .endpoints import endpoints
@@ -36,14 +37,11 @@ def _read_heights(path_or_name: str, cell: float | None
     suffix = path.suffix.lower()
     if suffix in (".tif", ".tiff"):
         return _from_geotiff(path, cell)
-    try:
-        if suffix == ".npy":
-            h = np.load(path, allow_pickle=False)
-            if cell is None:
-                raise SceneError(f"{path.name}: a .npy height array needs cell=METRES")
-            return np.asarray(h, dtype=np.float64), cell, cell, (0.0, 0.0), {"path": str(path)}
-    except (OSError, ValueError, EOFError) as e:
-        raise SceneError(f"cannot read {path}: {one_line(e)}") from None
+    if suffix == ".npy":
+        if cell is None:
+            raise SceneError(f"{path.name}: a .npy height array needs cell=METRES")
+        h = read_npy(path)  # checked before it is read, as the npz members
+        return h.astype(np.float64), cell, cell, (0.0, 0.0), {"path": str(path)}
     if suffix == ".npz":
         return _from_npz(read_npz(path), str(path), cell)
     raise SceneError(f"{path.name}: unsupported height map type {suffix!r} "
@@ -56,24 +54,34 @@ def _from_npz(arrays: dict[str, np.ndarray], source: str, cell: float | None
     if key is None:
         raise SceneError(f"{source}: no 'height' or 'elevation' array "
                          f"(has: {', '.join(sorted(arrays))})")
+    if arrays[key].dtype.kind not in "biuf":
+        raise SceneError(f"{source}: {key!r} must hold numbers, got {arrays[key].dtype}")
     h = arrays[key].astype(np.float64)
     meta: dict[str, Any] = {"path": source}
     if cell is not None:
         return h, cell, cell, (0.0, 0.0), meta
     if "resolution" in arrays:
-        r = float(arrays["resolution"])
+        r = _cell_side(scalar(arrays, "resolution", source), "resolution", source)
         return h, r, r, (0.0, 0.0), meta
     if {"dx", "dy", "ymin", "ymax"} <= set(arrays):
         # matplotlib's sample layout: geographic degrees, row 0 at 'ymin' (which is the
         # northern edge there: ymin > ymax). Cells become metres at the mean latitude.
-        lat = 0.5 * (float(arrays["ymin"]) + float(arrays["ymax"]))
-        dy = abs(float(arrays["dy"])) * _EARTH_M_PER_DEG
-        dx = abs(float(arrays["dx"])) * _EARTH_M_PER_DEG * math.cos(math.radians(lat))
-        if float(arrays["ymin"]) > float(arrays["ymax"]):
+        ymin, ymax = (scalar(arrays, k, source) for k in ("ymin", "ymax"))
+        lat = 0.5 * (ymin + ymax)
+        dy = abs(scalar(arrays, "dy", source)) * _EARTH_M_PER_DEG
+        dx = abs(scalar(arrays, "dx", source)) * _EARTH_M_PER_DEG * math.cos(math.radians(lat))
+        dx, dy = _cell_side(dx, "dx", source), _cell_side(dy, "dy", source)
+        if ymin > ymax:
             h = h[::-1]
         meta["geographic"] = True
         return h, dx, dy, (0.0, 0.0), meta
     raise SceneError(f"{source}: no 'resolution' (metres per cell); pass cell=METRES")
+
+
+def _cell_side(v: float, key: str, source: str) -> float:
+    if not (math.isfinite(v) and v > 0):
+        raise SceneError(f"{source}: {key!r} must be a cell side in metres > 0, got {v:g}")
+    return v
 
 
 def _from_geotiff(path: Path, cell: float | None
@@ -86,25 +94,42 @@ def _from_geotiff(path: Path, cell: float | None
                          "package (pip install tifffile), or convert it to .npz") from None
     try:
         with tifffile.TiffFile(path) as tif:
+            if not tif.pages:
+                raise SceneError(f"{path.name}: the TIFF holds no image")
             page = tif.pages[0]
+            # What the header claims, checked before anything of that size is decoded.
+            if len(page.shape) != 2:
+                raise SceneError(f"{path.name}: expected one band of heights, got shape "
+                                 f"{page.shape}")
+            if np.dtype(page.dtype).kind not in "biuf":
+                raise SceneError(f"{path.name}: heights must be numbers, got {page.dtype}")
+            check_cells(page.shape, str(path))
             h = np.asarray(page.asarray(), dtype=np.float64)
             scale = page.tags.get("ModelPixelScaleTag")
             tie = page.tags.get("ModelTiepointTag")
             scale_v = tuple(scale.value) if scale is not None else None
             tie_v = tuple(tie.value) if tie is not None else None
-    except (OSError, ValueError, tifffile.TiffFileError) as e:  # type: ignore[attr-defined]
+    except ScoutplanError:
+        raise
+    except Exception as e:  # noqa: BLE001 - tifffile raises many kinds on damaged files
         raise SceneError(f"cannot read {path}: {one_line(e)}") from None
-    if h.ndim != 2:
-        raise SceneError(f"{path.name}: expected one band of heights, got shape {h.shape}")
+    if h.shape != tuple(page.shape):
+        raise SceneError(f"{path.name}: decoded shape {h.shape} is not the header's "
+                         f"{page.shape}")
     dx = dy = cell
     origin = (0.0, 0.0)
-    if cell is None:
-        if scale_v is None:
-            raise SceneError(f"{path.name}: no ModelPixelScaleTag; pass cell=METRES")
-        dx, dy = float(scale_v[0]), float(scale_v[1])
-    if tie_v is not None and len(tie_v) >= 6 and cell is None:
-        # GeoTIFF rows run north to south: the tie point is the top-left corner.
-        origin = (float(tie_v[3]), float(tie_v[4]) - h.shape[0] * dy)
+    try:
+        if cell is None:
+            if scale_v is None:
+                raise SceneError(f"{path.name}: no ModelPixelScaleTag; pass cell=METRES")
+            dx = _cell_side(float(scale_v[0]), "ModelPixelScaleTag", path.name)
+            dy = _cell_side(float(scale_v[1]), "ModelPixelScaleTag", path.name)
+        if tie_v is not None and len(tie_v) >= 6 and cell is None:
+            # GeoTIFF rows run north to south: the tie point is the top-left corner.
+            origin = (float(tie_v[3]), float(tie_v[4]) - h.shape[0] * dy)
+    except (TypeError, ValueError, IndexError):
+        raise SceneError(f"{path.name}: malformed GeoTIFF tags (ModelPixelScaleTag "
+                         f"{scale_v!r}, ModelTiepointTag {tie_v!r})") from None
     assert dx is not None and dy is not None
     return h[::-1].copy(), dx, dy, origin, {"path": str(path)}
 
@@ -133,9 +158,15 @@ def _dem(spec: str, path: str, max_slope: float, cost_ratio: float, resolution: 
     height, dx, dy = height * scale, dx * scale, dy * scale
     origin = (origin[0] * scale, origin[1] * scale)
     target = resolution if resolution is not None else min(dx, dy)
+    if not (math.isfinite(dx * dy) and dx > 0 and dy > 0):
+        raise SceneError(f"{spec}: cell sides {dx:g} x {dy:g} m (after scale) are not usable")
     if not (math.isclose(dx, target) and math.isclose(dy, target)):
         # GridMap cells are square: resample (bilinear) to the target cell side.
         zy, zx = height.shape[0] * dy / target, height.shape[1] * dx / target
+        # The resampled grid must fit the cell limit before it is allocated.
+        if not (math.isfinite(zy * zx) and zy * zx <= max_cells()):
+            raise SceneError(f"{spec}: resampling to {target:g} m cells gives {zx:.3g} x "
+                             f"{zy:.3g} cells, more than the limit of {max_cells():,}")
         shape = (max(int(round(zy)), 2), max(int(round(zx)), 2))
         height = ndimage.zoom(height, (shape[0] / height.shape[0], shape[1] / height.shape[1]),
                               order=1, mode="nearest", grid_mode=True)
