@@ -451,7 +451,7 @@ class _Episode:
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
         self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
-                                scene.goal, rng, self.timings)
+                                scene.goal, rng, self.timings, scene.start, self.c_min)
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
@@ -545,7 +545,8 @@ class _Episode:
             if self.verdict is not None:
                 self._record(self.t)
                 break
-            target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path)
+            target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path,
+                                       self.side.upper_bound)
             next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
             if self.verdict is None and self.t < limit:
                 self.tree.reroot(target)
@@ -568,6 +569,9 @@ class _Episode:
                    "optimistic_plans": float(side.n_optimistic_plans),
                    "feasible_plans": float(side.n_feasible_plans),
                    "lower_bound_hints": float(side.n_hints)}
+        fields = getattr(self.planner.gain, "fields", None)
+        if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
+            timings["fields_s"] = fields.seconds
         feasible = side.feasible
         return EpisodeResult(
             scene=self.scene.name,

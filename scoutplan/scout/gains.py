@@ -99,12 +99,23 @@ class GainContext:
     optimistic_path : ndarray (N, 2) or None
         The optimistic path itself (world metres, start to goal), for gains that care
         where along it a cell lies. None: not known (such gains fall back to eq. 7).
+    start : (float, float) or None
+        Follower start, world metres (None: not given; proof-aware gains then act as
+        path-aware).
+    upper_bound : float
+        Cost of the feasible path (inf while none exists).
+    c_min : float
+        The follower's a-priori lowest cost (what unknown cells cost on the optimistic
+        map that bounds from below).
     """
 
     partial: PartialMap
     optimistic_cells: np.ndarray
     goal: tuple[float, float]
     optimistic_path: np.ndarray | None = None
+    start: tuple[float, float] | None = None
+    upper_bound: float = math.inf
+    c_min: float = 0.0
 
 
 def summed_area(weight: np.ndarray) -> np.ndarray:
@@ -387,6 +398,18 @@ _METHODS: dict[str, Callable[[], GainStrategy]] = {
 # The paper's eq. 7 as written: every unexplored optimistic-path cell in view counts 1.
 _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)
 # (no parameters: the scout's ``horizon`` option does not reach it, eq. 7 stays eq. 7)
+
+
+def _proof(name: str) -> GainStrategy:
+    from . import proof  # imports this module: load it on first use
+
+    return {"proof_aware": proof.ProofAware, "oracle": proof.Oracle}[name]()
+
+
+# Beyond the paper (scoutplan.scout.proof): the threat-set gain, and the clairvoyant
+# reference (a limit, not a method for users).
+_METHODS["proof_aware"] = lambda: _proof("proof_aware")
+_METHODS["oracle"] = lambda: _proof("oracle")
 
 
 def list_methods() -> list[str]:

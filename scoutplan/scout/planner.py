@@ -4,6 +4,7 @@ or the lattice fallback)."""
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -45,8 +46,10 @@ class SegmentPlanner:
 
     def __init__(self, tree: ViewpointTree, gain: GainStrategy, partial: PartialMap,
                  camera: Camera, motion: MotionModel, goal: tuple[float, float],
-                 rng: np.random.Generator, timings: dict[str, float]) -> None:
+                 rng: np.random.Generator, timings: dict[str, float],
+                 start: tuple[float, float] | None = None, c_min: float = 0.0) -> None:
         self.tree, self.gain, self.partial, self.camera = tree, gain, partial, camera
+        self.start, self.c_min = start, c_min
         self.goal, self.rng, self.timings = goal, rng, timings
         truth = partial.truth
         # Cells the camera sweeps per second at full speed (the reveal penalty's unit).
@@ -63,13 +66,14 @@ class SegmentPlanner:
         t = self.partial.truth
         return self.camera.windows(points, t.origin, t.resolution, t.shape)
 
-    def step(self, optimistic_cells: np.ndarray, optimistic_path: np.ndarray | None = None
-             ) -> int:
+    def step(self, optimistic_cells: np.ndarray, optimistic_path: np.ndarray | None = None,
+             upper_bound: float = math.inf) -> int:
         """Re-score the tree, grow it, and return the node to fly to next (a child of the
         root)."""
         tree, timings = self.tree, self.timings
         tg = time.perf_counter()
-        ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path)
+        ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path,
+                          self.start, upper_bound, self.c_min)
         score = self.gain.prepare(ctx)
         unexplored = unexplored_table(self.partial.explored)
         n = tree.n

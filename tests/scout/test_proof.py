@@ -1,0 +1,181 @@
+"""Proof-aware gains and the oracle's sets, against scipy's csgraph Dijkstra on an
+8-neighbour graph built here (the follower's metric, corners not cut)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+import scoutplan as sp
+from scoutplan.knowledge import PartialMap
+from scoutplan.scout.gains import GainContext, make_gain
+from scoutplan.scout.proof import (
+    BoundFields,
+    ProofAware,
+    proof_lower_bound,
+    sufficient_set,
+    threat_set,
+    time_lower_bound,
+)
+
+
+def graph(cost: np.ndarray, r: float):
+    """The 8-connected step graph of ``cost`` (inf = blocked), no corner cutting."""
+    h, w = cost.shape
+    free = np.isfinite(cost)
+    rows, cols, vals = [], [], []
+    for i in range(h):
+        for j in range(w):
+            if not free[i, j]:
+                continue
+            for di, dj in [(0, 1), (1, 0), (1, 1), (1, -1)]:
+                a, b = i + di, j + dj
+                if not (0 <= a < h and 0 <= b < w) or not free[a, b]:
+                    continue
+                if di and dj and not (free[i, b] and free[a, j]):
+                    continue
+                rows.append(i * w + j)
+                cols.append(a * w + b)
+                vals.append(r * math.hypot(di, dj) * (cost[i, j] + cost[a, b]) / 2)
+    n = h * w
+    return coo_matrix((vals, (rows, cols)), shape=(n, n)).tocsr()
+
+
+def ref_dist(cost: np.ndarray, r: float, cell: tuple[int, int]) -> np.ndarray:
+    h, w = cost.shape
+    d = dijkstra(graph(cost, r), directed=False, indices=cell[0] * w + cell[1])
+    return d.reshape(h, w)
+
+
+@st.composite
+def maps(draw):
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    h, w = draw(st.integers(5, 14)), draw(st.integers(5, 14))
+    cost = rng.choice([1.0, 2.0, 4.0], size=(h, w))
+    cost[rng.random((h, w)) < draw(st.sampled_from([0.0, 0.2, 0.35]))] = np.inf
+    cost[0, 0] = cost[-1, -1] = 1.0
+    grid = sp.GridMap(np.where(np.isfinite(cost), cost, 1.0), np.isfinite(cost),
+                      resolution=draw(st.sampled_from([0.5, 1.0])))
+    explored = rng.random((h, w)) < draw(st.sampled_from([0.0, 0.3, 0.7]))
+    return grid, explored
+
+
+def partial_of(grid: sp.GridMap, explored: np.ndarray) -> PartialMap:
+    p = PartialMap(grid)
+    for i, j in np.argwhere(explored):
+        p.reveal(i, i + 1, j, j + 1)
+    return p
+
+
+FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@FAST
+@given(maps())
+def test_bound_is_the_cheapest_path_through_each_cell(case):
+    grid, explored = case
+    p = partial_of(grid, explored)
+    h, w = grid.shape
+    c_min = 1.0
+    opt = np.where(explored, np.where(grid.traversable, grid.cost, np.inf), c_min)
+    b = BoundFields((0, 0), (h - 1, w - 1)).bound(p, c_min)
+    ref = ref_dist(opt, grid.resolution, (0, 0)) + ref_dist(opt, grid.resolution, (h - 1, w - 1))
+    np.testing.assert_allclose(b, ref, rtol=1e-12)
+
+
+@FAST
+@given(maps())
+def test_must_see_cells_must_be_seen(case):
+    """Every must-see cell off the optimal path, set to c_min with all else true, carries
+    a path cheaper than the optimum (so no scout can prove the optimum without it)."""
+    grid, explored = case
+    h, w = grid.shape
+    p = partial_of(grid, explored)
+    truth = np.where(grid.traversable, grid.cost, np.inf)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
+    bound = proof_lower_bound(p, start, goal, 1.0)
+    r = grid.resolution
+    optimum = ref_dist(truth, r, (0, 0))[h - 1, w - 1]
+    assert bound.optimum == pytest.approx(optimum, rel=1e-12) or (
+        math.isinf(optimum) and math.isinf(bound.optimum))
+    on_path = np.zeros((h, w), bool)
+    on_path[bound.path_cells[:, 0], bound.path_cells[:, 1]] = True
+    for i, j in np.argwhere(bound.must_see & ~on_path):
+        c = truth.copy()
+        c[i, j] = 1.0
+        through = ref_dist(c, r, (0, 0))[i, j] + ref_dist(c, r, (h - 1, w - 1))[i, j]
+        assert through < optimum
+
+
+@FAST
+@given(maps())
+def test_sufficient_set_proves_the_optimum(case):
+    """With the set explored, the c_min optimistic map's optimum is the true one (or, if
+    infeasible, no optimistic path is left)."""
+    grid, explored = case
+    h, w = grid.shape
+    p = partial_of(grid, explored)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
+    bound = proof_lower_bound(p, start, goal, 1.0)
+    chosen = sufficient_set(p, bound, start, goal, 1.0)
+    assert (chosen >= bound.must_see).all()
+    known = chosen | explored
+    opt = np.where(known, np.where(grid.traversable, grid.cost, np.inf), 1.0)
+    lb = ref_dist(opt, grid.resolution, (0, 0))[h - 1, w - 1]
+    if math.isinf(bound.optimum):
+        assert math.isinf(lb)
+    else:
+        assert lb == pytest.approx(bound.optimum, rel=1e-9)
+
+
+def test_threat_set_is_unexplored_and_below_the_upper_bound():
+    b = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, np.inf]])
+    explored = np.array([[True, False, False], [False, False, False]])
+    got = threat_set(b, explored, 4.0)
+    np.testing.assert_array_equal(got, [[False, True, True], [False, False, False]])
+
+
+def test_proof_aware_is_path_aware_before_a_feasible_path_and_adds_threats_after():
+    grid = sp.GridMap(np.ones((20, 30)), resolution=1.0)
+    p = PartialMap(grid)
+    p.reveal(0, 20, 0, 5)
+    cells = np.arange(30) + 10 * 30  # row 10
+    start, goal = grid.cell_center(10, 0), grid.cell_center(10, 29)
+    pa = make_gain("path_aware").weight(GainContext(p, cells, goal, None, start))
+    proof = ProofAware()
+    before = proof.weight(GainContext(p, cells, goal, None, start, math.inf, 1.0))
+    np.testing.assert_array_equal(before, pa)
+    ub = 29.0 * 1.2
+    after = proof.weight(GainContext(p, cells, goal, None, start, ub, 1.0))
+    extra = after - pa
+    assert (extra >= 0).all()
+    assert (extra[p.explored] == 0).all()
+    # Threat cells: unexplored with d_s + d_g < UB; deeper ones weigh more.
+    b = proof.fields.bound(p, 1.0)
+    np.testing.assert_array_equal(extra > 0, threat_set(b, p.explored, ub))
+    assert extra[10, 20] > extra[14, 20] > 0
+
+
+def test_time_lower_bound():
+    grid = sp.GridMap(np.ones((10, 200)), resolution=1.0)
+    p = PartialMap(grid)
+    bound = proof_lower_bound(p, grid.cell_center(5, 0), grid.cell_center(5, 199), 1.0)
+    t_reach, t_sweep = time_lower_bound(bound, p, grid.cell_center(5, 0), footprint=10.0,
+                                        v_max=10.0, a_max=5.0, frame_rate=2.0)
+    # The farthest cell centre is 199 m away (Chebyshev), seen from 5 m before it:
+    # 10 m/s after 2 s of acceleration (10 m) and 184 m more at 10 m/s.
+    assert t_reach == pytest.approx(2.0 + 184.0 / 10.0)
+    assert t_sweep >= 0
+
+
+@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+def test_registered(method):
+    assert method in sp.list_methods() if hasattr(sp, "list_methods") else True
+    assert make_gain(method).name == method
