@@ -142,7 +142,7 @@ class ProofAware(PathAware):
 
     name = "proof_aware"
 
-    def __init__(self, threat_weight: float = 0.5, power: float = 1.0,
+    def __init__(self, threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4) -> None:
         super().__init__(horizon, far_weight)
         self.block = int(block)

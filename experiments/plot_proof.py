@@ -1,0 +1,106 @@
+"""Why proof-aware scouting ends sooner: the cells that still undercut the optimum.
+
+Runs one path-aware and one proof-aware episode on a scene (saved as JSON with arrays),
+then, from the saved results only, draws for each the explored ground at tau* (the
+optimum found) and the threat set left then: unexplored cells whose bound through them
+(start- and goal-rooted cost-to-go on the c_min optimistic map) is below the optimum.
+Everything in it must still be explored or have its bound raised before the proof ends.
+
+    python experiments/plot_proof.py --scene "mars:3" --seed 0 --out results/proof
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import scoutplan as sp
+from scoutplan.knowledge import PartialMap
+from scoutplan.plotting import explored_mask
+from scoutplan.scout.proof import BoundFields, threat_set
+
+HERE = Path(__file__).resolve().parent
+METHODS = ("path_aware", "proof_aware")
+
+
+def threat_at(run: dict, scene: sp.Scene, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Explored mask and threat set (UB = the optimum) at scout time ``t``."""
+    early = {**run, "frames": [f for f in run["frames"] if f[0] <= t + 1e-9]}
+    seen = explored_mask(early, scene.grid)
+    p = PartialMap(scene.grid)
+    p.explored[...] = seen  # a view for the fields only (never planned on)
+    p.log.append(np.flatnonzero(seen))
+    g = scene.grid
+    fields = BoundFields(g.cell_of(*scene.start), g.cell_of(*scene.goal), block=1)
+    b = fields.bound(p, float(run["config"]["c_min"]))
+    return seen, threat_set(b, seen, float(run["optimal_cost"]))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene", default="mars:3")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
+                                              / "scouting-ipp-maps"))
+    ap.add_argument("--out", default="results/proof")
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    scene = sp.load_scene(a.scene, maps_dir=a.maps_dir)
+    runs = {}
+    for m in METHODS:
+        path = out / f"episode_{m}.json"
+        if not path.is_file():
+            res = sp.scout(scene, method=m, seed=a.seed)
+            path.write_text(json.dumps(res.to_dict()))
+        runs[m] = json.loads(path.read_text())
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    g = scene.grid
+    x0, y0, x1, y1 = g.bounds
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    lines = []
+    for ax, m in zip(axes, METHODS, strict=True):
+        run = runs[m]
+        t_opt = float(run["tau_opt"])
+        seen, threat = threat_at(run, scene, t_opt)
+        img = np.full(g.shape + (3,), 0.35)
+        img[seen] = 0.85
+        img[seen & ~g.traversable] = 0.55
+        img[threat] = (0.85, 0.15, 0.15)
+        ax.imshow(img, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
+        sp_ = np.asarray(run["scout_path"])
+        k = sp_[:, 0] <= t_opt
+        ax.plot(sp_[k, 1], sp_[k, 2], color="tab:blue", lw=1.0, label="scout until τ*")
+        fp = np.asarray(run["follower_path"])
+        ax.plot(fp[:, 0], fp[:, 1], color="gold", lw=1.5, label="optimal path")
+        share = threat.mean()
+        ax.set_title(f"{m}: at τ* = {t_opt:.0f} s, {100 * share:.0f} % of the map still "
+                     f"undercuts the optimum\nτ∞ = {run['tau_term']:.0f} s, coverage "
+                     f"{100 * run['coverage']:.0f} %", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        lines.append(f"{m}: tau*={t_opt:.1f} s tau_inf={run['tau_term']:.1f} s "
+                     f"coverage={run['coverage']:.3f} threat_at_tau*={share:.3f}")
+    axes[0].legend(loc="lower right", fontsize=7)
+    fig.suptitle(f"{a.scene}, seed {a.seed}: grey = unexplored, light = explored, "
+                 "red = unexplored and still able to hide a path cheaper than the optimum",
+                 fontsize=9)
+    fig.savefig(out / "threat_at_tau_opt.png", dpi=110)
+    (out / "threat_at_tau_opt.txt").write_text(
+        f"# python experiments/plot_proof.py {' '.join(argv or sys.argv[1:])}\n"
+        + "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
