@@ -292,7 +292,9 @@ def _cmd_list(a: argparse.Namespace) -> int:
     elif a.what == "methods":
         from .scout.gains import list_methods
 
-        names = list(list_methods())
+        # The oracle knows the true map: a limit to compare with, marked as such.
+        names = [f"{n}  (clairvoyant reference: knows the true map; not for real use)"
+                 if n == "oracle" else n for n in list_methods()]
     else:
         from .scenes import DEFAULT_SCENE, list_paper_maps, list_scene_kinds, scene_kind_help
 

@@ -35,7 +35,9 @@ def test_list_methods(capsys):
     code, out, _ = run_cli(capsys, "list", "methods")
     assert code == 0
     assert set(out.split()) >= {"path_aware", "exploration", "goal_aware", "cost_aware",
-                                "frontier_cost"}
+                                "frontier_cost", "proof_aware", "oracle"}
+    oracle = [line for line in out.splitlines() if line.startswith("oracle")]
+    assert oracle and "clairvoyant reference" in oracle[0]
 
 
 def test_list_scenes(capsys, maps_dir: Path):

@@ -161,12 +161,15 @@ def small_scenes(draw):
     return scene, opts, draw(st.integers(0, 1000)), draw(st.sampled_from(["paper", "goal_seen"]))
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=56, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_scenes(), st.sampled_from([
     ("path_aware", {}),
     ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
     ("path_aware", {"sample_space": "observed"}),
     ("path_aware", {"defer_c_max": False}),
+    ("proof_aware", {}),
+    ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
+    ("oracle", {}),
 ]))
 def test_random_scenes_terminate_right(case, variant):
     scene, opts, seed, rule = case
@@ -315,3 +318,25 @@ def test_an_incomplete_follower_on_a_diagonal_squeeze_stops_unproven():
     res = sp.scout(scene, seed=0, altitude=2.0, extension_range=4.0, rewire_range=4.5,
                    min_node_distance=1.0)
     assert res.status is EpisodeStatus.INFEASIBLE
+
+
+# -- proof-aware scouting and the oracle on every scene kind and follower ---------------
+@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+@pytest.mark.parametrize("spec", ["mars:3?size=96x72", "box:open?size=80x60",
+                                  "box:closed?size=80x60"])
+def test_proof_methods_on_scene_kinds(method, spec):
+    scene = sp.load_scene(spec)
+    check_guarantees(scene, sp.scout(scene, method=method, seed=0, **SMALL))
+
+
+@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+def test_proof_methods_with_a_sampling_follower(method):
+    """With PRM* the verdict is the follower's own (its own full-map optimum within the
+    tolerance); the gain's grid fields only guide the scout."""
+    pytest.importorskip("ompl")
+    scene = sp.load_scene("mars:3?size=60x45")
+    res = sp.scout(scene, method=method, follower="ompl_prmstar", seed=0,
+                   follower_options={"iterations": 600}, **SMALL)
+    assert res.status is EpisodeStatus.OPTIMAL
+    assert res.follower_cost <= res.optimal_cost * (1 + 1e-2)
+    assert res.tau_first <= res.tau_opt <= res.tau_term

@@ -1,0 +1,196 @@
+"""Issue 10's tables: proof_aware vs path_aware vs the oracle, from a saved sweep.
+
+Reads the run records of ``results/sweeps/proof`` (``scoutplan sweep
+experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` beside them
+(the committed form: no per-run arrays or histories), and writes ``summary.md``:
+
+* per scene and pooled: mean tau_1, tau*, tau_inf and coverage per method, over the
+  (scene, seed) pairs every method finished;
+* proof_aware / path_aware ratios, pooled over all scenes, over the procedural scenes
+  (never used for tuning: held out) and over the authors' maps;
+* each method's tau_inf as a multiple of the oracle's, and the oracle's against a lower
+  bound on any scout's tau_inf (:func:`scoutplan.scout.proof.time_lower_bound`);
+* the Table I layout on maps 102/112/122, with the paper's baselines from
+  ``results/sweeps/paper_maps`` (5 seeds) where present.
+
+    python experiments/proof_report.py results/sweeps/proof
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import scoutplan as sp
+from scoutplan.episode import make_config
+from scoutplan.knowledge import PartialMap
+from scoutplan.results_io import load_runs
+from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
+
+HERE = Path(__file__).resolve().parent
+FIELDS = ["scene", "method", "seed", "status", "tau_first", "tau_opt", "tau_term",
+          "coverage", "free_coverage", "follower_cost", "optimal_cost", "wall_time_s"]
+METHODS = ["path_aware", "proof_aware", "oracle"]
+LABEL = {"oracle": "oracle (clairvoyant reference)"}
+BASELINES = ["cost_aware", "frontier_cost", "goal_aware", "exploration"]
+TABLE1_MAPS = ["paper:map_102", "paper:map_112", "paper:map_122"]
+
+
+def _num(v: object) -> float:
+    try:
+        return float(v)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def read(folder: Path) -> list[dict]:
+    """Scalar records: from ``runs/`` (and then written to ``runs.csv``) or ``runs.csv``."""
+    csv_path = folder / "runs.csv"
+    if (folder / "runs").is_dir():
+        runs = [{k: r.get(k) for k in FIELDS} for r in load_runs(folder)]
+        runs.sort(key=lambda r: (r["scene"], r["method"], r["seed"]))
+        with csv_path.open("w", newline="") as f:
+            w = csv.DictWriter(f, FIELDS)
+            w.writeheader()
+            w.writerows(runs)
+    with csv_path.open() as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r["seed"] = int(r["seed"])
+        for k in FIELDS[4:]:
+            r[k] = _num(r[k])
+    return rows
+
+
+def complete(rows: list[dict], methods: list[str]) -> dict[tuple[str, int], dict[str, dict]]:
+    """(scene, seed) -> method -> record, for pairs every method finished."""
+    by: dict[tuple[str, int], dict[str, dict]] = {}
+    for r in rows:
+        by.setdefault((r["scene"], r["seed"]), {})[r["method"]] = r
+    return {k: v for k, v in by.items() if all(m in v for m in methods)}
+
+
+def mean(vals: list[float]) -> float:
+    v = [x for x in vals if math.isfinite(x)]
+    return float(np.mean(v)) if v else math.nan
+
+
+def cell(vals: list[float], pct: bool = False) -> str:
+    v = np.array([x for x in vals if math.isfinite(x)])
+    if not v.size:
+        return "–"
+    if pct:
+        return f"{100 * v.mean():.0f} ± {100 * v.std():.0f}"
+    return f"{v.mean():.0f} ± {v.std():.0f}"
+
+
+def table(pairs: dict, methods: list[str], extra: dict[str, list[dict]] | None = None
+          ) -> list[str]:
+    cols = [LABEL.get(m, m) for m in methods] + list(extra or {})
+    out = ["| metric | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for key, name, pct in [("tau_first", "τ1 [s]", False), ("tau_opt", "τ* [s]", False),
+                           ("tau_term", "τ∞ [s]", False), ("coverage", "coverage [%]", True)]:
+        vals = [cell([p[m][key] for p in pairs.values()], pct) for m in methods]
+        vals += [cell([r[key] for r in rs], pct) for rs in (extra or {}).values()]
+        out.append(f"| {name} | " + " | ".join(vals) + " |")
+    return out
+
+
+def ratios(pairs: dict, title: str) -> list[str]:
+    if not pairs:
+        return []
+    m = {k: {meth: mean([p[meth][k] for p in pairs.values()]) for meth in METHODS}
+         for k in ("tau_first", "tau_opt", "tau_term", "coverage")}
+    pa, pr, orc = "path_aware", "proof_aware", "oracle"
+    return [
+        f"**{title}** ({len(pairs)} scene-seed pairs):",
+        f"- proof_aware / path_aware: mean τ∞ {m['tau_term'][pr] / m['tau_term'][pa]:.3f}×, "
+        f"mean τ* {m['tau_opt'][pr] / m['tau_opt'][pa]:.3f}×, "
+        f"coverage {m['coverage'][pr]:.3f} vs {m['coverage'][pa]:.3f}",
+        f"- τ∞ as a multiple of the oracle's: path_aware "
+        f"{m['tau_term'][pa] / m['tau_term'][orc]:.2f}×, proof_aware "
+        f"{m['tau_term'][pr] / m['tau_term'][orc]:.2f}×",
+        "",
+    ]
+
+
+def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, float]]:
+    """Scene -> (t_reach, t_sweep): what no scout can beat, from the first frame."""
+    cfg = make_config()
+    out = {}
+    for spec in scenes:
+        s = sp.load_scene(spec, maps_dir=maps_dir)
+        g = s.grid
+        p = PartialMap(g)
+        p.reveal(*cfg.camera.window(*s.start, g.origin, g.resolution, g.shape))
+        b = proof_lower_bound(p, s.start, s.goal, g.c_min)
+        out[spec] = time_lower_bound(b, p, s.start, cfg.camera.footprint, cfg.motion.v_max,
+                                     cfg.motion.a_max, cfg.camera.frame_rate)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folder", nargs="?", default="results/sweeps/proof")
+    ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
+                                              / "scouting-ipp-maps"))
+    ap.add_argument("--baselines", default="results/sweeps/paper_maps")
+    a = ap.parse_args(argv)
+    folder = Path(a.folder)
+    rows = read(folder)
+    pairs = complete(rows, METHODS)
+    scenes = sorted({k[0] for k in pairs}, key=lambda s: (not s.startswith("paper"), s))
+    lines = ["# Proof-aware scouting (issue 10)", "",
+             f"`python experiments/proof_report.py {' '.join(argv or sys.argv[1:])}`; "
+             "times are simulated scout seconds, mean ± std over seeds; grid A* follower.",
+             "Only (scene, seed) pairs that every method finished are counted.", ""]
+    procedural = {k: v for k, v in pairs.items() if not k[0].startswith("paper:")}
+    paper = {k: v for k, v in pairs.items() if k[0].startswith("paper:")}
+    lines += ratios(pairs, "All scenes")
+    lines += ratios(procedural, "Procedural scenes (held out: never used for tuning)")
+    lines += ratios(paper, "The authors' maps 102/112/122")
+    lb = lower_bounds(scenes, a.maps_dir)
+    lines += ["## The oracle against the best possible", "",
+              "Lower bound on any scout's τ∞: the must-see cells (the optimal path and "
+              "every cell whose bound stays below the optimum with all other cells "
+              "known) must all be seen; `t_reach` = the flight to see the farthest, "
+              "`t_sweep` = the frames needed to cover them all.", "",
+              "| scene | seeds | oracle τ∞ [s] | t_reach [s] | t_sweep [s] | oracle / bound |",
+              "|---|---|---|---|---|---|"]
+    for s in scenes:
+        ps = [v for k, v in pairs.items() if k[0] == s]
+        t = mean([p["oracle"]["tau_term"] for p in ps])
+        bound = max(lb[s])
+        lines.append(f"| {s} | {len(ps)} | {t:.0f} | {lb[s][0]:.0f} | {lb[s][1]:.0f} | "
+                     f"{t / bound:.2f}× |" if bound > 0 else f"| {s} | {len(ps)} | {t:.0f} "
+                     "| 0 | 0 | – |")
+    lines.append("")
+    # Table I layout.
+    t1 = {k: v for k, v in pairs.items() if k[0] in TABLE1_MAPS}
+    extra: dict[str, list[dict]] = {}
+    base_dir = Path(a.baselines)
+    if (base_dir / "runs").is_dir():
+        for r in load_runs(base_dir):
+            if r["method"] in BASELINES and r["scene"] in TABLE1_MAPS:
+                extra.setdefault(f"{r['method']} (paper_maps, 5 seeds)", []).append(
+                    {k: _num(r.get(k)) for k in ("tau_first", "tau_opt", "tau_term",
+                                                  "coverage")})
+    lines += ["## Table I layout: maps 102/112/122", ""]
+    lines += table(t1, METHODS, dict(sorted(extra.items())))
+    lines.append("")
+    lines += ["## Per scene", ""]
+    for s in scenes:
+        ps = {k: v for k, v in pairs.items() if k[0] == s}
+        lines += [f"### {s} ({len(ps)} seeds)", ""] + table(ps, METHODS) + [""]
+    (folder / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
