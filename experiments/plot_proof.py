@@ -66,36 +66,43 @@ def main(argv: list[str] | None = None) -> int:
 
     g = scene.grid
     x0, y0, x1, y1 = g.bounds
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    # Two moments: tau* (the optimum found) and the middle of the proof phase, a time
+    # common to both runs (half way from the later tau* to the earlier tau_inf).
+    t_mid = 0.5 * (max(float(r["tau_opt"]) for r in runs.values())
+                   + min(float(r["tau_term"]) for r in runs.values()))
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9.4), constrained_layout=True)
     lines = []
-    for ax, m in zip(axes, METHODS, strict=True):
+    for col, m in enumerate(METHODS):
         run = runs[m]
         t_opt = float(run["tau_opt"])
-        seen, threat = threat_at(run, scene, t_opt)
-        img = np.full(g.shape + (3,), 0.35)
-        img[seen] = 0.85
-        img[seen & ~g.traversable] = 0.55
-        img[threat] = (0.85, 0.15, 0.15)
-        ax.imshow(img, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
-        sp_ = np.asarray(run["scout_path"])
-        k = sp_[:, 0] <= t_opt
-        ax.plot(sp_[k, 1], sp_[k, 2], color="tab:blue", lw=1.0, label="scout until τ*")
-        fp = np.asarray(run["follower_path"])
-        ax.plot(fp[:, 0], fp[:, 1], color="gold", lw=1.5, label="optimal path")
-        share = threat.mean()
-        ax.set_title(f"{m}: at τ* = {t_opt:.0f} s, {100 * share:.0f} % of the map still "
-                     f"undercuts the optimum\nτ∞ = {run['tau_term']:.0f} s, coverage "
-                     f"{100 * run['coverage']:.0f} %", fontsize=9)
-        ax.set_xticks([])
-        ax.set_yticks([])
-        lines.append(f"{m}: tau*={t_opt:.1f} s tau_inf={run['tau_term']:.1f} s "
-                     f"coverage={run['coverage']:.3f} threat_at_tau*={share:.3f}")
-    axes[0].legend(loc="lower right", fontsize=7)
+        for row, (t, what) in enumerate([(t_opt, "τ*"), (t_mid, "mid-proof")]):
+            ax = axes[row, col]
+            seen, threat = threat_at(run, scene, t)
+            img = np.full(g.shape + (3,), 0.35)
+            img[seen] = 0.85
+            img[seen & ~g.traversable] = 0.55
+            img[threat] = (0.85, 0.15, 0.15)
+            ax.imshow(img, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
+            sp_ = np.asarray(run["scout_path"])
+            k = sp_[:, 0] <= t
+            ax.plot(sp_[k, 1], sp_[k, 2], color="tab:blue", lw=1.0, label="scout so far")
+            fp = np.asarray(run["follower_path"])
+            ax.plot(fp[:, 0], fp[:, 1], color="gold", lw=1.5, label="optimal path")
+            share = float(threat.mean())
+            ax.set_title(f"{m} at {what} (t = {t:.0f} s): {100 * share:.0f} % of the map "
+                         f"still undercuts the optimum\nτ* = {t_opt:.0f} s, τ∞ = "
+                         f"{run['tau_term']:.0f} s, coverage at τ∞ "
+                         f"{100 * run['coverage']:.0f} %", fontsize=9)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            lines.append(f"{m}: t={t:.1f} s ({what}) threat={share:.3f} tau*={t_opt:.1f} s "
+                         f"tau_inf={run['tau_term']:.1f} s coverage={run['coverage']:.3f}")
+    axes[0, 0].legend(loc="lower right", fontsize=7)
     fig.suptitle(f"{a.scene}, seed {a.seed}: grey = unexplored, light = explored, "
-                 "red = unexplored and still able to hide a path cheaper than the optimum",
-                 fontsize=9)
-    fig.savefig(out / "threat_at_tau_opt.png", dpi=110)
-    (out / "threat_at_tau_opt.txt").write_text(
+                 "red = unexplored and still able to hide a path cheaper than the optimum "
+                 "(the proof ends when no red is left)", fontsize=9)
+    fig.savefig(out / "threat.png", dpi=110)
+    (out / "threat.txt").write_text(
         f"# python experiments/plot_proof.py {' '.join(argv or sys.argv[1:])}\n"
         + "\n".join(lines) + "\n")
     print("\n".join(lines))

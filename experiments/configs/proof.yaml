@@ -1,7 +1,10 @@
 # Issue 10: proof-aware scouting against path-aware (our default) and the clairvoyant
 # oracle (a limit, not a method for users). The authors' cost-gradient maps and ten
-# procedural scenes; none of them was used to choose proof_aware's defaults (tuned on
-# mars:21, mars:22?obstacles=0.25, mars:23?gradient=8, seed 100). No per-run arrays.
+# procedural scenes; no procedural scene was used to choose proof_aware's defaults (there
+# was no time for the planned tuning on mars:21-23; the defaults were set by reasoning and
+# one map_112 seed-0 episode). No per-run arrays. Under the load of 2026-12-16 only part
+# of it ran: stage A (all scenes, seeds 0-1) was stopped after map_112; stage B ran
+# map_122 and mars:1-4 with seed 0 (see results/sweeps/proof/summary.md).
 scenes:
   - paper:map_102
   - paper:map_112
