@@ -2,7 +2,7 @@
 # Regenerate everything under results/ from the committed scripts and configs.
 # Needs ../shared/data beside the checkout. About an hour on 2 cores.
 #   bash experiments/reproduce.sh            # all
-#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|bench
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -60,6 +60,14 @@ if [[ $part == all || $part == studies ]]; then
   $PY experiments/paper_tables.py table1 $T1 --out results/table1_presets.md
   $PY experiments/paper_tables.py claims $T1 results/sweeps/box results/sweeps/obstacles \
     --out results/claims.md
+fi
+
+if [[ $part == all || $part == proof ]]; then
+  # Issue 10: proof_aware vs path_aware vs the oracle; no per-run arrays kept in git.
+  $SP sweep experiments/configs/proof.yaml --out results/sweeps/proof --jobs 2
+  $PY experiments/proof_report.py results/sweeps/proof --maps-dir $MAPS
+  $PY experiments/plot_proof.py --scene paper:map_102 --seed 0 --maps-dir $MAPS \
+    --out results/proof
 fi
 
 if [[ $part == all || $part == bench ]]; then

@@ -369,8 +369,6 @@ class Oracle(ProofAware):
 
     def _truth(self, ctx: GainContext) -> None:
         truth = ctx.partial.truth
-        if ctx.start is None:
-            raise PlanningError("oracle needs the follower's start in the gain context")
         si, sj = truth.cell_of(*ctx.start)
         gi, gj = truth.cell_of(*ctx.goal)
         d_s, parent = flood_from(truth.cost, si, sj, False, truth.resolution)
@@ -382,6 +380,8 @@ class Oracle(ProofAware):
         self._dearer = ~(truth.cost <= ctx.c_min)
 
     def weight(self, ctx: GainContext) -> np.ndarray:
+        if ctx.start is None:  # no problem to be clairvoyant about: path-aware
+            return PathAware.weight(self, ctx)
         if self._optimum is None:
             self._truth(ctx)
         assert self._path_mask is not None and self._dearer is not None
