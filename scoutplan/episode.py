@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ._text import did_you_mean
+from .compact import encode_path_snapshots, thin_history
 from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
@@ -110,6 +111,9 @@ class EpisodeResult:
         (t, x, y) of every camera frame.
     history : list of dict
         One entry per update: t, coverage, ub, lb, mode ("c_max" or "c_min").
+    path_snapshots : dict
+        ``{"optimistic": [(t, path), ...], "feasible": [...]}``: each path (N, 2) as it
+        was from time t on, recorded only when it changed (for animations).
     sim_time_s, wall_time_s : float
     timings : dict
         Wall seconds per part (follower planning, gains, tree growth, sensing).
@@ -143,6 +147,7 @@ class EpisodeResult:
     tau_opt_1pct: float | None = None
     tau_opt_5pct: float | None = None
     method_plugin: str = ""
+    path_snapshots: dict[str, list[tuple[float, np.ndarray]]] = field(default_factory=dict)
 
     @property
     def cost_ratio_to_exact(self) -> float | None:
@@ -178,13 +183,18 @@ class EpisodeResult:
             "wall_time_s": self.wall_time_s,
             "timings": dict(self.timings),
             "config": dict(self.config),
-            "history": list(self.history),
+            # Without arrays the history keeps what its step-function reading needs
+            # (UB, LB, mode exact; coverage within 0.5 %): sweep files stay small.
+            "history": list(self.history) if arrays else thin_history(self.history),
+            "arrays": bool(arrays),
         }
         if arrays:
             d["follower_path"] = np.asarray(self.follower_path).tolist()
             d["optimistic_path"] = np.asarray(self.optimistic_path).tolist()
             d["scout_path"] = np.asarray(self.scout_path).tolist()
             d["frames"] = np.asarray(self.frames).tolist()
+            d["path_snapshots"] = {kind: encode_path_snapshots(snaps)
+                                   for kind, snaps in self.path_snapshots.items()}
         return d
 
 
@@ -455,6 +465,11 @@ class _Episode:
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
+        # Paths as they change, for animations: kind -> [(t, path)]; the PlanResult last
+        # seen per kind, so that an unchanged path costs one identity check per frame.
+        self.path_snapshots: dict[str, list[tuple[float, np.ndarray]]] = {
+            "optimistic": [], "feasible": []}
+        self._seen_plans: dict[str, Any] = {"optimistic": None, "feasible": None}
         self.tau_first: float | None = None
         self.tau_opt: float | None = None
         self.tau_within: dict[str, float | None] = dict.fromkeys(_OPT_TOLERANCES)
@@ -495,6 +510,8 @@ class _Episode:
                 if self.tau_within[key] is None and ub <= self.optimal_cost * (1 + tol):
                     self.tau_within[key] = t
         opt = self.side.optimistic
+        self._snapshot("optimistic", opt, t)
+        self._snapshot("feasible", self.side.feasible, t)
         self.history.append({
             "t": t,
             "coverage": self.partial.coverage,
@@ -503,6 +520,18 @@ class _Episode:
             "optimistic_cost": opt.cost if opt.found else None,
             "mode": self.side.mode.value,
         })
+
+    def _snapshot(self, kind: str, plan: Any, t: float) -> None:
+        """Record ``plan``'s path from time t on if it differs from the last one recorded
+        (only reads the plan: the episode is the same with or without snapshots)."""
+        if plan is None or plan is self._seen_plans[kind]:
+            return
+        self._seen_plans[kind] = plan
+        path = np.asarray(plan.path if plan.found else np.empty((0, 2)), dtype=np.float64)
+        snaps = self.path_snapshots[kind]
+        if snaps and np.array_equal(snaps[-1][1], path):
+            return
+        snaps.append((t, path))
 
     def fly(self, target: np.ndarray, next_frame: float, limit: float) -> float:
         """Fly rest to rest to ``target``, taking a frame at every camera tick from
@@ -600,6 +629,7 @@ class _Episode:
             sim_time_s=self.t,
             wall_time_s=wall_time,
             timings=timings,
+            path_snapshots=self.path_snapshots,
             config={**self.config.to_dict(), "c_min": self.c_min, "c_max": self.c_max,
                     "opt_rtol": self.rtol, "budget": budget},
         )
