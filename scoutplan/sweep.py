@@ -14,7 +14,8 @@ A config (see ``docs/interface.md``)::
     seeds: [0, 1, 2]
     budget: 1200             # optional: scout seconds per episode
     scout_options: {}        # optional: flat scout options (v_max, a_max, preset, ...)
-    arrays: true             # optional: keep paths and frames in each run file
+    arrays: false            # optional: true keeps paths, frames, path snapshots and the
+                             # full history in each run file (default: false, small files)
     run_timeout_s: 600       # optional: wall seconds per run; an overrun is stopped
 
 Results: ``DIR/config.json`` (the resolved config) and one file per finished run,
@@ -104,7 +105,9 @@ class SweepConfig:
     scout_options : dict
         Flat scout options passed to :func:`scoutplan.episode.scout`.
     arrays : bool
-        Keep paths, frames and the scout trajectory in each run file.
+        Keep paths, frames, the scout trajectory, path snapshots and the full history in
+        each run file (default False: a run file then holds the scalars and a thinned
+        history, a few kB, see :mod:`scoutplan.compact`).
     run_timeout_s : float or None
         Wall seconds per run; a run that overruns is stopped and recorded as failed.
     """
@@ -116,7 +119,7 @@ class SweepConfig:
     maps_dir: str | None = None
     budget: float | None = None
     scout_options: dict[str, Any] = field(default_factory=dict)
-    arrays: bool = True
+    arrays: bool = False
     run_timeout_s: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -310,7 +313,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
             make_config(**layer_options([scout_options, opts]))
         except ScoutplanError as e:
             raise _fail(where, f"methods.{mid}: {one_line(e)}") from None
-    arrays = raw.get("arrays", True)
+    arrays = raw.get("arrays", False)
     if not isinstance(arrays, bool):
         raise _fail(where, f"'arrays' must be true or false, got {arrays!r}")
     run_timeout = raw.get("run_timeout_s")
