@@ -230,7 +230,7 @@ def _writer(suffix: str, fps: int) -> Any:
 
 
 def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLike[str], *,
-                    stride: int | None = None, max_frames: int = 100, dpi: int = 80,
+                    stride: int | None = None, max_frames: int = 60, dpi: int = 70,
                     fps: int = 10, hold: float = 2.0,
                     progress: Callable[[int, int], None] | None = None) -> AnimationInfo:
     """Write an episode as an animation: per frame the explored area, the scout and its
