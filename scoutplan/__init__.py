@@ -26,6 +26,7 @@ from .followers import (
 )
 from .mapio import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
 from .maps import GridMap, path_cells, path_cost
+from .results_io import load_runs
 from .scenes import Scene, list_scene_kinds, load_scene, make_scene
 from .scout.gains import list_methods, register_method
 
@@ -56,6 +57,7 @@ __all__ = [
     "list_scene_kinds",
     "load_authors_map",
     "load_map",
+    "load_runs",
     "load_scene",
     "make_config",
     "make_follower",

@@ -23,7 +23,8 @@ from matplotlib.figure import Figure
 from .compact import decode_path_snapshots
 from .errors import ScoutplanError
 
-__all__ = ["AnimationInfo", "animate_episode", "bounds_series", "explored_at", "plot_bounds"]
+__all__ = ["AnimationInfo", "animate_episode", "bounds_series", "check_request", "explored_at",
+           "plot_bounds"]
 
 FORMATS = (".gif", ".mp4")
 _TAUS = (("tau_first", "τ1", "#2a9d3a"), ("tau_opt", "τ*", "#1f5fbf"),
@@ -216,6 +217,21 @@ def plot_bounds(record: Mapping[str, Any], out_png: str | os.PathLike[str]) -> P
     return _save_atomic(target, lambda tmp: fig.savefig(tmp, dpi=110, bbox_inches="tight"))
 
 
+def check_request(record: Mapping[str, Any], out: str | os.PathLike[str]) -> None:
+    """Fail fast, before any drawing: a record without arrays, an output that is a
+    folder, an unknown extension, or .mp4 without ffmpeg (:class:`ScoutplanError`)."""
+    _need_arrays(record)
+    target = Path(out)
+    if target.is_dir():
+        raise ScoutplanError(f"--out {target} is a folder, not a file")
+    for parent in target.parents:  # the nearest existing folder above must be one
+        if parent.exists():
+            if not parent.is_dir():
+                raise ScoutplanError(f"cannot write {target}: {parent} is not a folder")
+            break
+    _writer(target.suffix.lower(), 10)
+
+
 def _writer(suffix: str, fps: int) -> Any:
     from matplotlib import animation
 
@@ -269,15 +285,15 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
     ScoutplanError
         A record without arrays, an unknown extension, or .mp4 without ffmpeg.
     """
-    _need_arrays(record)
+    check_request(record, out)
     target = Path(out)
-    writer = _writer(target.suffix.lower(), fps)
     for name, v in (("dpi", dpi), ("fps", fps), ("max_frames", max_frames)):
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ScoutplanError(f"{name} must be an integer >= 1, got {v!r}")
     if stride is not None and (isinstance(stride, bool) or not isinstance(stride, int)
                                or stride < 1):
         raise ScoutplanError(f"stride must be an integer >= 1, got {stride!r}")
+    writer = _writer(target.suffix.lower(), fps)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     grid = scene.grid

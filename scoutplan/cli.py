@@ -1,4 +1,5 @@
-"""The ``scoutplan`` command: ``run``, ``sweep``, ``plot``, ``list``.
+"""The ``scoutplan`` command: ``run``, ``sweep``, ``plot``, ``animate``, ``export``,
+``data``, ``list``.
 
 Exit codes: 0 success; 2 bad input (unknown scene, method or follower, a bad file or
 option: a :class:`~scoutplan.ScoutplanError` or a command-line usage error), one line on
@@ -100,7 +101,7 @@ def _build_parser() -> _Parser:
     p = _Parser(prog="scoutplan", description="Cooperative scout-follower planning: a scout "
                 "drone explores unknown terrain so a rover finds its minimum-cost path.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
-                           metavar="{run,sweep,plot,list}")
+                           metavar="{run,sweep,plot,animate,export,data,list}")
 
     r = sub.add_parser("run", help="one scouting episode -> JSON",
                        description="Run one scouting episode and write its result as JSON.")
@@ -111,7 +112,7 @@ def _build_parser() -> _Parser:
                    help="follower planner (default: %(default)s)")
     r.add_argument("--seed", type=_seed, default=0, help="seed (default: %(default)s)")
     r.add_argument("--maps-dir", help="folder of the authors' maps (paper: scenes; "
-                   "default: $SCOUTPLAN_MAPS)")
+                   "default: $SCOUTPLAN_MAPS, then the data cache)")
     r.add_argument("--out", required=True, metavar="FILE.json", help="result file")
     r.add_argument("--plot", metavar="FILE.png", help="also draw the episode")
     r.add_argument("--budget", type=_positive_float, metavar="SECONDS",
@@ -147,9 +148,52 @@ def _build_parser() -> _Parser:
                     "or beside the JSON)")
     pl.add_argument("--maps-dir", help="folder of the authors' maps (to redraw paper: scenes)")
 
-    ls = sub.add_parser("list", help="names of followers, methods or scene kinds")
+    an = sub.add_parser("animate", help="one run's JSON -> GIF or MP4 of the episode",
+                        description="Animate an episode from a result written with arrays: "
+                        "explored area, scout track, optimistic and feasible paths, UB and "
+                        "LB over time with the taus.")
+    an.add_argument("result", metavar="RESULT.json")
+    an.add_argument("--out", required=True, metavar="FILE.gif",
+                    help="output: .gif (Pillow) or .mp4 (needs ffmpeg)")
+    an.add_argument("--stride", type=_positive_int, metavar="N",
+                    help="camera frames (2 Hz) per animation frame (default: at most "
+                    "--max-frames frames)")
+    an.add_argument("--max-frames", type=_positive_int, default=60, metavar="N",
+                    help="frame cap when --stride is not given (default: %(default)s)")
+    an.add_argument("--dpi", type=_positive_int, default=70,
+                    help="resolution of the 8 x 3.6 in figure (default: %(default)s)")
+    an.add_argument("--fps", type=_positive_int, default=10,
+                    help="frames per second (default: %(default)s)")
+    an.add_argument("--maps-dir", help="folder of the authors' maps (to redraw paper: scenes)")
+    an.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+    ex = sub.add_parser("export", help="a result folder -> one table row per run",
+                        description="Write a result folder's runs as a table: one row per "
+                        "run, the scalar fields as columns (nested ones as a.b).")
+    ex.add_argument("source", metavar="DIR")
+    ex.add_argument("--out", required=True, metavar="FILE.csv",
+                    help="output: .csv, or .parquet (needs pyarrow)")
+
+    da = sub.add_parser("data", help="the authors' maps: download into the data cache",
+                        description="Data sets scoutplan can download (checked against the "
+                        "sha256 registry shipped with the package).")
+    dsub = da.add_subparsers(dest="data_command", required=True, parser_class=_Parser,
+                             metavar="{fetch}")
+    fe = dsub.add_parser("fetch", help="download the authors' maps and their YAMLs",
+                         description="Download the authors' maps (default: all ten) from "
+                         "$SCOUTPLAN_DATA_URL or the authors' repository, verify each "
+                         "against the shipped sha256 registry, and keep them in the data "
+                         "cache ($SCOUTPLAN_CACHE or the user cache), or in --dir.")
+    fe.add_argument("names", nargs="*", metavar="NAME",
+                    help="map names (map_112) or registry files (cfg/map_112.yaml)")
+    fe.add_argument("--dir", metavar="DIR", help="put the files here instead of the cache")
+    fe.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+
+    ls = sub.add_parser("list", help="followers and methods with their options, scene kinds")
     ls.add_argument("what", choices=["followers", "methods", "scenes"])
     ls.add_argument("--maps-dir", help="also list the paper: maps in this folder")
+    ls.add_argument("--names", action="store_true",
+                    help="names only, one a line (followers, methods)")
     return p
 
 
@@ -273,6 +317,7 @@ def _cmd_plot(a: argparse.Namespace) -> int:
         return EXIT_OK
     if not src.is_file():
         raise _UsageError(f"no such result folder or file {src}")
+    from .animation import plot_bounds
     from .results_io import load_result
     from .scenes import load_scene
 
@@ -281,35 +326,104 @@ def _cmd_plot(a: argparse.Namespace) -> int:
     scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir or record.get("maps_dir"))
     out = Path(a.out) / f"{src.stem}.png" if a.out else src.with_suffix(".png")
     print(_writing(out, lambda: plot_episode(record, scene, out)))
+    if record.get("history"):  # the bounds over time beside it
+        bounds = out.with_name(f"{out.stem}_bounds.png")
+        print(_writing(bounds, lambda: plot_bounds(record, bounds)))
+    return EXIT_OK
+
+
+def _cmd_animate(a: argparse.Namespace) -> int:
+    from .animation import animate_episode, check_request
+    from .results_io import load_result
+    from .scenes import load_scene
+
+    record = load_result(a.result)
+    check_request(record, a.out)  # before the scene is built or anything is drawn
+    scene = load_scene(str(record["scene"]), maps_dir=a.maps_dir or record.get("maps_dir"))
+    last = [time.perf_counter()]
+
+    def progress(k: int, n: int) -> None:
+        now = time.perf_counter()
+        if not a.quiet and (now - last[0] >= 2.0 or k == n):
+            last[0] = now
+            _err(f"  drawing frame {k}/{n}")
+
+    info = _writing(a.out, lambda: animate_episode(
+        record, scene, a.out, stride=a.stride, max_frames=a.max_frames, dpi=a.dpi, fps=a.fps,
+        progress=progress))
+    print(f"{info.frames} frames (stride {info.stride}), {info.bytes / 1e6:.2f} MB -> "
+          f"{info.path}")
+    return EXIT_OK
+
+
+def _cmd_export(a: argparse.Namespace) -> int:
+    from .export import export_runs
+
+    src = Path(a.source)
+    if not src.is_dir():
+        raise _UsageError(f"no such result folder {src}")
+    info = _writing(a.out, lambda: export_runs(src, a.out))
+    print(f"{info.rows} runs x {len(info.columns)} columns -> {info.path}")
+    return EXIT_OK
+
+
+def _cmd_data(a: argparse.Namespace) -> int:
+    from . import data
+
+    dest = Path(a.dir) if a.dir else data.maps_cache_dir()
+    files = data.files_of(a.names or None)  # an unknown name fails before any download
+    if not a.quiet:
+        _err(f"fetching {len(files)} file(s) from {data.data_url()} into {dest}")
+    got = data.fetch_maps(a.names or None, dest, progress=None if a.quiet else _err)
+    new = sum(f.action == "downloaded" for f in got)
+    print(f"{len(got)} file(s) verified in {dest} ({new} downloaded, {len(got) - new} already "
+          "there)")
     return EXIT_OK
 
 
 def _cmd_list(a: argparse.Namespace) -> int:
+    from . import describe
+
     if a.what == "followers":
-        from .followers import list_followers
+        if a.names:
+            from .followers import list_followers
 
-        names = list_followers()
+            names = list_followers()
+        else:
+            names = describe.format_plugins(describe.describe_followers())
+            names.append("(options: --follower-option KEY=VALUE, or under a follower id in a "
+                         "sweep config)")
     elif a.what == "methods":
-        from .scout.gains import list_methods
+        if a.names:
+            from .scout.gains import list_methods
 
-        # The oracle knows the true map: a limit to compare with, marked as such.
-        names = [f"{n}  (clairvoyant reference: knows the true map; not for real use)"
-                 if n == "oracle" else n for n in list_methods()]
+            names = list(list_methods())
+        else:
+            names = describe.format_plugins(describe.describe_methods())
+            # The oracle knows the true map: a limit to compare with, marked as such.
+            names = [f"oracle  (clairvoyant reference: knows the true map; not for real "
+                     f"use) {line[len('oracle  '):]}" if line.startswith("oracle  ") else line
+                     for line in names]
+            names.append("scout options, for every method (--scout-option KEY=VALUE, or a "
+                         "sweep's scout_options):")
+            names.extend(describe.format_options(describe.describe_scout_options()))
     else:
+        from . import data
         from .scenes import DEFAULT_SCENE, list_paper_maps, list_scene_kinds, scene_kind_help
 
         names = [scene_kind_help(k) for k in list_scene_kinds()]
         names.append(f"default  the built-in scene: {DEFAULT_SCENE}")
         maps_dir = a.maps_dir or os.environ.get("SCOUTPLAN_MAPS")
-        papers = list_paper_maps(maps_dir) if maps_dir else []
-        if papers:
-            names.extend(f"paper:{n}" for n in papers)
+        papers = set(list_paper_maps(maps_dir) if maps_dir else [])
+        papers |= set(list_paper_maps(data.maps_cache_dir()))
+        names.extend(f"paper:{n}" for n in sorted(papers))
     for n in names:
         print(n)
     return EXIT_OK
 
 
-_COMMANDS = {"run": _cmd_run, "sweep": _cmd_sweep, "plot": _cmd_plot, "list": _cmd_list}
+_COMMANDS = {"run": _cmd_run, "sweep": _cmd_sweep, "plot": _cmd_plot, "animate": _cmd_animate,
+             "export": _cmd_export, "data": _cmd_data, "list": _cmd_list}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -336,6 +450,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         # Only our typed input errors are the user's fault.
         _err(f"error: {e}")
         return EXIT_USAGE
+    except BrokenPipeError:  # `scoutplan list followers | head`: the reader left
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except KeyboardInterrupt:
         _err("interrupted")
         return 130

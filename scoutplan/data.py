@@ -261,8 +261,8 @@ def fetch_maps(names: Sequence[str] | None = None, dest: str | os.PathLike[str] 
             except (ValueError, OSError, requests.exceptions.RequestException) as e:
                 if target.is_file():  # a stale file with the wrong hash: not kept either
                     target.unlink()
+                # No progress line: the one error line at the end names the failure.
                 failed.append(f"{name} ({_short(e, url)})")
-                say(f"[{k}/{len(wanted)}] {name}: FAILED, {_short(e, url)}; not kept")
                 continue
             done.append(FetchedFile(name, target, "downloaded"))
             say(f"[{k}/{len(wanted)}] {name}: downloaded {target.stat().st_size / 1e3:.1f} kB, "

@@ -155,7 +155,7 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
             raise ScoutplanError("writing .parquet needs pyarrow (pip install pyarrow); "
                                  "write a .csv instead") from None
     if isinstance(source, (str, os.PathLike)):
-        from .sweep import load_runs
+        from .results_io import load_runs
 
         runs = load_runs(source)
     else:

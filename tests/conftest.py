@@ -17,7 +17,12 @@ on a loaded machine.
 
 from __future__ import annotations
 
+import functools
+import http.server
 import os
+import shutil
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -46,3 +51,51 @@ def shared_data() -> Path:
 def maps_dir(shared_data: Path) -> Path:
     """The authors' label maps (scouting-ipp-maps)."""
     return shared_data / "scouting-ipp-maps"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_data_cache(tmp_path_factory: pytest.TempPathFactory):
+    """Every test sees an empty data cache of its own and no download mirror or maps
+    folder from the environment, so no result depends on what this machine has cached."""
+    import os
+
+    saved = {k: os.environ.get(k) for k in ("SCOUTPLAN_CACHE", "SCOUTPLAN_DATA_URL",
+                                            "SCOUTPLAN_MAPS")}
+    os.environ["SCOUTPLAN_CACHE"] = str(tmp_path_factory.mktemp("scoutplan-cache"))
+    os.environ.pop("SCOUTPLAN_DATA_URL", None)
+    os.environ.pop("SCOUTPLAN_MAPS", None)
+    yield
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+class _QuietHandler(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, format: str, *args: object) -> None:  # noqa: A002
+        pass  # no request lines in the test output
+
+
+@pytest.fixture(scope="session")
+def served(tmp_path_factory: pytest.TempPathFactory, maps_dir: Path) -> Iterator[str]:
+    """``http://127.0.0.1:PORT/`` (a random free port) serving ``good/`` (a copy of the
+    shared maps) and ``tampered/`` (the same with one byte of map_112.png changed)."""
+    root = tmp_path_factory.mktemp("served")
+    shutil.copytree(maps_dir, root / "good")
+    shutil.copytree(maps_dir, root / "tampered")
+    png = root / "tampered" / "map_112.png"
+    png.chmod(0o644)
+    raw = bytearray(png.read_bytes())
+    raw[len(raw) // 2] ^= 0xFF
+    png.write_bytes(bytes(raw))
+    handler = functools.partial(_QuietHandler, directory=str(root))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}/"
+    finally:
+        server.shutdown()
+        server.server_close()
+        thread.join(timeout=10)

@@ -12,7 +12,7 @@ from PIL import Image
 import scoutplan as sp
 from scoutplan.animation import animate_episode, bounds_series, explored_at, plot_bounds
 from scoutplan.errors import ScoutplanError
-from scoutplan.sweep import to_jsonable
+from scoutplan.results_io import to_jsonable
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +87,7 @@ def test_bad_format_and_path(run, tmp_path: Path):
     with pytest.raises(ScoutplanError, match="unknown animation format '.avi'"):
         animate_episode(record, scene, tmp_path / "x.avi")
     (tmp_path / "file").write_text("x")
-    with pytest.raises(OSError):
+    with pytest.raises(ScoutplanError, match="is not a folder"):
         animate_episode(record, scene, tmp_path / "file" / "x.gif", stride=1000, dpi=20)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
 

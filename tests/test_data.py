@@ -4,12 +4,7 @@ with a tampered file)."""
 
 from __future__ import annotations
 
-import functools
 import hashlib
-import http.server
-import shutil
-import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -17,35 +12,6 @@ import pytest
 from scoutplan import data
 
 SHARED_MAPS = ("map_102", "map_112", "map_115", "map_116", "map_122")
-
-
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format: str, *args: object) -> None:  # noqa: A002
-        pass  # no request lines in the test output
-
-
-@pytest.fixture(scope="session")
-def served(tmp_path_factory: pytest.TempPathFactory, maps_dir: Path) -> Iterator[str]:
-    """``http://127.0.0.1:PORT/`` (a random free port) serving ``good/`` (a copy of the
-    shared maps) and ``tampered/`` (the same with one byte of map_112.png changed)."""
-    root = tmp_path_factory.mktemp("served")
-    shutil.copytree(maps_dir, root / "good")
-    shutil.copytree(maps_dir, root / "tampered")
-    png = root / "tampered" / "map_112.png"
-    png.chmod(0o644)
-    raw = bytearray(png.read_bytes())
-    raw[len(raw) // 2] ^= 0xFF
-    png.write_bytes(bytes(raw))
-    handler = functools.partial(_QuietHandler, directory=str(root))
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}/"
-    finally:
-        server.shutdown()
-        server.server_close()
-        thread.join(timeout=10)
 
 
 def _files(folder: Path) -> list[str]:

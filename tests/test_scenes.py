@@ -178,17 +178,52 @@ def test_paper_missing_map_lists_the_available_ones(maps_dir: Path):
         load_scene("paper:map_113", maps_dir=maps_dir)
     msg = str(e.value)
     assert str(maps_dir) in msg and "map_112" in msg and "available" in msg
+    assert "scoutplan data fetch map_113" in msg  # in the registry, not in the folder
     assert "\n" not in msg
+    with pytest.raises(SceneError, match="not one of the authors' maps; did you mean "
+                       "'map_112'"):
+        load_scene("paper:mapp_112", maps_dir=maps_dir)
 
 
 def test_paper_without_a_maps_folder(monkeypatch, tmp_path):
     monkeypatch.delenv("SCOUTPLAN_MAPS", raising=False)
-    with pytest.raises(SceneError, match="SCOUTPLAN_MAPS"):
+    monkeypatch.setenv("SCOUTPLAN_CACHE", str(tmp_path / "empty-cache"))
+    with pytest.raises(SceneError, match="SCOUTPLAN_MAPS") as e:
         load_scene("paper:map_112")
+    assert "the data cache" in str(e.value)
+    assert "run `scoutplan data fetch map_112`" in str(e.value)
     with pytest.raises(SceneError, match="does not exist"):
         load_scene("paper:map_112", maps_dir=tmp_path / "nowhere")
     with pytest.raises(SceneError, match="available: none"):
         load_scene("paper:map_112", maps_dir=tmp_path)
+
+
+def test_paper_search_order(maps_dir: Path, monkeypatch, tmp_path):
+    """--maps-dir, then $SCOUTPLAN_MAPS, then the (hash-checked) data cache."""
+    import shutil
+
+    from scoutplan import data
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("SCOUTPLAN_CACHE", str(cache))
+    monkeypatch.delenv("SCOUTPLAN_MAPS", raising=False)
+    folder = data.maps_cache_dir()
+    (folder / "cfg").mkdir(parents=True)
+    for f in ("map_112.png", "cfg/map_112.yaml"):
+        shutil.copy(maps_dir / f, folder / f)
+    assert load_scene("paper:map_112").meta["png"] == str(folder / "map_112.png")
+    monkeypatch.setenv("SCOUTPLAN_MAPS", str(maps_dir))
+    assert load_scene("paper:map_112").meta["png"] == str(maps_dir / "map_112.png")
+    other = tmp_path / "other"
+    (other / "cfg").mkdir(parents=True)  # holds no map_112: the search goes on
+    assert load_scene("paper:map_112", maps_dir=other).meta["png"] == \
+        str(maps_dir / "map_112.png")
+    monkeypatch.delenv("SCOUTPLAN_MAPS")
+    (folder / "cfg" / "map_112.yaml").chmod(0o644)
+    with open(folder / "cfg" / "map_112.yaml", "a", encoding="utf-8") as f:
+        f.write("# edited\n")
+    with pytest.raises(SceneError, match="fails its sha256 check; run `scoutplan data fetch"):
+        load_scene("paper:map_112")
 
 
 # -- file ---------------------------------------------------------------------------------

@@ -11,7 +11,7 @@ from ..mapio import load_authors_map
 from .endpoints import check_endpoints
 from .spec import Scene, _Option, _path, _positive, _text, scene_kind
 
-__all__ = ["MAPS_ENV", "list_paper_maps"]
+__all__ = ["MAPS_ENV", "find_paper_map", "list_paper_maps"]
 
 
 MAPS_ENV = "SCOUTPLAN_MAPS"
@@ -30,32 +30,65 @@ def list_paper_maps(maps_dir: str | os.PathLike[str] | None = None) -> list[str]
     return sorted(p.stem for p in root.glob("*.png") if (root / "cfg" / f"{p.stem}.yaml").is_file())
 
 
-@scene_kind("paper", "paper:NAME", "the authors' label map NAME (maps folder: --maps-dir or "
-       f"${MAPS_ENV})", "name",
+def find_paper_map(name: str, maps_dir: str | os.PathLike[str] | None = None,
+                   spec: str | None = None) -> Path:
+    """The folder that holds map ``name`` (``NAME.png`` and ``cfg/NAME.yaml``).
+
+    Looks in ``maps_dir`` (``--maps-dir``), then ``$SCOUTPLAN_MAPS``, then the data
+    cache (:func:`scoutplan.data.maps_cache_dir`, where ``scoutplan data fetch`` puts
+    the maps; there the files must also match the shipped sha256 registry).
+
+    Raises
+    ------
+    SceneError
+        One line: a given folder that does not exist, a cached file that fails its
+        hash, or a map found nowhere (naming the places looked in and, for a map of the
+        registry, the command that fetches it).
+    """
+    from .. import data
+
+    where = spec or f"paper:{name}"
+    looked: list[str] = []
+    seen: list[str] = []
+    for label, d in (("--maps-dir", maps_dir), (f"${MAPS_ENV}", os.environ.get(MAPS_ENV))):
+        if d is None or d == "":
+            continue
+        root = Path(os.path.expanduser(str(d)))
+        if not root.is_dir():
+            raise SceneError(f"{where}: maps folder {root} ({label}) does not exist")
+        if (root / f"{name}.png").is_file() and (root / "cfg" / f"{name}.yaml").is_file():
+            return root
+        looked.append(f"{root} ({label})")
+        seen.extend(list_paper_maps(root))
+    cache = data.maps_cache_dir()
+    needed = [f"{name}.png", f"cfg/{name}.yaml"]
+    if all((cache / n).is_file() for n in needed):
+        registry = data.registry()
+        bad = [n for n in needed if n in registry and not data.verified(cache, n)]
+        if bad:
+            raise SceneError(f"{where}: {cache / bad[0]} in the data cache fails its sha256 "
+                             f"check; run `scoutplan data fetch {name}` to download it again")
+        return cache
+    looked.append(f"{cache} (the data cache)")
+    seen.extend(list_paper_maps(cache))
+    known = sorted(set(seen) | set(data.map_names()))
+    available = f" (available: {', '.join(sorted(set(seen))) or 'none'})"
+    if name in data.map_names():
+        how = (f"; run `scoutplan data fetch {name}` to download it, or give its folder "
+               f"with --maps-dir or ${MAPS_ENV}")
+    else:
+        how = f"; it is not one of the authors' maps{did_you_mean(name, known)}"
+    raise SceneError(f"{where}: map {name} not found in {', '.join(looked)}{available}{how}")
+
+
+@scene_kind("paper", "paper:NAME", "the authors' label map NAME (looked for in --maps-dir, "
+       f"${MAPS_ENV}, then the data cache: `scoutplan data fetch`)", "name",
        {"name": _Option(_text, None, "map name, e.g. map_112"),
         "resolution": _Option(_positive, 0.5, "cell side in metres (paper: 0.5)"),
         "_maps_dir": _Option(_path, None, "folder of NAME.png and cfg/NAME.yaml")})
 def _paper(spec: str, name: str, resolution: float, _maps_dir: Path | None) -> Scene:
-    if _maps_dir is None:
-        env = os.environ.get(MAPS_ENV)
-        if not env:
-            raise SceneError(
-                f"{spec}: no maps folder given: pass --maps-dir DIR (maps_dir=...) or set "
-                f"{MAPS_ENV} to a folder holding {name}.png and cfg/{name}.yaml"
-            )
-        _maps_dir = Path(env)
-    root = Path(_maps_dir)
-    if not root.is_dir():
-        raise SceneError(f"{spec}: maps folder {root} does not exist")
+    root = find_paper_map(name, _maps_dir, spec)
     png, cfg = root / f"{name}.png", root / "cfg" / f"{name}.yaml"
-    if not png.is_file() or not cfg.is_file():
-        available = list_paper_maps(root)
-        missing = png if not png.is_file() else cfg
-        raise SceneError(
-            f"{spec}: {missing.name} not found in {missing.parent}"
-            f"{did_you_mean(name, available)} "
-            f"(available: {', '.join(available) or 'none'})"
-        )
     amap = load_authors_map(png, resolution=resolution)
     start = tuple(float(v) for v in amap.start)
     goal = tuple(float(v) for v in amap.goal)
