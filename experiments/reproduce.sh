@@ -12,10 +12,9 @@ part=${1:-all}
 
 if [[ $part == all || $part == episodes ]]; then
   mkdir -p results/episodes
-  for m in map_102 map_112 map_115 map_116 map_122; do
-    $SP run --scene paper:$m --maps-dir $MAPS --seed 0 -q \
-      --out results/episodes/$m.json --plot results/episodes/$m.png
-  done
+  # one episode per authors' map: JSON with arrays, picture, bounds figure, GIF
+  rm -f results/episodes/map_1*.json
+  $PY experiments/make_episode_gifs.py --maps-dir $MAPS --out results/episodes
   $SP run --scene default --seed 0 -q --out results/episodes/default.json \
     --plot results/episodes/default.png
 fi
