@@ -371,13 +371,11 @@ def _cmd_data(a: argparse.Namespace) -> int:
     from . import data
 
     dest = Path(a.dir) if a.dir else data.maps_cache_dir()
-    files = data.files_of(a.names or None)  # an unknown name fails before any download
-    if not a.quiet:
-        _err(f"fetching {len(files)} file(s) from {data.data_url()} into {dest}")
+    data.files_of(a.names or None)  # an unknown name fails before any download
     got = data.fetch_maps(a.names or None, dest, progress=None if a.quiet else _err)
     new = sum(f.action == "downloaded" for f in got)
-    print(f"{len(got)} file(s) verified in {dest} ({new} downloaded, {len(got) - new} already "
-          "there)")
+    print(f"{len(got)} file(s) verified in {dest} ({new} downloaded from {data.data_url()}, "
+          f"{len(got) - new} already there)")
     return EXIT_OK
 
 

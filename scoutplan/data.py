@@ -191,8 +191,9 @@ def _short(e: BaseException, url: str) -> str:
     if response is not None and getattr(response, "status_code", None):
         return f"HTTP {response.status_code} from {url}"
     if isinstance(e, ValueError) and "hash" in str(e).lower():
+        # pooch: "... expected <registry hash> but got <downloaded hash> ..."
         digests = re.findall(r"[0-9a-f]{64}", str(e))
-        got = f": got {digests[0][:12]}..., registry {digests[1][:12]}..." \
+        got = f": got {digests[1][:12]}..., registry {digests[0][:12]}..." \
             if len(digests) >= 2 else ""
         return f"sha256 mismatch{got}"
     text = " ".join(str(e).split()) or type(e).__name__
@@ -246,6 +247,8 @@ def fetch_maps(names: Sequence[str] | None = None, dest: str | os.PathLike[str] 
     logger = pooch.get_logger()
     level = logger.level
     logger.setLevel(logging.WARNING)  # pooch logs each download on stderr: not here
+    umask = os.umask(0)
+    os.umask(umask)
     done: list[FetchedFile] = []
     failed: list[str] = []
     try:
@@ -264,6 +267,8 @@ def fetch_maps(names: Sequence[str] | None = None, dest: str | os.PathLike[str] 
                 # No progress line: the one error line at the end names the failure.
                 failed.append(f"{name} ({_short(e, url)})")
                 continue
+            # pooch's temporary file was private (0600): give the file the usual mode.
+            target.chmod(0o666 & ~umask)
             done.append(FetchedFile(name, target, "downloaded"))
             say(f"[{k}/{len(wanted)}] {name}: downloaded {target.stat().st_size / 1e3:.1f} kB, "
                 "sha256 ok")

@@ -42,6 +42,7 @@ def test_fetch_then_paper_scene_without_maps_dir(capsys, served, monkeypatch, tm
     assert any("map_112.png: downloaded" in line for line in err)  # progress, on stderr
     assert _files(data.maps_cache_dir()) == ["cfg/map_112.yaml", "cfg/map_112_bounds.yaml",
                                              "map_112.png"]
+    assert ((data.maps_cache_dir() / "map_112.png").stat().st_mode & 0o044) == 0o044
     code, out, err = run_cli(capsys, "run", "--scene", "paper:map_112", "--budget", "3",
                              "--quiet", "--out", str(tmp_path / "r.json"))
     assert code == 0, err
@@ -63,10 +64,15 @@ def test_fetch_to_a_folder(capsys, served, monkeypatch, tmp_path):
 def test_tampered_file_exits_2_and_leaves_nothing(capsys, served, monkeypatch, tmp_path):
     monkeypatch.setenv("SCOUTPLAN_DATA_URL", served + "tampered/")
     monkeypatch.setenv("SCOUTPLAN_CACHE", str(tmp_path / "cache"))
-    code, out, err = run_cli(capsys, "data", "fetch", "map_112.png", "-q")
+    code, out, err = run_cli(capsys, "data", "fetch", "map_112.png")
     assert code == 2 and out == ""
-    assert len(err) == 1 and "map_112.png (sha256 mismatch" in err[0]
+    registry = data.registry()["map_112.png"]
+    assert len(err) == 1 and "map_112.png (sha256 mismatch: got " in err[0]
+    assert f"registry {registry[:12]}" in err[0]
     assert list(tmp_path.iterdir()) == []
+    code, out, err = run_cli(capsys, "data", "fetch", "map_112")  # the YAMLs are fine
+    assert code == 2 and err[-1].startswith("error: 1 of 3 file(s) not fetched")
+    assert _files(data.maps_cache_dir()) == ["cfg/map_112.yaml", "cfg/map_112_bounds.yaml"]
 
 
 def test_fetch_bad_name(capsys, tmp_path, monkeypatch):
