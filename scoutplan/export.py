@@ -167,6 +167,9 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     os.close(fd)
     try:
         write(tmp, columns, rows)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's file is private; a table need not be
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
