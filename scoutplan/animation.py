@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +21,7 @@ from matplotlib.figure import Figure
 
 from .compact import decode_path_snapshots
 from .errors import ScoutplanError
+from .results_io import atomic_output
 
 __all__ = ["AnimationInfo", "animate_episode", "bounds_series", "check_request", "explored_at",
            "plot_bounds"]
@@ -169,19 +169,8 @@ def _end_time(record: Mapping[str, Any], s: dict[str, np.ndarray]) -> float:
 
 def _save_atomic(target: Path, write: Callable[[str], None]) -> Path:
     """``write(tmp)`` into a temporary file beside ``target``, then rename it over."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.",
-                               suffix=target.suffix)
-    os.close(fd)
-    try:
+    with atomic_output(target) as tmp:
         write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's file is private; a figure need not be
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return target
 
 

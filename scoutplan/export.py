@@ -21,13 +21,13 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from .errors import ScoutplanError
+from .results_io import atomic_output
 
 __all__ = ["CONTRACT_COLUMNS", "ExportInfo", "export_runs", "flatten_record", "runs_table"]
 
@@ -162,16 +162,6 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
         runs = list(source)
     columns, rows = runs_table(runs)
     write = _write_csv if suffix == ".csv" else _write_parquet
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=suffix)
-    os.close(fd)
-    try:
+    with atomic_output(target) as tmp:
         write(tmp, columns, rows)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's file is private; a table need not be
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return ExportInfo(target, len(rows), columns)

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -18,6 +17,8 @@ from typing import Any
 import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
+
+from .results_io import atomic_output
 
 # Figures are made with matplotlib.figure.Figure, not pyplot: they render with Agg
 # straight to files, leave the user's backend and pyplot state alone, and are safe to
@@ -48,18 +49,11 @@ def _num(v: Any) -> float | None:
 
 
 def _save(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
-    """Save ``fig`` atomically (temp file in the same folder, then rename) and close it."""
+    """Save ``fig`` atomically (see :func:`~scoutplan.results_io.atomic_output`)."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.",
-                               suffix=target.suffix or ".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_output(target) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight",
+                    format=target.suffix[1:].lower() or "png")
     return target
 
 
@@ -462,9 +456,7 @@ def plot_results(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
                   f"{r.get('error', '')}" for r in failed]
         parts.append("")
     md = out / "summary.md"
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".summary.", suffix=".md")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
+    with atomic_output(md) as tmp, open(tmp, "w", encoding="utf-8") as f:
         f.write("\n".join(parts))
-    os.replace(tmp, md)
     written.append(md)
     return written

@@ -7,11 +7,12 @@ CLI, the sweep and the plotting.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,7 @@ from .errors import ResultFileError
 
 __all__ = [
     "FAILED",
+    "atomic_output",
     "failed_runs",
     "finished_runs",
     "is_failed",
@@ -61,31 +63,42 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
-def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
-    """Write ``obj`` as JSON to ``path`` so that no partial file ever exists there.
+@contextlib.contextmanager
+def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
+    """A temporary file beside ``path`` that becomes ``path`` when the block succeeds.
 
-    The text goes to a temporary file in the same folder (created if missing), is
-    flushed to disk, then renamed over ``path`` (``os.replace`` is atomic on POSIX and
-    Windows). On any error the temporary file is removed.
+    Every file scoutplan writes (result JSON, figures, tables, animations) goes through
+    here, so that no partial file ever exists at ``path``. The temporary file keeps the
+    target's suffix (writers such as matplotlib choose the format by it), gets the mode a
+    plain ``open`` would give (``mkstemp``'s own is private), and is renamed over ``path``
+    (``os.replace`` is atomic on POSIX and Windows); on any error it is removed.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
+                               suffix=target.suffix or ".tmp")
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.write("\n")
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        Path(tmp).unlink(missing_ok=True)
         raise
-    return target
+
+
+def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
+    """Write ``obj`` as JSON to ``path`` so that no partial file ever exists there
+    (see :func:`atomic_output`); the text is flushed to disk before the rename."""
+    text = json.dumps(to_jsonable(obj), indent=1, allow_nan=False)
+    with atomic_output(path) as tmp, open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+        f.write("\n")
+        f.flush()
+        os.fsync(f.fileno())
+    return Path(path)
 
 
 def read_run_file(path: str | os.PathLike[str]) -> dict[str, Any] | None:

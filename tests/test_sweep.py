@@ -116,6 +116,16 @@ def test_write_json_atomic(tmp_path):
     assert [q.name for q in p.parent.iterdir()] == ["x.json"]  # and no temp file is left
 
 
+def test_written_files_get_the_mode_open_would_give(tmp_path):
+    """mkstemp's temporary file is private (0600); the result must not be."""
+    old = os.umask(0o022)
+    try:
+        p = write_json_atomic(tmp_path / "r.json", {"a": 1})
+    finally:
+        os.umask(old)
+    assert p.stat().st_mode & 0o777 == 0o644
+
+
 # -- running and resuming -----------------------------------------------------------------
 def test_sweep_runs_every_combination_and_resumes(tmp_path):
     cfg = validate_config(CONFIG)
