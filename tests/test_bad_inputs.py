@@ -104,7 +104,7 @@ CASES = [
      r"huge\.npz.*start.*outside"),
     ("paper-unknown", ["run", "--out", "{tmp}/o.json", "--scene", "paper:map_1122",
                        "--maps-dir", "{maps}"],
-     r"map_1122\.png not found.*did you mean 'map_1\d2'"),
+     r"map_1122 not found.*did you mean 'map_1\d2'"),
     ("paper-no-folder", ["run", "--out", "{tmp}/o.json", "--scene", "paper:map_112",
                          "--maps-dir", "{tmp}/nomaps"],
      r"paper:map_112: .*nomaps"),
