@@ -169,7 +169,7 @@ def _end_time(record: Mapping[str, Any], s: dict[str, np.ndarray]) -> float:
 
 def _save_atomic(target: Path, write: Callable[[str], None]) -> Path:
     """``write(tmp)`` into a temporary file beside ``target``, then rename it over."""
-    with atomic_output(target) as tmp:
+    with atomic_output(target, keep_suffix=True) as tmp:
         write(tmp)
     return target
 

@@ -162,6 +162,6 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
         runs = list(source)
     columns, rows = runs_table(runs)
     write = _write_csv if suffix == ".csv" else _write_parquet
-    with atomic_output(target) as tmp:
+    with atomic_output(target, keep_suffix=True) as tmp:
         write(tmp, columns, rows)
     return ExportInfo(target, len(rows), columns)

@@ -51,7 +51,7 @@ def _num(v: Any) -> float | None:
 def _save(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
     """Save ``fig`` atomically (see :func:`~scoutplan.results_io.atomic_output`)."""
     target = Path(path)
-    with atomic_output(target) as tmp:
+    with atomic_output(target, keep_suffix=True) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight",
                     format=target.suffix[1:].lower() or "png")
     return target

@@ -64,19 +64,22 @@ def to_jsonable(obj: Any) -> Any:
 
 
 @contextlib.contextmanager
-def atomic_output(path: str | os.PathLike[str]) -> Iterator[str]:
+def atomic_output(path: str | os.PathLike[str], *, keep_suffix: bool = False
+                  ) -> Iterator[str]:
     """A temporary file beside ``path`` that becomes ``path`` when the block succeeds.
 
     Every file scoutplan writes (result JSON, figures, tables, animations) goes through
-    here, so that no partial file ever exists at ``path``. The temporary file keeps the
-    target's suffix (writers such as matplotlib choose the format by it), gets the mode a
-    plain ``open`` would give (``mkstemp``'s own is private), and is renamed over ``path``
-    (``os.replace`` is atomic on POSIX and Windows); on any error it is removed.
+    here, so that no partial file ever exists at ``path``. The temporary file ends in
+    ``.tmp``, so that a killed writer's leftover never matches ``runs/*.json``; with
+    ``keep_suffix`` it ends in the target's suffix instead (for writers that choose the
+    format by it). It gets the mode a plain ``open`` would give (``mkstemp``'s own is
+    private) and is renamed over ``path`` (``os.replace`` is atomic on POSIX and
+    Windows); on any error it is removed.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
-                               suffix=target.suffix or ".tmp")
+    suffix = (target.suffix or ".tmp") if keep_suffix else ".tmp"
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
     os.close(fd)
     try:
         yield tmp

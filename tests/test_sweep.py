@@ -116,6 +116,16 @@ def test_write_json_atomic(tmp_path):
     assert [q.name for q in p.parent.iterdir()] == ["x.json"]  # and no temp file is left
 
 
+def test_a_half_written_result_never_matches_runs_glob(tmp_path):
+    """A writer killed before the rename leaves a temporary file: it must not look like a
+    finished run (``runs/*.json``)."""
+    from scoutplan.results_io import atomic_output
+
+    with atomic_output(tmp_path / "r.json") as tmp:
+        assert not Path(tmp).match("*.json")
+    assert [q.name for q in tmp_path.iterdir()] == ["r.json"]
+
+
 def test_written_files_get_the_mode_open_would_give(tmp_path):
     """mkstemp's temporary file is private (0600); the result must not be."""
     old = os.umask(0o022)
