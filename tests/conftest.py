@@ -99,3 +99,21 @@ def served(tmp_path_factory: pytest.TempPathFactory, maps_dir: Path) -> Iterator
         server.shutdown()
         server.server_close()
         thread.join(timeout=10)
+
+
+@pytest.fixture()
+def worker_sandbox(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """For the supervised-worker tests: the misbehaving plugins (tests/plugins) importable
+    here and in child processes, temporary files in a fresh folder of this test (so that
+    anything a killed worker leaves behind is seen), and a short TERM-to-KILL grace."""
+    import tempfile
+
+    from scoutplan import workers
+
+    d = tmp_path / "tmp"
+    d.mkdir()
+    monkeypatch.setenv("TMPDIR", str(d))
+    monkeypatch.setattr(tempfile, "tempdir", str(d))
+    monkeypatch.syspath_prepend(str(REPO / "tests" / "plugins"))
+    monkeypatch.setattr(workers, "GRACE_S", 1.0)
+    return d

@@ -7,36 +7,20 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
-import tempfile
 from importlib.metadata import version
 from pathlib import Path
 
 import pytest
 import yaml
 
-from scoutplan import workers
 from scoutplan.cli import main
 from scoutplan.errors import ScoutplanError
 from scoutplan.sweep import load_runs, run_key, run_sweep, validate_config
 
-PLUGINS = Path(__file__).resolve().parent / "plugins"
 TINY = "mars:2?size=64x48&resolution=2"
 TIMEOUT = 8.0  # a tiny run takes well under a second; the hanging one never ends
 MEASURED = ("status", "tau_first", "tau_opt", "tau_term", "coverage", "follower_cost",
             "optimal_cost")
-
-
-@pytest.fixture()
-def sandbox(tmp_path, monkeypatch):
-    """The misbehaving plugins importable here and in children; temp files in a folder
-    of this test, so that anything a killed worker leaves behind is seen."""
-    d = tmp_path / "tmp"
-    d.mkdir()
-    monkeypatch.setenv("TMPDIR", str(d))
-    monkeypatch.setattr(tempfile, "tempdir", str(d))
-    monkeypatch.syspath_prepend(str(PLUGINS))
-    monkeypatch.setattr(workers, "GRACE_S", 1.0)
-    return d
 
 
 def misbehaving_config(mark: Path, **extra) -> dict:
@@ -53,7 +37,7 @@ def record(out: Path, follower_id: str) -> dict:
                       .read_text())
 
 
-def check_failed_runs(out: Path, mark: Path, sandbox: Path) -> None:
+def check_failed_runs(out: Path, mark: Path, worker_sandbox: Path) -> None:
     hang, crash = record(out, "hang"), record(out, "crash")
     assert hang["status"] == crash["status"] == "FAILED"
     assert hang["failure"] == "timeout"
@@ -70,11 +54,11 @@ def check_failed_runs(out: Path, mark: Path, sandbox: Path) -> None:
     # The hang made a temporary file before it hung: it went with its worker.
     assert mark.is_file() and not Path(mark.read_text()).exists()
     # (A local Dask cluster keeps its own scratch folder there.)
-    assert [p for p in sandbox.iterdir() if p.name != "dask-scratch-space"] == []
+    assert [p for p in worker_sandbox.iterdir() if p.name != "dask-scratch-space"] == []
     assert not [p for p in (out / "runs").iterdir() if p.suffix != ".json"]
 
 
-def test_a_hanging_and_a_crashing_follower_cost_only_their_runs(sandbox, tmp_path):
+def test_a_hanging_and_a_crashing_follower_cost_only_their_runs(worker_sandbox, tmp_path):
     mark = tmp_path / "mark"
     out = tmp_path / "out"
     cfg = validate_config(misbehaving_config(mark))
@@ -82,7 +66,7 @@ def test_a_hanging_and_a_crashing_follower_cost_only_their_runs(sandbox, tmp_pat
     keys = {f: run_key(TINY, "path_aware", f, 0) for f in ("astar", "astar_cc", "hang", "crash")}
     assert (s.total, s.done) == (4, 2)
     assert sorted(s.failed) == sorted([keys["hang"], keys["crash"]])
-    check_failed_runs(out, mark, sandbox)
+    check_failed_runs(out, mark, worker_sandbox)
     # The others are complete, and the same as when run in this process without a bound.
     ref = run_sweep(validate_config({**misbehaving_config(mark), "run_timeout_s": None,
                                      "followers": {"astar": "grid_astar"}}),
@@ -107,19 +91,19 @@ def test_a_hanging_and_a_crashing_follower_cost_only_their_runs(sandbox, tmp_pat
     again = run_sweep(only_crash, out, jobs=1)
     assert (again.skipped, again.done, again.failed) == (0, 0, [keys["crash"]])
     assert record(out, "crash")["attempts"] == 2
-    assert list(sandbox.iterdir()) == []
+    assert list(worker_sandbox.iterdir()) == []
 
 
-def test_the_bound_holds_on_a_dask_cluster(sandbox, tmp_path):
+def test_the_bound_holds_on_a_dask_cluster(worker_sandbox, tmp_path):
     pytest.importorskip("dask.distributed")
     mark = tmp_path / "mark"
     out = tmp_path / "out"
     s = run_sweep(validate_config(misbehaving_config(mark)), out, jobs=1, scheduler="local")
     assert s.done == 2 and len(s.failed) == 2
-    check_failed_runs(out, mark, sandbox)
+    check_failed_runs(out, mark, worker_sandbox)
 
 
-def test_run_timeout_from_the_command_line(sandbox, tmp_path, capsys):
+def test_run_timeout_from_the_command_line(worker_sandbox, tmp_path, capsys):
     mark = tmp_path / "mark"
     cfg = misbehaving_config(mark, run_timeout_s=None)
     cfg["followers"] = {"astar": "grid_astar", "hang": cfg["followers"]["hang"]}

@@ -4,7 +4,6 @@ others complete, and no child or temporary file is left behind."""
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -12,23 +11,10 @@ import pytest
 from scoutplan import workers
 from scoutplan.workers import BoundedPool, WorkerStartError, run_bounded
 
-PLUGINS = Path(__file__).resolve().parent / "plugins"
 ACT = "misbehaving_tasks:act"
 
 
-@pytest.fixture()
-def private_tmp(tmp_path, monkeypatch):
-    """Temporary files of this test (and of its children) go to a fresh folder."""
-    d = tmp_path / "tmp"
-    d.mkdir()
-    monkeypatch.setenv("TMPDIR", str(d))
-    monkeypatch.setattr(tempfile, "tempdir", str(d))
-    monkeypatch.syspath_prepend(str(PLUGINS))
-    monkeypatch.setattr(workers, "GRACE_S", 1.0)
-    return d
-
-
-def test_hangs_and_crashes_are_stopped_and_the_rest_completes(private_tmp, tmp_path):
+def test_hangs_and_crashes_are_stopped_and_the_rest_completes(worker_sandbox, tmp_path):
     marks = [tmp_path / "m0", tmp_path / "m1"]
     tasks = [("double", 1), ("hang", (str(marks[0]), True)), ("double", 2),
              ("crash", 0), ("hang", (str(marks[1]), False)), ("exit", 0), ("fail", 7),
@@ -55,25 +41,25 @@ def test_hangs_and_crashes_are_stopped_and_the_rest_completes(private_tmp, tmp_p
     assert "pickle" in got["unpicklable", 0].error.lower()
     for m in marks:  # each hang made a temporary file; it went with its worker
         assert m.is_file() and not Path(m.read_text()).exists()
-    assert list(private_tmp.iterdir()) == []
+    assert list(worker_sandbox.iterdir()) == []
 
 
-def test_workers_are_reused_until_one_is_stopped(private_tmp):
+def test_workers_are_reused_until_one_is_stopped(worker_sandbox):
     pids = [o.value for o in BoundedPool(ACT, workers=1, timeout=5)
             .map_unordered([("pid", k) for k in range(4)])]
     assert len(set(pids)) == 1 and pids[0] != os.getpid()
 
 
-def test_a_worker_that_cannot_start_stops_the_pool(private_tmp):
+def test_a_worker_that_cannot_start_stops_the_pool(worker_sandbox):
     pool = BoundedPool(ACT, workers=1, timeout=5, init="misbehaving_tasks:broken_init")
     with pytest.raises(WorkerStartError, match="cannot import its kernels"):
         list(pool.map_unordered([("double", 1)]))
     with pytest.raises(WorkerStartError, match="No module named 'no_such_module'"):
         list(BoundedPool("no_such_module:f", workers=1, timeout=5).map_unordered([1]))
-    assert list(private_tmp.iterdir()) == []
+    assert list(worker_sandbox.iterdir()) == []
 
 
-def test_run_bounded_keeps_one_warm_worker_per_thread(private_tmp, tmp_path):
+def test_run_bounded_keeps_one_warm_worker_per_thread(worker_sandbox, tmp_path):
     a = run_bounded(ACT, ("pid", 0), timeout=10)
     b = run_bounded(ACT, ("pid", 1), timeout=10)
     assert a.ok and a.value == b.value
@@ -83,7 +69,7 @@ def test_run_bounded_keeps_one_warm_worker_per_thread(private_tmp, tmp_path):
     c = run_bounded(ACT, ("pid", 2), timeout=10)
     assert c.ok and c.value != a.value  # a fresh worker after the stop
     workers._close_all()
-    assert list(private_tmp.iterdir()) == []
+    assert list(worker_sandbox.iterdir()) == []
 
 
 def test_bad_pool_arguments():
