@@ -313,11 +313,17 @@ def sufficient_set(partial: PartialMap, bound: ProofBound, start: tuple[float, f
     round computes the bound ``b`` on the map "true on E, c_min elsewhere" and adds to
     ``E`` the cells dearer than c_min (or blocked) whose bound lies in the lowest
     ``step`` of the gap between that map's lower bound and the optimum (revealing them
-    raises the bounds behind them, so later rounds need fewer cells). The last round adds
-    every dearer cell whose bound still undercuts the optimum. That suffices: a path
-    cheaper than the optimum left afterwards would need an unseen cell dearer than c_min
-    (else it would be a real path), whose bound on the new map, hence on the old lower
-    one, undercuts the optimum, so it was added. Cells at c_min need not be seen.
+    raises the bounds behind them, so later rounds need fewer cells). Then every dearer
+    cell whose bound still undercuts the optimum is added, until none is left.
+
+    That is not yet enough: a path cheaper than the optimum may be left whose unseen
+    cells are all at c_min, if it takes a diagonal step past an unseen blocked corner
+    cell (illegal in truth, legal on the optimistic map, and the corner cell's own bound
+    can lie above the optimum). So the last loop also adds the unseen blocked corner
+    cells of the optimistic path while it undercuts the optimum. When it stops, no
+    optimistic path undercuts the optimum: one that did would be a real path (all its
+    unseen cells at c_min, no blocked corner cut), cheaper than the optimum. Cells at
+    c_min need not be seen.
     """
     truth = partial.truth
     r = truth.resolution
@@ -327,21 +333,46 @@ def sufficient_set(partial: PartialMap, bound: ProofBound, start: tuple[float, f
     known = partial.explored | chosen
     dearer = ~(truth.cost <= c_min)  # blocked cells (inf) included
     target = bound.optimum * (1.0 - _TIE_RTOL)  # inf: until no optimistic path is left
-    for k in range(rounds + 1):
+    for _ in range(rounds):
         cost = np.where(known, truth.cost, c_min)
         b = cost_to_go(cost, si, sj, False, r) + cost_to_go(cost, gi, gj, False, r)
         open_ = ~known & dearer & (b < target)
         if not open_.any():
             break
-        if k < rounds and math.isfinite(target):
-            lb = float(b[open_].min())
+        lb = float(b[open_].min())
+        if math.isfinite(target):
             open_ &= b <= lb + step * (target - lb)
-        elif k < rounds:  # infeasible: the cheapest part of what still joins them
-            lb = float(b[open_].min())
+        else:  # infeasible: the cheapest part of what still joins them
             open_ &= b <= lb * (1.0 + step)
         known |= open_
         chosen |= open_
-    return chosen
+    while True:  # each pass adds a cell, so this ends
+        cost = np.where(known, truth.cost, c_min)
+        b = cost_to_go(cost, si, sj, False, r) + cost_to_go(cost, gi, gj, False, r)
+        open_ = ~known & dearer & (b < target)
+        if not open_.any():
+            open_ = _cut_corners(cost, truth.cost, known, si, sj, gi, gj, r, target)
+            if not open_.any():
+                return chosen
+        known |= open_
+        chosen |= open_
+
+
+def _cut_corners(cost: np.ndarray, true_cost: np.ndarray, known: np.ndarray, si: int,
+                 sj: int, gi: int, gj: int, r: float, target: float) -> np.ndarray:
+    """The unseen, truly blocked corner cells of the diagonal steps of the optimistic
+    path (on ``cost``) if that path undercuts ``target``; else none."""
+    out = np.zeros(cost.shape, dtype=bool)
+    d_s, parent = flood_from(cost, si, sj, False, r)
+    if not d_s[gi, gj] < target:
+        return out
+    path = walk_parents(parent, si, sj, gi, gj)
+    for (a, b), (c, d) in zip(path[:-1], path[1:], strict=True):
+        if a != c and b != d:
+            for i, j in ((a, d), (c, b)):
+                if not known[i, j] and math.isinf(true_cost[i, j]):
+                    out[i, j] = True
+    return out
 
 
 class Oracle(ProofAware):
@@ -353,7 +384,8 @@ class Oracle(ProofAware):
     start; the optimal path's unexplored cells weigh 1 (they must be seen); and only
     threat cells dearer than c_min count (seeing a cell at c_min raises no bound). So
     at every step its target set is the optimal path plus the dearer cells that still
-    undercut the optimum (see :func:`sufficient_set`: exploring them proves it), and the
+    undercut the optimum (nearly :func:`sufficient_set`, which also adds the blocked
+    corner cells an optimistic path cuts: exploring that proves the optimum), and the
     scout's direct route flies a greedy tour (best set cells per flight second) over
     them. :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout,
     this one included, can do.

@@ -135,6 +135,33 @@ def test_sufficient_set_proves_the_optimum(case):
         assert lb == pytest.approx(bound.optimum, rel=1e-9)
 
 
+# Found by hypothesis (seed 93): the c_min optimistic path left by the bound rule alone
+# steps diagonally past an unseen blocked corner cell whose own bound lies above the
+# optimum, so a set without that corner cell proves nothing ('#' blocked, 'x' explored).
+_CUT_CORNER_COST = ["12144121444", "#224242#14#", "2##4#4#4212", "414421221##",
+                    "44411441#24", "24#2212442#", "###122444#1", "##4#14141#2",
+                    "#4#4212#114", "1411422224#", "1#4#14#4#41"]
+_CUT_CORNER_SEEN = [".x.x...x...", "..x........", "x.x..xx....", "x.....x.xx.",
+                    "x......x..x", "x.x........", "x.......x..", "..x.....xx.",
+                    "x.xxx..x...", ".x....x....", "x.....xxxx."]
+
+
+def test_sufficient_set_sees_the_corners_the_optimistic_path_cuts():
+    rows = np.array([list(row) for row in _CUT_CORNER_COST])
+    free = rows != "#"
+    grid = sp.GridMap(np.where(free, rows, "1").astype(float), free, resolution=0.5)
+    explored = np.array([list(row) for row in _CUT_CORNER_SEEN]) == "x"
+    h, w = grid.shape
+    p = partial_of(grid, explored)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
+    bound = proof_lower_bound(p, start, goal, 1.0)
+    optimum = ref_dist(np.where(free, grid.cost, np.inf), 0.5, (0, 0))[h - 1, w - 1]
+    assert bound.optimum == pytest.approx(optimum, rel=1e-12)
+    known = sufficient_set(p, bound, start, goal, 1.0) | explored
+    opt = np.where(known, np.where(free, grid.cost, np.inf), 1.0)
+    assert ref_dist(opt, 0.5, (0, 0))[h - 1, w - 1] == pytest.approx(optimum, rel=1e-9)
+
+
 def test_threat_set_is_unexplored_and_below_the_upper_bound():
     b = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, np.inf]])
     explored = np.array([[True, False, False], [False, False, False]])
