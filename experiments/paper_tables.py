@@ -12,6 +12,10 @@ by method plugin and preset (``path_aware`` with ``preset=paper`` is "path_aware
   our defaults side by side.
 - ``density DIR --out PNG``: tau1 / tau* / tau_inf against the obstacle fraction.
 - ``gradients DIR --out PNG``: Q_F(t)/Q_F* over scout time, one curve per cost gradient.
+- ``scenes DIR...``: tau1 / tau* / tau_inf / coverage, mean ± std per scene and method
+  (the tau tables of the gradient, density and follower studies).
+- ``heldout DIR``: issue 9's bars on the held-out layouts: path-aware (ours) against the
+  fastest baseline (by mean tau_inf), tau* and tau_inf below it, mean coverage.
 
 Records written before the authors' measures existed lack ``tau_opt_1pct`` /
 ``tau_opt_5pct``: they are read off the run's history (the same rule the episode uses).
@@ -34,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from scoutplan.results_io import atomic_output
 from scoutplan.sweep import load_runs
 
 Run = dict[str, Any]
@@ -292,8 +297,8 @@ def cmd_density(runs: Sequence[Run], out: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("scout time [s]")
     axes[0].legend(fontsize=8)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120, bbox_inches="tight")
+    with atomic_output(out, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
     return out
 
 
@@ -338,14 +343,65 @@ def cmd_gradients(runs: Sequence[Run], out: Path) -> Path:
                 ax.legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("scout time t [s]")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120, bbox_inches="tight")
+    with atomic_output(out, keep_suffix=True) as tmp:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
     return out
+
+
+# -- per-scene tables and the held-out bars ----------------------------------------------
+def cmd_scenes(runs: Sequence[Run]) -> str:
+    """Mean ± std of the taus and coverage per scene (rows) and method (columns)."""
+    cols = sorted({label(r) for r in runs}, key=_col_key)
+    followers = sorted({str(r.get("follower_id") or r.get("follower")) for r in runs})
+    out = []
+    for key, name in (TAUS[0], TAUS[1], TAUS[4], COVERAGES[0]):
+        head = [f"{c} / {f}" if len(followers) > 1 else c for c in cols for f in followers]
+        lines = [f"### {name}" + ("" if "coverage" in key else " [s]"), "",
+                 "| scene | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
+        for scene in sorted({str(r["scene"]) for r in runs}):
+            cells = [_cell([r for r in runs if r["scene"] == scene and label(r) == c
+                            and str(r.get("follower_id") or r.get("follower")) == f],
+                           key, False) for c in cols for f in followers]
+            lines.append(f"| {scene} | " + " | ".join(cells) + " |")
+        out += lines + [""]
+    out.append("Mean ± std (ddof 0) over seeds; `(k/n)`: reached in k of n runs.")
+    return "\n".join(out)
+
+
+def cmd_heldout(runs: Sequence[Run]) -> str:
+    """Path-aware (ours) against each baseline with our defaults on the same runs."""
+    pa = {(r["scene"], r["seed"]): r for r in _pick(runs, "path_aware", "default",
+                                                    sorted({str(x["scene"]) for x in runs}))}
+    lines = ["| baseline | runs | τ* pa / base [s] | τ* below | τ∞ pa / base [s] | τ∞ below "
+             "| layouts where pa's τ∞ is later |", "|---|---|---|---|---|---|---|"]
+    for plugin in ORDER[1:]:
+        base = {(r["scene"], r["seed"]): r for r in runs
+                if plugin_of(r) == plugin and preset_of(r) == "default"}
+        keys = sorted(set(pa) & set(base))
+        if not keys:
+            continue
+        m = {k: (_mean([pa[x] for x in keys], k), _mean([base[x] for x in keys], k))
+             for k in ("tau_opt", "tau_term")}
+        later = [s for s in sorted({k[0] for k in keys})
+                 if _mean([pa[k] for k in keys if k[0] == s], "tau_term")
+                 > _mean([base[k] for k in keys if k[0] == s], "tau_term")]
+        lines.append(
+            f"| {plugin} | {len(keys)} | {m['tau_opt'][0]:.0f} / {m['tau_opt'][1]:.0f} | "
+            f"{100 * (1 - m['tau_opt'][0] / m['tau_opt'][1]):.0f} % | "
+            f"{m['tau_term'][0]:.0f} / {m['tau_term'][1]:.0f} | "
+            f"{100 * (1 - m['tau_term'][0] / m['tau_term'][1]):.0f} % | "
+            f"{', '.join(later) or 'none'} |")
+    cov = _mean(pa.values(), "coverage") / 100
+    lines += ["", f"path_aware (ours): {len(pa)} runs on {len({k[0] for k in pa})} layouts, "
+              f"mean coverage at termination {cov:.3f}. Issue 9's bars: τ* ≥ 30 % below "
+              "goal-aware, τ∞ ≥ 20 % below the fastest baseline, coverage ≤ 0.70."]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("what", choices=["table1", "claims", "density", "gradients"])
+    p.add_argument("what", choices=["table1", "claims", "density", "gradients", "scenes",
+                                    "heldout"])
     p.add_argument("folders", nargs="+", metavar="DIR")
     p.add_argument("--out", help="output file (figures: PNG; tables: markdown, default "
                    "stdout)")
@@ -361,9 +417,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         fn = cmd_density if a.what == "density" else cmd_gradients
         print(fn(runs, Path(a.out)))
         return 0
-    text = cmd_table1(runs) if a.what == "table1" else cmd_claims(runs)
+    text = {"table1": cmd_table1, "claims": cmd_claims, "scenes": cmd_scenes,
+            "heldout": cmd_heldout}[a.what](runs)
     if a.out:
-        Path(a.out).write_text(text + "\n", encoding="utf-8")
+        with atomic_output(a.out) as tmp:
+            Path(tmp).write_text(text + "\n", encoding="utf-8")
     print(text)
     return 0
 

@@ -18,6 +18,9 @@ methods:
   frontier_cost_paper: {plugin: frontier_cost, preset: paper}
 followers:
   astar: {plugin: grid_astar}
-seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+# 3 seeds, not 10: every baseline with the paper preset explores nearly the whole scene
+# (~40 s of CPU a run), and 250 runs did not fit the CPU of the session that ran it. Add
+# seeds here and re-run to extend it (the sweep resumes).
+seeds: [0, 1, 2]
 budget: 1500
 arrays: false
