@@ -38,7 +38,7 @@ fi
 if [[ $part == all || $part == studies ]]; then
   # The paper's evaluation with both presets (issue 9): Fig. 6, Fig. 7, Fig. 10, Table I.
   # Several hours on 2 cores; each sweep resumes where it stopped.
-  for cfg in box gradients obstacles table1_paper; do
+  for cfg in box gradients obstacles table1_paper heldout; do
     $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
@@ -59,6 +59,13 @@ if [[ $part == all || $part == studies ]]; then
   $PY experiments/paper_tables.py table1 $T1 --out results/table1_presets.md
   $PY experiments/paper_tables.py claims $T1 results/sweeps/box results/sweeps/obstacles \
     --out results/claims.md
+  for study in gradients obstacles; do
+    $PY experiments/paper_tables.py scenes results/sweeps/$study \
+      --out results/sweeps/$study/taus.md
+  done
+  # Our defaults on layouts never used for tuning, against the baselines.
+  $PY experiments/paper_tables.py heldout results/sweeps/heldout \
+    --out results/sweeps/heldout/bars.md
 fi
 
 if [[ $part == all || $part == proof ]]; then

@@ -130,6 +130,11 @@ class ProofAware(PathAware):
         Of the path-aware part, see :class:`PathAware`.
     block : int
         Cell blocks of the bound fields (see :class:`BoundFields`; 1 = exact).
+    gap : float
+        The threat part acts only once the bounds are this close: ``(UB - LB) / UB <=
+        gap`` (LB the c_min optimistic path's cost). Far apart, the feasible path is
+        most likely not the optimum yet and the optimistic path is the best lead; ``inf``
+        (default) always.
 
     Notes
     -----
@@ -143,9 +148,13 @@ class ProofAware(PathAware):
     name = "proof_aware"
 
     def __init__(self, threat_weight: float = 0.05, power: float = 2.0,
-                 horizon: float = 40.0, far_weight: float = 0.1, block: int = 4) -> None:
+                 horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
+                 gap: float = math.inf) -> None:
         super().__init__(horizon, far_weight)
         self.block = int(block)
+        if not gap > 0:
+            raise PlanningError(f"gap must be > 0, got {gap!r}")
+        self.gap = float(gap)
         if not (math.isfinite(threat_weight) and threat_weight > 0):
             raise PlanningError(f"threat_weight must be > 0, got {threat_weight!r}")
         if not (math.isfinite(power) and power >= 0):
@@ -168,6 +177,8 @@ class ProofAware(PathAware):
         if not math.isfinite(ub) or ctx.start is None:
             return None
         b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
+        if (ub - float(b.min())) > self.gap * ub:
+            return None
         threat = threat_set(b, ctx.partial.explored, ub)
         if among is not None:
             threat &= among

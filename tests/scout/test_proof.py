@@ -190,6 +190,20 @@ def test_proof_aware_is_path_aware_before_a_feasible_path_and_adds_threats_after
     assert extra[10, 20] > extra[14, 20] > 0
 
 
+def test_proof_aware_gap_holds_the_threats_back_until_the_bounds_are_close():
+    grid = sp.GridMap(np.ones((20, 30)), resolution=1.0)
+    p = PartialMap(grid)
+    p.reveal(0, 20, 0, 5)
+    cells = np.arange(30) + 10 * 30
+    start, goal = grid.cell_center(10, 0), grid.cell_center(10, 29)
+    ctx = GainContext(p, cells, goal, None, start, 29.0 * 1.2, 1.0)  # LB 29: gap 1/6
+    pa = make_gain("path_aware").weight(ctx)
+    np.testing.assert_array_equal(ProofAware(gap=0.16, block=1).weight(ctx), pa)
+    assert (ProofAware(gap=0.17, block=1).weight(ctx) > pa).any()
+    with pytest.raises(sp.PlanningError, match="gap must be > 0"):
+        ProofAware(gap=0)
+
+
 def test_time_lower_bound():
     grid = sp.GridMap(np.ones((10, 200)), resolution=1.0)
     p = PartialMap(grid)
@@ -204,5 +218,5 @@ def test_time_lower_bound():
 
 @pytest.mark.parametrize("method", ["proof_aware", "oracle"])
 def test_registered(method):
-    assert method in sp.list_methods() if hasattr(sp, "list_methods") else True
+    assert method in sp.list_methods()
     assert make_gain(method).name == method
