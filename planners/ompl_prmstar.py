@@ -8,20 +8,37 @@ OMPL's ``PRMstar.solve`` deadlocks when any callback is written in Python (its s
 thread needs the GIL the calling thread holds), so OMPL only *grows* the roadmap
 (``growRoadmap``) and the query is our own A* over the extracted graph. The roadmap is
 grown over the map's rectangle with OMPL's C++ all-valid checker: it depends on the
-geometry only (bounds, seed, size), never on costs or validity. The map enters through
-the edge weights, the exact line integral of the cost along each edge, infinite through
-a blocked cell. So when a scout reveals cells between two calls, nothing is rebuilt: the
-edges whose cells changed are re-weighted (a sparse block -> edge incidence, built once,
-finds them), whether the cells became more or less expensive, blocked or free. A roadmap
-grown only in free space could not follow cells that become free.
+geometry only (bounds, seed, size), never on costs or validity. With every motion valid,
+PRMstar's edges follow from its milestones (each joined to its ``ceil((e + e/2) ln n)``
+nearest predecessors), so only the milestones are copied out of OMPL and the edges are
+derived here (:func:`~scoutplan.planners.roadmap_kernels.prmstar_edges`; a test checks
+them against OMPL's own PRMstar graph). The map enters through the edge weights, the
+exact line integral of the cost along each edge, infinite through a blocked cell. So
+when a scout reveals cells between two calls, nothing is rebuilt: the edges whose cells
+changed are re-weighted (a sparse block -> edge incidence, built once, finds them),
+whether the cells became more or less expensive, blocked or free. A roadmap grown only
+in free space could not follow cells that become free.
 
 Reuse is exact: the weights after an incremental update equal the weights computed from
 scratch, so a plan on a map depends only on the map and the roadmap, not on the history
 of calls.
+
+Speed inside a scouting episode
+-------------------------------
+* one build per episode: a roadmap built under an iteration budget is a function of the
+  geometry, seed and budget, and the last one is shared with the next instance that
+  would build the same (an episode's known-map reference and its follower);
+* edges over blocks of one cost (a scout's unknown ground) are weighted by length
+  alone (:func:`~scoutplan.planners.roadmap_kernels.edge_weights`);
+* :meth:`OMPLPRMStar.hint_lower_bound`: the scout's lower-bound map becomes an exact
+  cost-to-goal field (one Dijkstra over the roadmap), the A* heuristic of every later
+  query whose map bounds it from above. The answers are those of the plain A*; only
+  the expansions drop (from most of the roadmap to a few hundred per query).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Mapping
@@ -29,7 +46,6 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -37,34 +53,49 @@ from scoutplan.followers import Capabilities
 from scoutplan.maps import _BORDER_EPS, GridMap
 
 from .ompl_base import OMPLFollower
-from .ompl_kernels import edge_costs, point_costs, segment_cost
+from .ompl_kernels import point_costs, segment_cost
 from .ompl_options import OMPLOptions, check_bool, check_int, ompl_seed
 from .ompl_problem import make_map_problem, ompl_modules
+from .roadmap_kernels import (
+    K_PRM,
+    block_incidence,
+    cost_to_goal,
+    csr_adjacency,
+    edge_weights,
+    edges_of_blocks,
+    prmstar_edges,
+    roadmap_astar,
+    uniform_blocks,
+)
 
 __all__ = ["OMPLPRMStar", "PRMStarOptions", "Roadmap"]
-
-# PRM*'s neighbour constant in 2D: k = ceil(K_PRM * ln n) (OMPL's KStarStrategy).
-K_PRM = math.e + math.e / 2.0
 
 # Side, in cells, of the blocks of the block -> edge incidence. Coarser blocks mean fewer
 # incidence entries (memory ~ edges * mean edge length / block) but more edges
 # re-weighted per changed cell.
 _BLOCK = 8
 
+# A cost-to-goal field whose last search expanded more than this fraction of the
+# milestones is replaced by the next hinted map: a new field costs about one full search.
+_LOOSE_FIELD = 0.1
+
 # Above this fraction of edges to re-weight, recompute all of them (no gather).
 _FULL_REWEIGHT_FRACTION = 0.5
 
-# Wall-time model of everything after OMPL's growth, used to stop growing in time:
-# copying the roadmap out of OMPL (PlannerData: superlinear, ~kappa * E^1.5) and the
-# per-edge work here (extraction, transfer, weights, incidence: ~lam * E). Measured on
-# the development machine (2 cores): 1.6 M edges copy in ~5.2 s. Constant on purpose:
-# refitting it after each build made a time-limited roadmap depend on the builds that
-# came before it in the process (issue 11).
-_KAPPA0 = 3.0e-9
-# Safety factor on the predicted post-growth time: the copy is memory-bound and slows
-# down more than growth when other processes share the machine.
+# Wall-time model of everything after OMPL's growth, used to stop growing in time: the
+# per-edge work here (deriving the edges, adjacency, incidence, k-d tree, one full set of
+# weights), ~per_edge * E. Measured on the development machine (2 cores, loaded):
+# 574k edges in ~2.2 s. Constant on purpose: refitting it after each build made a
+# time-limited roadmap depend on the builds that came before it in the process (issue 11).
+# Safety factor on the predicted post-growth time: the per-edge work is memory-bound and
+# slows down more than growth when other processes share the machine.
 _MODEL_MARGIN = 1.25
-_COST_MODEL: Mapping[str, float] = MappingProxyType({"kappa": _KAPPA0, "lam": 1.5e-6})
+_COST_MODEL: Mapping[str, float] = MappingProxyType({"per_edge": 3.8e-6})
+
+
+def _prmstar_edge_count(n: int) -> float:
+    """PRM*'s edge count for ``n`` milestones, sum of ceil(K ln i), to about 1 %."""
+    return max(n * (K_PRM * (math.log(n) - 1.0) + 0.5), 0.0) if n > 1 else 0.0
 
 
 @dataclass(frozen=True)
@@ -78,7 +109,7 @@ class PRMStarOptions(OMPLOptions):
     ----------
     time_limit : float or None
         Seconds to build a roadmap: OMPL grows it until the elapsed time plus the
-        predicted time to copy it out of OMPL and weight it reaches ``time_limit``.
+        predicted time to join, index and weight it reaches ``time_limit``.
         Only calls that build a roadmap spend it; calls that reuse one do not.
     iterations : int or None
         Milestones of a new roadmap (a deterministic budget).
@@ -87,16 +118,17 @@ class PRMStarOptions(OMPLOptions):
         origin) and re-weight only the edges whose cells changed. Default True. False
         builds a new roadmap for every call.
     max_milestones : int
-        Hard cap on the roadmap size (memory; OMPL's PlannerData copy is superlinear).
+        Hard cap on the roadmap size (memory: about 40 edges per milestone).
         Default 60000.
     connect_k : int or None
         Roadmap neighbours tried when connecting the start and the goal; at least this
         many are tried and every one with a finite-cost straight motion is kept. None:
         PRM*'s own ``ceil((e + e/2) ln n)``.
     weight_cache : int
-        Weight vectors kept for the most recent maps (>= 1). A new map is diffed against
-        the closest one, so alternating between, e.g., a scout's feasible and optimistic
-        maps stays incremental. Default 3.
+        Weight vectors kept for recent maps (>= 1). A new map is diffed against the
+        closest one, so alternating between, e.g., a scout's feasible and optimistic
+        maps stays incremental; when the cache is full the new map takes the closest
+        one's place. Default 3.
     """
 
     reuse: bool = True
@@ -113,248 +145,6 @@ class PRMStarOptions(OMPLOptions):
 
 
 # ======================================================================================
-# Kernels
-# ======================================================================================
-@numba.njit(cache=True)
-def _segment_blocks(
-    u0: float, v0: float, u1: float, v1: float, nbw: int, nbh: int, out: np.ndarray, k: int
-) -> int:
-    """Write the blocks a segment (in block units) passes through to ``out[k:]``.
-
-    A superset of the cells whose cost the segment's integral reads: the block of every
-    piece's midpoint, and the neighbour block too when the piece runs along a block line.
-    Returns the new fill position; with ``out`` empty it only counts.
-    """
-    du = u1 - u0
-    dv = v1 - v0
-    if du == 0.0 and dv == 0.0:
-        return k
-    lo_u = math.ceil(min(u0, u1))
-    nu = max(int(math.floor(max(u0, u1)) - lo_u) + 1, 0) if du != 0.0 else 0
-    lo_v = math.ceil(min(v0, v1))
-    nv = max(int(math.floor(max(v0, v1)) - lo_v) + 1, 0) if dv != 0.0 else 0
-    su = lo_u if du > 0.0 else lo_u + nu - 1
-    stu = 1.0 if du > 0.0 else -1.0
-    sv = lo_v if dv > 0.0 else lo_v + nv - 1
-    stv = 1.0 if dv > 0.0 else -1.0
-    iu = 0
-    iv = 0
-    prev = 0.0
-    fill = out.shape[0] > 0
-    while True:
-        tu = (su + stu * iu - u0) / du if iu < nu else 2.0
-        tv = (sv + stv * iv - v0) / dv if iv < nv else 2.0
-        if tu <= tv:
-            t = tu
-            iu += 1
-        else:
-            t = tv
-            iv += 1
-        t = min(max(t, 0.0), 1.0)
-        if t > prev:
-            tm = 0.5 * (prev + t)
-            um = u0 + tm * du
-            vm = v0 + tm * dv
-            ju = int(math.floor(um))
-            iw = int(math.floor(vm))
-            on_u = abs(um - round(um)) < 1e-6
-            on_v = abs(vm - round(vm)) < 1e-6
-            for di in range(-1 if on_v else 0, 1):
-                for dj in range(-1 if on_u else 0, 1):
-                    bi = (int(round(vm)) if on_v else iw) + di
-                    bj = (int(round(um)) if on_u else ju) + dj
-                    if 0 <= bi < nbh and 0 <= bj < nbw:
-                        if fill:
-                            out[k] = bi * nbw + bj
-                        k += 1
-            prev = t
-        if t >= 1.0:
-            break
-    return k
-
-
-@numba.njit(cache=True, inline="always")
-def _edge_blocks(uv: np.ndarray, a: int, b: int, block: float, nbw: int, nbh: int,
-                 out: np.ndarray) -> int:
-    """:func:`_segment_blocks` of the roadmap edge between milestones ``a`` and ``b``
-    (``uv`` in cells), written to ``out[0:]``; with ``out`` empty it only counts."""
-    return _segment_blocks(uv[a, 0] / block, uv[a, 1] / block, uv[b, 0] / block,
-                           uv[b, 1] / block, nbw, nbh, out, 0)
-
-
-@numba.njit(cache=True)
-def _block_incidence(
-    uv: np.ndarray, ea: np.ndarray, eb: np.ndarray, block: float, nbw: int, nbh: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """CSR ``(ptr, edges)``: for block ``q``, the edges ``edges[ptr[q]:ptr[q+1]]``."""
-    m = ea.shape[0]
-    empty = np.empty(0, dtype=np.int64)
-    scratch = np.empty(4096, dtype=np.int64)
-    counts = np.zeros(nbw * nbh + 1, dtype=np.int64)
-    for e in range(m):
-        a = ea[e]
-        b = eb[e]
-        n = _edge_blocks(uv, a, b, block, nbw, nbh, empty)
-        if n > scratch.shape[0]:
-            scratch = np.empty(2 * n, dtype=np.int64)
-        _edge_blocks(uv, a, b, block, nbw, nbh, scratch)
-        for q in range(n):
-            counts[scratch[q] + 1] += 1
-    ptr = np.cumsum(counts)
-    pos = ptr[:-1].copy()
-    edges = np.empty(ptr[-1], dtype=np.int32)
-    for e in range(m):
-        a = ea[e]
-        b = eb[e]
-        n = _edge_blocks(uv, a, b, block, nbw, nbh, scratch)
-        for q in range(n):
-            blk = scratch[q]
-            edges[pos[blk]] = e
-            pos[blk] += 1
-    return ptr, edges
-
-
-@numba.njit(cache=True)
-def _edges_of_blocks(ptr: np.ndarray, edges: np.ndarray, blocks: np.ndarray, m: int) -> np.ndarray:
-    mark = np.zeros(m, dtype=np.bool_)
-    for q in range(blocks.shape[0]):
-        b = blocks[q]
-        for k in range(ptr[b], ptr[b + 1]):
-            mark[edges[k]] = True
-    return np.flatnonzero(mark)
-
-
-@numba.njit(cache=True)
-def _heap_push(
-    hk: np.ndarray, hv: np.ndarray, size: int, key: float, v: int
-) -> tuple[np.ndarray, np.ndarray, int]:
-    if size == hk.shape[0]:
-        hk2 = np.empty(2 * size)
-        hv2 = np.empty(2 * size, dtype=np.int64)
-        hk2[:size] = hk
-        hv2[:size] = hv
-        hk, hv = hk2, hv2
-    i = size
-    while i > 0:
-        p = (i - 1) >> 1
-        if hk[p] <= key:
-            break
-        hk[i] = hk[p]
-        hv[i] = hv[p]
-        i = p
-    hk[i] = key
-    hv[i] = v
-    return hk, hv, size + 1
-
-
-@numba.njit(cache=True)
-def _heap_pop(hk: np.ndarray, hv: np.ndarray, size: int) -> tuple[float, int, int]:
-    key = hk[0]
-    v = hv[0]
-    size -= 1
-    lk = hk[size]
-    lv = hv[size]
-    i = 0
-    while True:
-        c1 = 2 * i + 1
-        if c1 >= size:
-            break
-        c2 = c1 + 1
-        cm = c2 if (c2 < size and hk[c2] < hk[c1]) else c1
-        if hk[cm] >= lk:
-            break
-        hk[i] = hk[cm]
-        hv[i] = hv[cm]
-        i = cm
-    if size > 0:
-        hk[i] = lk
-        hv[i] = lv
-    return key, v, size
-
-
-@numba.njit(cache=True)
-def _roadmap_astar(
-    indptr: np.ndarray,
-    nbr: np.ndarray,
-    eid: np.ndarray,
-    w: np.ndarray,
-    xy: np.ndarray,
-    s_nb: np.ndarray,
-    s_w: np.ndarray,
-    g_w: np.ndarray,
-    gx: float,
-    gy: float,
-    hscale: float,
-    direct: float,
-) -> tuple[float, np.ndarray, int]:
-    """A* from a virtual start (joined to ``s_nb`` at ``s_w``) to a virtual goal.
-
-    ``g_w[v]`` is the cost of the goal connection at vertex ``v`` (inf if none) and
-    ``direct`` that of the straight start -> goal motion. The heuristic
-    ``hscale * |v - goal|`` with ``hscale = c_min`` is consistent (every weight is at
-    least ``c_min`` times its length, and so is every goal connection), so a vertex is
-    final when popped and the search stops once the smallest key reaches the best
-    complete path found. Returns ``(cost, vertices from the start side to the goal
-    side, expansions)``.
-    """
-    n = indptr.shape[0] - 1
-    g = np.full(n, np.inf)
-    par = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
-    hk = np.empty(max(64, 4 * s_nb.shape[0]))
-    hv = np.empty(hk.shape[0], dtype=np.int64)
-    size = 0
-    best = direct
-    best_v = -1
-    expansions = 0
-    for q in range(s_nb.shape[0]):
-        v = s_nb[q]
-        if s_w[q] < g[v]:
-            g[v] = s_w[q]
-            par[v] = -2
-            key = g[v] + hscale * math.hypot(xy[v, 0] - gx, xy[v, 1] - gy)
-            hk, hv, size = _heap_push(hk, hv, size, key, v)
-    while size > 0:
-        f, u, size = _heap_pop(hk, hv, size)
-        if f >= best:
-            break
-        if closed[u]:
-            continue
-        closed[u] = True
-        expansions += 1
-        gu = g[u]
-        if gu + g_w[u] < best:
-            best = gu + g_w[u]
-            best_v = u
-        for q in range(indptr[u], indptr[u + 1]):
-            v = nbr[q]
-            if closed[v]:
-                continue
-            we = w[eid[q]]
-            if we == np.inf:
-                continue
-            nd = gu + we
-            if nd < g[v]:
-                g[v] = nd
-                par[v] = u
-                key = nd + hscale * math.hypot(xy[v, 0] - gx, xy[v, 1] - gy)
-                hk, hv, size = _heap_push(hk, hv, size, key, v)
-    if best_v < 0:
-        return best, np.empty(0, dtype=np.int64), expansions
-    cnt = 0
-    v = best_v
-    while v >= 0:
-        cnt += 1
-        v = par[v]
-    out = np.empty(cnt, dtype=np.int64)
-    v = best_v
-    for q in range(cnt - 1, -1, -1):
-        out[q] = v
-        v = par[v]
-    return best, out, expansions
-
-
-# ======================================================================================
 # The roadmap
 # ======================================================================================
 @dataclass
@@ -364,8 +154,7 @@ class Roadmap:
     Attributes
     ----------
     xy : numpy.ndarray, shape (n, 2)
-        Milestones, world ``(x, y)``, in OMPL's order (insertion order, up to the first
-        three).
+        Milestones, world ``(x, y)``, in OMPL's insertion order.
     ea, eb : numpy.ndarray of int32, shape (m,)
         Undirected edges ``ea[e] < eb[e]``.
     geometry : tuple
@@ -385,6 +174,8 @@ class Roadmap:
     eid: np.ndarray = field(init=False, repr=False)
     inc_ptr: np.ndarray = field(init=False, repr=False)
     inc_edges: np.ndarray = field(init=False, repr=False)
+    edge_ptr: np.ndarray = field(init=False, repr=False)
+    edge_blocks: np.ndarray = field(init=False, repr=False)
     tree: Any = field(init=False, repr=False)
     snapshots: list[tuple[np.ndarray, np.ndarray]] = field(init=False, repr=False)
     nbw: int = field(init=False, repr=False)
@@ -394,22 +185,25 @@ class Roadmap:
         (h, w), r, (ox, oy) = self.geometry
         self.uv = np.column_stack(((self.xy[:, 0] - ox) / r, (self.xy[:, 1] - oy) / r))
         n = self.xy.shape[0]
-        m = self.ea.shape[0]
         # Symmetric CSR adjacency holding edge ids, so one weight vector serves both ways.
-        src = np.concatenate((self.ea, self.eb))
-        dst = np.concatenate((self.eb, self.ea))
-        ids = np.concatenate((np.arange(m, dtype=np.int32), np.arange(m, dtype=np.int32)))
-        order = np.argsort(src, kind="stable")
-        self.nbr = dst[order].astype(np.int32)
-        self.eid = ids[order]
-        self.indptr = np.concatenate(([0], np.cumsum(np.bincount(src, minlength=n))))
+        self.indptr, self.nbr, self.eid = csr_adjacency(n, self.ea, self.eb)
         self.nbw = -(-w // _BLOCK)
         self.nbh = -(-h // _BLOCK)
-        self.inc_ptr, self.inc_edges = _block_incidence(
+        self.inc_ptr, self.inc_edges, self.edge_ptr, self.edge_blocks = block_incidence(
             self.uv, self.ea, self.eb, float(_BLOCK), self.nbw, self.nbh
         )
         self.tree = cKDTree(self.xy)
         self.snapshots = []
+
+    def serves(self, grid: GridMap) -> bool:
+        """Whether ``grid`` has this roadmap's geometry."""
+        return self.geometry == (grid.shape, grid.resolution, grid.origin)
+
+    def share(self) -> Roadmap:
+        """The same graph (arrays shared, read-only use) with an empty weight cache."""
+        twin = copy.copy(self)
+        twin.snapshots = []
+        return twin
 
     @property
     def n(self) -> int:
@@ -424,10 +218,13 @@ class Roadmap:
     def full_weights(self, grid: GridMap) -> np.ndarray:
         """Every edge's cost on ``grid`` (cost * m; inf through blocked cells)."""
         w = np.empty(self.m)
-        edge_costs(
-            grid.cost, self.uv, self.ea, self.eb, np.arange(self.m), _BORDER_EPS, grid.resolution, w
-        )
+        self._weigh(grid, np.arange(self.m), w)
         return w
+
+    def _weigh(self, grid: GridMap, idx: np.ndarray, out: np.ndarray) -> None:
+        edge_weights(grid.cost, self.uv, self.ea, self.eb, idx, self.edge_ptr,
+                     self.edge_blocks, uniform_blocks(grid.cost, _BLOCK), _BORDER_EPS,
+                     grid.resolution, out)
 
     def weights(self, grid: GridMap, keep: int) -> tuple[np.ndarray, dict[str, Any]]:
         """Edge weights on ``grid``, updated from the closest cached map.
@@ -448,11 +245,10 @@ class Roadmap:
             w = self.full_weights(grid)
             changed, redone = int(cost.size), self.m
         else:
-            base = self.snapshots.pop(best_k)
-            self.snapshots.append(base)  # most recently used last
             changed = int(best_diff.size)
             if changed == 0:
-                return base[1], {
+                self.snapshots.append(self.snapshots.pop(best_k))  # most recently used last
+                return self.snapshots[-1][1], {
                     "changed_cells": 0,
                     "reweighted_edges": 0,
                     "weights_time": time.perf_counter() - t0,
@@ -460,14 +256,18 @@ class Roadmap:
             wcells = grid.shape[1]
             ci, cj = np.divmod(best_diff, wcells)
             blocks = np.unique((ci // _BLOCK) * self.nbw + cj // _BLOCK)
-            idx = _edges_of_blocks(self.inc_ptr, self.inc_edges, blocks, self.m)
+            idx = edges_of_blocks(self.inc_ptr, self.inc_edges, blocks, self.m)
+            # Copied, not updated in place: a caller may still hold the old vector.
+            w = self.snapshots[best_k][1].copy()
+            if len(self.snapshots) >= keep:
+                # The cache is full: the new map takes its closest map's place (a scout's
+                # maps of one kind follow each other). Evicting the oldest instead would
+                # drop a map of another kind.
+                del self.snapshots[best_k]
             if idx.size > _FULL_REWEIGHT_FRACTION * self.m:
-                w = self.full_weights(grid)
-                redone = self.m
-            else:
-                w = base[1].copy()
-                edge_costs(cost, self.uv, self.ea, self.eb, idx, _BORDER_EPS, grid.resolution, w)
-                redone = int(idx.size)
+                idx = np.arange(self.m)
+            self._weigh(grid, idx, w)
+            redone = int(idx.size)
         self.snapshots.append((cost, w))
         del self.snapshots[:-keep]
         return w, {
@@ -484,6 +284,13 @@ class Roadmap:
         Tries the ``4 k`` nearest milestones; if none of them can be joined, tries more
         (x4 each time, up to 4096 or all).
         """
+        nb, c, _ = self._connect(grid, p, k)
+        return nb, c
+
+    def _connect(
+        self, grid: GridMap, p: tuple[float, float], k: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`connect`, and every candidate tried (joinable or not)."""
         r = grid.resolution
         ox, oy = grid.origin
         u, v = (p[0] - ox) / r, (p[1] - oy) / r
@@ -494,8 +301,16 @@ class Roadmap:
             c = point_costs(grid.cost, u, v, self.uv, nb, _BORDER_EPS) * r
             ok = np.isfinite(c)
             if ok.any() or kq >= min(self.n, 4096):
-                return nb[ok], c[ok]
+                return nb[ok], c[ok], nb
             kq = min(4 * kq, self.n, 4096)
+
+    def cost_to_goal(self, grid: GridMap, w: np.ndarray, goal: tuple[float, float],
+                     k: int) -> CostToGoal:
+        """The exact cost from every milestone to ``goal`` on ``grid`` (weights ``w``)."""
+        g_nb, g_wc, tried = self._connect(grid, goal, k)
+        h, expansions = cost_to_goal(self.indptr, self.nbr, self.eid, w, g_nb, g_wc)
+        return CostToGoal(grid.cost, (float(goal[0]), float(goal[1])), h, np.sort(tried),
+                          expansions)
 
     def query(
         self,
@@ -504,8 +319,14 @@ class Roadmap:
         start: tuple[float, float],
         goal: tuple[float, float],
         k: int,
+        field: CostToGoal | None = None,
     ) -> tuple[np.ndarray | None, dict[str, Any]]:
-        """Cheapest path start -> roadmap -> goal under weights ``w`` (world polyline)."""
+        """Cheapest path start -> roadmap -> goal under weights ``w`` (world polyline).
+
+        ``field``, if given, must come from a map whose every cost is at most ``grid``'s
+        (the caller checks); it is used as the A* heuristic when it also covers this
+        query's goal connections (they are among the milestones it was joined to).
+        """
         r = grid.resolution
         ox, oy = grid.origin
         s_nb, s_w = self.connect(grid, start, k)
@@ -520,7 +341,9 @@ class Roadmap:
             (goal[1] - oy) / r,
             _BORDER_EPS,
         )
-        cost, verts, expansions = _roadmap_astar(
+        # A goal connection the field was not joined to could undercut it.
+        use = field is not None and bool(np.isin(g_nb, field.joined, assume_unique=True).all())
+        cost, verts, expansions = roadmap_astar(
             self.indptr,
             self.nbr,
             self.eid,
@@ -533,12 +356,14 @@ class Roadmap:
             float(goal[1]),
             grid.c_min,
             direct,
+            field.h if use and field is not None else _NO_FIELD,
         )
         info = {
             "graph_cost": float(cost),
             "expansions": int(expansions),
             "start_links": int(s_nb.size),
             "goal_links": int(g_nb.size),
+            "heuristic": "cost_to_goal" if use else "c_min_distance",
         }
         if not math.isfinite(cost):
             return None, info
@@ -548,20 +373,73 @@ class Roadmap:
         return path, info
 
 
+_NO_FIELD = np.empty(0)
+
+
+@dataclass
+class CostToGoal:
+    """A lower bound of the cost to the goal per milestone, for the A* of later queries.
+
+    Attributes
+    ----------
+    cost : numpy.ndarray
+        The cost array of the map it is exact on; valid for any query map whose costs
+        are elementwise at least these (segment integrals only grow with cell costs).
+    goal : (float, float)
+    h : numpy.ndarray, shape (n,)
+        Cost from each milestone to the goal on that map (inf: cannot reach it).
+    joined : numpy.ndarray
+        Sorted milestones the goal was tried to be joined to.
+    expansions : int
+        Dijkstra expansions it took.
+    searches : int
+        Queries that used it; ``last_expansions`` those of the last one.
+    """
+
+    cost: np.ndarray
+    goal: tuple[float, float]
+    h: np.ndarray
+    joined: np.ndarray
+    expansions: int
+    searches: int = 0
+    last_expansions: int = 0
+
+    roadmap: Any = None
+
+    def bounds(self, grid: GridMap, goal: tuple[float, float]) -> bool:
+        """Whether it is a lower bound for queries on ``grid`` towards ``goal``."""
+        return goal == self.goal and self.dominates(grid, self.cost)
+
+    @staticmethod
+    def dominates(grid: GridMap, cost: np.ndarray) -> bool:
+        """Whether every cell of ``grid`` costs at least what it costs in ``cost``."""
+        c = grid.cost
+        return c.shape == cost.shape and (c is cost or bool((c >= cost).all()))
+
+
 # ======================================================================================
 # The follower
 # ======================================================================================
+# The last deterministic roadmap built in this process, by (geometry, seed, iterations,
+# max_milestones). With an iteration budget a roadmap is a function of these alone, so an
+# instance whose first build has the same key (an episode's known-map reference and the
+# episode's own follower: same options, same seed) takes it instead of growing the same
+# roadmap again; each instance keeps its own weights (Roadmap.share).
+_SHARED: dict[tuple[Any, ...], Roadmap] = {}
+
+
 class OMPLPRMStar(OMPLFollower):
     """PRM* (Karaman & Frazzoli 2011) with OMPL's roadmap (Sucan, Moll & Kavraki 2012).
 
     OMPL's PRMstar grows a roadmap over the map's rectangle (uniform samples, each joined
     to its ``ceil((e + e/2) ln n)`` nearest predecessors) in a guarded worker process;
-    the roadmap is copied out once, its edges are weighted by the exact line integral of
-    the cost (:func:`scoutplan.path_cost` on each edge, infinite through blocked cells),
-    and queries run A* over it, with the start and goal joined to their nearest
-    milestones by finite-cost straight motions. Between calls on maps of the same
-    geometry the roadmap is kept and only the edges over changed cells are re-weighted
-    (see the module docstring). Asymptotically optimal, not complete.
+    its milestones are copied out once and its edges derived from them, the edges are
+    weighted by the exact line integral of the cost (:func:`scoutplan.path_cost` on each
+    edge, infinite through blocked cells), and queries run A* over it, with the start
+    and goal joined to their nearest milestones by finite-cost straight motions. Between
+    calls on maps of the same geometry the roadmap is kept and only the edges over
+    changed cells are re-weighted (see the module docstring). Asymptotically optimal,
+    not complete.
 
     Parameters
     ----------
@@ -570,10 +448,13 @@ class OMPLPRMStar(OMPLFollower):
 
     Notes
     -----
-    ``info`` holds ``seed`` (of the roadmap), ``roadmap_reused``, ``milestones``,
-    ``edges``, ``build`` (per-stage seconds of the build, when this call built it),
-    ``changed_cells``, ``reweighted_edges``, ``weights_time``, ``query_time``,
-    ``graph_cost`` (the roadmap path's cost, before shortcutting) and ``expansions``.
+    ``info`` holds ``seed`` (of the roadmap), ``roadmap_reused``, ``roadmap_shared``
+    (taken from another instance's identical build), ``milestones``, ``edges``,
+    ``build`` (per-stage seconds of the build, when this call got a new roadmap),
+    ``changed_cells``, ``reweighted_edges``, ``weights_time``, ``field_made`` (and
+    ``field_time``, ``field_expansions`` when a hint became a cost-to-goal field),
+    ``heuristic`` ("cost_to_goal" or "c_min_distance"), ``query_time``, ``graph_cost``
+    (the roadmap path's cost, before shortcutting) and ``expansions``.
 
     An instance holds its roadmap cache and is not thread-safe: use one per thread
     (OMPL stages are serialised per process anyway, see
@@ -589,6 +470,9 @@ class OMPLPRMStar(OMPLFollower):
     def __init__(self, **options: Any) -> None:
         self.options: PRMStarOptions = PRMStarOptions(**options)
         self._roadmap: Roadmap | None = None
+        # The cost-to-goal field in use and the latest hinted map not yet turned into one.
+        self._field: CostToGoal | None = None
+        self._hint: tuple[GridMap, tuple[float, float]] | None = None
 
     # -- roadmap ----------------------------------------------------------------------
     @property
@@ -626,17 +510,24 @@ class OMPLPRMStar(OMPLFollower):
         res = outcome.value
         t1 = time.perf_counter()
         geometry = (grid.shape, grid.resolution, grid.origin)
+        xmin, ymin, xmax, ymax = grid.bounds
+        # OMPL's PRMstar joins each milestone to its k nearest predecessors with every
+        # motion valid here, so its edges follow from the milestones alone; computed
+        # here they cost a fraction of copying them out of OMPL (tests compare the two).
+        ea, eb = prmstar_edges(res["xy"], xmin, ymin, xmax, ymax, K_PRM)
+        t2 = time.perf_counter()
         build = {
             "seed": seed,
             "grow_time": res["grow_time"],
             "copy_time": res["copy_time"],
             "worker_time": outcome.seconds,
+            "edges_time": t2 - t1,
             "trace": res["trace"],
         }
-        rm = Roadmap(res["xy"], res["ea"], res["eb"], geometry, build)
-        t2 = time.perf_counter()
-        build["index_time"] = t2 - t1
-        build["build_time"] = t2 - t0
+        rm = Roadmap(res["xy"], ea, eb, geometry, build)
+        t3 = time.perf_counter()
+        build["index_time"] = t3 - t2
+        build["build_time"] = t3 - t0
         return rm
 
     def _roadmap_for(self, grid: GridMap) -> tuple[Roadmap | None, dict[str, Any]]:
@@ -644,13 +535,70 @@ class OMPLPRMStar(OMPLFollower):
         rm = self._roadmap
         if self.options.reuse and rm is not None and rm.geometry == geometry:
             return rm, {"roadmap_reused": True}
-        built = self.build_roadmap(grid)
-        if not isinstance(built, Roadmap):
-            return None, built
+        seed = self._call_seed()
+        key = self._shared_key(geometry, seed)
+        shared = _SHARED.get(key) if key is not None else None
+        if shared is not None:
+            built = shared.share()
+        else:
+            made = self.build_roadmap(grid, seed)
+            if not isinstance(made, Roadmap):
+                return None, made
+            built = made
+            if key is not None:
+                _SHARED.clear()
+                _SHARED[key] = built
         if self.options.reuse:
             self._roadmap = built
         info = {k: v for k, v in built.build.items() if k not in ("seed", "trace")}
-        return built, {"roadmap_reused": False, "build": info}
+        return built, {"roadmap_reused": False, "roadmap_shared": shared is not None,
+                       "build": info}
+
+    def _shared_key(self, geometry: tuple[Any, ...], seed: int) -> tuple[Any, ...] | None:
+        """The key of a roadmap other instances may share, or None if its build is not
+        deterministic (a time limit, or OMPL seeded in this process)."""
+        o = self.options
+        if o.time_limit is not None or o.guard != "subprocess":
+            return None
+        return (geometry, seed, o.iterations, o.max_milestones)
+
+    # -- planning ---------------------------------------------------------------------
+    # -- lower-bound hints --------------------------------------------------------------
+    def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
+        """Keep ``grid`` to turn into a cost-to-goal heuristic (see :meth:`_field_for`).
+
+        Nothing is computed here: the field is made at the first query whose map bounds
+        ``grid`` from above (checked cell by cell, so a broken promise costs time, never
+        optimality), and only when the field in use does not serve that query well.
+        """
+        self._hint = (grid, (float(goal[0]), float(goal[1])))
+
+    def _field_for(self, rm: Roadmap, grid: GridMap, goal: tuple[float, float], k: int
+                   ) -> tuple[CostToGoal | None, dict[str, Any]]:
+        """The cost-to-goal field for a query on ``grid``, made from the hint if needed.
+
+        The field in use is kept while it bounds the queries (a scout's c_min maps only
+        rise) and its searches stay small; a hinted map replaces it when the field no
+        longer bounds the query, or when its last search expanded more than
+        :data:`_LOOSE_FIELD` of the milestones (the costs revealed since made it loose).
+        A field costs one Dijkstra over the roadmap on the hinted map.
+        """
+        goal = (float(goal[0]), float(goal[1]))
+        f = self._field
+        if f is not None and (f.roadmap is not rm or not f.bounds(grid, goal)):
+            f = self._field = None
+        hint = self._hint
+        if hint is not None and (f is None or f.last_expansions > _LOOSE_FIELD * rm.n):
+            hg, hgoal = hint
+            if hgoal == goal and rm.serves(hg) and CostToGoal.dominates(grid, hg.cost):
+                self._hint = None
+                t0 = time.perf_counter()
+                hw, _ = rm.weights(hg, self.options.weight_cache)
+                f = self._field = rm.cost_to_goal(hg, hw, goal, k)
+                f.roadmap = rm
+                return f, {"field_made": True, "field_time": time.perf_counter() - t0,
+                           "field_expansions": f.expansions}
+        return f, {"field_made": False}
 
     # -- planning ---------------------------------------------------------------------
     def _plan(
@@ -663,9 +611,14 @@ class OMPLPRMStar(OMPLFollower):
         w, winfo = rm.weights(grid, self.options.weight_cache)
         info.update(winfo)
         k = self.options.connect_k or max(1, math.ceil(K_PRM * math.log(max(rm.n, 2))))
+        field, finfo = self._field_for(rm, grid, goal, k)
+        info.update(finfo)
         t0 = time.perf_counter()
-        path, qinfo = rm.query(grid, w, start, goal, k)
+        path, qinfo = rm.query(grid, w, start, goal, k, field)
         info.update(qinfo, query_time=time.perf_counter() - t0)
+        if field is not None and qinfo["heuristic"] == "cost_to_goal":
+            field.searches += 1
+            field.last_expansions = qinfo["expansions"]
         if path is None:
             info["reason"] = (
                 f"start and goal are not connected through the roadmap's {rm.n} "
@@ -675,13 +628,9 @@ class OMPLPRMStar(OMPLFollower):
         return self._finish_path(grid, path), info
 
 
-def roadmap_job(p: dict[str, Any]) -> dict[str, Any]:
-    """The OMPL stage of :class:`OMPLPRMStar`: grow and copy out a roadmap (worker)."""
-    ob, og, ou = ompl_modules()
-    if p["seed_in_worker"]:
-        ou.RNG.setSeed(ompl_seed(p["seed"]))
+def _all_valid_space(p: dict[str, Any]) -> Any:
     h, w = p["shape"]
-    prob = make_map_problem(
+    return make_map_problem(
         np.ones((h, w)),
         np.ones((h, w), dtype=bool),
         p["resolution"],
@@ -690,13 +639,39 @@ def roadmap_job(p: dict[str, Any]) -> dict[str, Any]:
         None,
         map_validity=False,
     )
+
+
+def _milestones(pd: Any) -> np.ndarray:
+    xy = np.empty((pd.numVertices(), 2))
+    for i in range(xy.shape[0]):
+        s = pd.getVertex(i).getState()
+        xy[i, 0] = s[0]
+        xy[i, 1] = s[1]
+    return xy
+
+
+def roadmap_job(p: dict[str, Any]) -> dict[str, Any]:
+    """The OMPL stage of :class:`OMPLPRMStar`: grow a roadmap, copy out its milestones.
+
+    OMPL's ``PRM`` joined to one nearest neighbour grows the same milestones, in the
+    same order, as ``PRMstar`` (the sampler's draws do not depend on the connection
+    strategy, and every state is valid), and its ``getPlannerData`` lists each milestone
+    at its first edge, i.e. in insertion order. PRMstar's own 40-odd edges per milestone
+    would make ``getPlannerData`` (superlinear in the edges, 3 s for 16000 milestones
+    here) the dearest part of a build; :func:`prmstar_edges` derives them instead.
+    """
+    ob, og, ou = ompl_modules()
+    if p["seed_in_worker"]:
+        ou.RNG.setSeed(ompl_seed(p["seed"]))
+    prob = _all_valid_space(p)
     pdef = ob.ProblemDefinition(prob.si)
-    planner = og.PRMstar(prob.si)
+    planner = og.PRM(prob.si)
+    planner.setMaxNearestNeighbors(1)
     planner.setProblemDefinition(pdef)
     planner.setup()
     limit = p["time_limit"] if p["time_limit"] is not None else math.inf
     cap = min(p["iterations"] or p["max_milestones"], p["max_milestones"])
-    kappa, lam = p["model"]["kappa"], p["model"]["lam"]
+    per_edge = p["model"]["per_edge"]
     trace: list[list[float]] = []
     t0 = time.perf_counter()
     next_sample = [t0]
@@ -709,38 +684,39 @@ def roadmap_job(p: dict[str, Any]) -> dict[str, Any]:
         if now >= next_sample[0]:
             next_sample[0] = now + 0.01
             trace.append([now - t0, n])
-        # planner.edgeCount() is O(edges) in this build (std::list::size of the old C++
-        # ABI), so estimate it: sum of ceil(K ln i) over milestones, +-1%.
-        e = max(n * (K_PRM * (math.log(n) - 1.0) + 0.5), 0.0) if n > 1 else 0.0
-        return now - t0 + _MODEL_MARGIN * (kappa * e**1.5 + lam * e) >= limit
+        return now - t0 + _MODEL_MARGIN * per_edge * _prmstar_edge_count(n) >= limit
 
     planner.growRoadmapPtc(ob.PlannerTerminationCondition(done))
     t1 = time.perf_counter()
-    trace.append([t1 - t0, planner.milestoneCount()])
+    n = planner.milestoneCount()
+    trace.append([t1 - t0, n])
     pd = ob.PlannerData(prob.si)
     planner.getPlannerData(pd)
-    nv = pd.numVertices()
-    xy = np.empty((nv, 2))
-    deg = np.empty(nv, dtype=np.int64)
-    nbrs: list[int] = []
-    for i in range(nv):
-        s = pd.getVertex(i).getState()
-        xy[i, 0] = s[0]
-        xy[i, 1] = s[1]
-        e = pd.getEdges(i)
-        deg[i] = len(e)
-        nbrs.extend(e)
-    src = np.repeat(np.arange(nv, dtype=np.int32), deg)
-    dst = np.asarray(nbrs, dtype=np.int32)
-    keep = src < dst
-    return {
-        "xy": xy,
-        "ea": np.ascontiguousarray(src[keep]),
-        "eb": np.ascontiguousarray(dst[keep]),
-        "grow_time": t1 - t0,
-        "copy_time": time.perf_counter() - t1,
-        "trace": trace,
-    }
+    xy = _milestones(pd)
+    if xy.shape[0] != n and n > 1:
+        raise RuntimeError(f"PlannerData lists {xy.shape[0]} of {n} milestones")
+    return {"xy": xy, "grow_time": t1 - t0, "copy_time": time.perf_counter() - t1,
+            "trace": trace}
+
+
+def native_roadmap_job(p: dict[str, Any]) -> dict[str, Any]:
+    """OMPL's own ``PRMstar`` roadmap with its edges, copied out (worker; diagnostic).
+
+    Not used for planning (see :func:`roadmap_job`); the tests check that
+    :func:`prmstar_edges` on :func:`roadmap_job`'s milestones gives exactly this graph.
+    """
+    ob, og, ou = ompl_modules()
+    ou.RNG.setSeed(ompl_seed(p["seed"]))
+    prob = _all_valid_space(p)
+    planner = og.PRMstar(prob.si)
+    planner.setProblemDefinition(ob.ProblemDefinition(prob.si))
+    planner.setup()
+    cap = int(p["iterations"])
+    planner.growRoadmapPtc(ob.PlannerTerminationCondition(lambda: planner.milestoneCount() >= cap))
+    pd = ob.PlannerData(prob.si)
+    planner.getPlannerData(pd)
+    edges = [(i, int(j)) for i in range(pd.numVertices()) for j in pd.getEdges(i) if i < j]
+    return {"xy": _milestones(pd), "edges": np.asarray(edges, dtype=np.int64).reshape(-1, 2)}
 
 
 def native_solve_job(p: dict[str, Any]) -> str:

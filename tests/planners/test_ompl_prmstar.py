@@ -26,8 +26,8 @@ from scoutplan.planners.ompl_prmstar import (
     OMPLPRMStar,
     PRMStarOptions,
     Roadmap,
-    _segment_blocks,
 )
+from scoutplan.planners.roadmap_kernels import segment_blocks
 
 REPO = Path(__file__).resolve().parents[2]
 N = 1500  # milestones
@@ -112,6 +112,98 @@ def test_incremental_weights_equal_weights_from_scratch(roadmap, seed, frac):
         assert np.array_equal(w, rm.full_weights(new))
 
 
+def test_edges_are_omplprmstar_edges():
+    """The roadmap's edges are derived from OMPL's milestones (roadmap_job grows them
+    with PRM and one neighbour); OMPL's own PRMstar, grown with the same seed, must give
+    the same milestones in the same order and exactly the same edges."""
+    m, _, _ = _map()
+    seed = 3
+    rm = _prm(iterations=2500).build_roadmap(m, seed=seed)
+    payload = {"shape": m.shape, "resolution": m.resolution, "origin": m.origin,
+               "seed": seed, "iterations": 2500}
+    out = run_guarded("scoutplan.planners.ompl_prmstar:native_roadmap_job", (payload,), 120.0)
+    assert out.ok, out.detail
+    native = out.value
+    assert np.array_equal(native["xy"], rm.xy)
+    ours = set(zip(rm.ea.tolist(), rm.eb.tolist(), strict=True))
+    theirs = {tuple(e) for e in native["edges"].tolist()}
+    assert len(ours) == rm.m and ours == theirs
+
+
+def test_uniform_blocks_are_weighted_by_length(roadmap):
+    """Edges over blocks of one cost get cost * length without walking their cells: the
+    same integral as segment_cost's (to rounding), and the same either way a map comes."""
+    rm, m = roadmap
+    cost = m.cost.copy()
+    cost[:, : m.shape[1] // 2 - 1] = 2.5  # a uniform half, away from the wall
+    uni = m.replace(cost=np.where(m.traversable, cost, 1.0))
+    w = rm.full_weights(uni)
+    ref = np.array([
+        segment_cost(uni.cost, *rm.uv[a], *rm.uv[b], _BORDER_EPS) * uni.resolution
+        for a, b in zip(rm.ea, rm.eb, strict=True)
+    ])
+    fin = np.isfinite(ref)
+    assert np.array_equal(fin, np.isfinite(w))
+    np.testing.assert_allclose(w[fin], ref[fin], rtol=1e-12)
+    west = (rm.uv[rm.ea, 0] < m.shape[1] // 2 - 9) & (rm.uv[rm.eb, 0] < m.shape[1] // 2 - 9)
+    assert west.sum() > 100
+    np.testing.assert_allclose(
+        w[west], 2.5 * uni.resolution * np.hypot(*(rm.uv[rm.ea] - rm.uv[rm.eb]).T)[west],
+        rtol=1e-12)
+
+
+def _rising(m, rng, steps):
+    """Maps whose costs only rise, as a scout's c_min maps do."""
+    cost = np.where(m.traversable, m.cost, np.inf)
+    for _ in range(steps):
+        i, j = rng.integers(0, m.shape[0] - 8), rng.integers(0, m.shape[1] - 8)
+        patch = cost[i : i + 8, j : j + 8]
+        cost[i : i + 8, j : j + 8] = patch * rng.uniform(1.0, 4.0)
+        if rng.random() < 0.3:
+            cost[i + 3 : i + 5, j : j + 8] = np.inf
+        yield m.replace(cost=np.where(np.isfinite(cost), cost, 1.0),
+                        traversable=np.isfinite(cost))
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**16))
+def test_cost_to_goal_hints_change_no_answer(seed):
+    """With hints (a field from a map the queries bound from above) every answer is
+    the one the plain A* finds, and a hint the queries undercut is not used."""
+    m, start, goal = _map()
+    rng = np.random.default_rng(seed)
+    hinted, plain = _prm(simplify=False), _prm(simplify=False)
+    hinted.hint_lower_bound(m, goal)
+    used = 0
+    for grid in _rising(m, rng, 6):
+        a, b = hinted.plan(grid, start, goal), plain.plan(grid, start, goal)
+        assert a.found == b.found
+        if a.found:
+            assert a.info["graph_cost"] == pytest.approx(b.info["graph_cost"], rel=1e-12)
+        used += a.info["heuristic"] == "cost_to_goal"
+        if rng.random() < 0.5:
+            hinted.hint_lower_bound(grid, goal)
+    assert used > 0
+    # A broken promise: the next map is cheaper than the hinted one.
+    hinted.hint_lower_bound(grid, goal)
+    cheap = m.replace(cost=np.where(m.traversable, m.cost * 0.5 + 0.5, 1.0))
+    a, b = hinted.plan(cheap, start, goal), plain.plan(cheap, start, goal)
+    assert a.info["heuristic"] == "c_min_distance"
+    assert a.info["graph_cost"] == pytest.approx(b.info["graph_cost"], rel=1e-12)
+
+
+def test_same_options_and_seed_share_one_roadmap():
+    """A second instance with the same budget and seed (an episode's known-map reference
+    and its follower) takes the roadmap the first built; a time limit builds anew."""
+    m, start, goal = _map()
+    a = _prm(seed=11).plan(m, start, goal)
+    b = _prm(seed=11).plan(m, start, goal)
+    assert not a.info["roadmap_shared"] and b.info["roadmap_shared"]
+    assert a.cost == b.cost and np.array_equal(a.path, b.path)
+    timed = sp.make_follower("ompl_prmstar", time_limit=0.3, seed=11)
+    assert not timed.plan(m, start, goal).info["roadmap_shared"]
+
+
 _c = st.floats(-1.0, 11.0, allow_nan=False) | st.integers(-1, 11).map(float)
 
 
@@ -122,7 +214,7 @@ def test_block_incidence_covers_every_cell_the_integral_reads(u0, v0, u1, v1, bl
     base = np.full((h, w), 2.0)
     nbw = nbh = -(-h // block)
     out = np.empty(4096, dtype=np.int64)
-    k = _segment_blocks(u0 / block, v0 / block, u1 / block, v1 / block, nbw, nbh, out, 0)
+    k = segment_blocks(u0 / block, v0 / block, u1 / block, v1 / block, nbw, nbh, out, 0)
     listed = set(out[:k].tolist())
     c0 = segment_cost(base, u0, v0, u1, v1, _BORDER_EPS)
     for i in range(h):
