@@ -30,10 +30,13 @@ Speed inside a scouting episode
   would build the same (an episode's known-map reference and its follower);
 * edges over blocks of one cost (a scout's unknown ground) are weighted by length
   alone (:func:`~scoutplan.planners.roadmap_kernels.edge_weights`);
+* lazy weights: the edges over changed cells are only marked, and a search weighs an
+  edge when it first reaches it (the weight is the same function of the map either
+  way), so edges far from the searched region are never integrated;
 * :meth:`OMPLPRMStar.hint_lower_bound`: the scout's lower-bound map becomes an exact
   cost-to-goal field (one Dijkstra over the roadmap), the A* heuristic of every later
   query whose map bounds it from above. The answers are those of the plain A*; only
-  the expansions drop (from most of the roadmap to a few hundred per query).
+  the expansions drop (from most of the roadmap to a few hundred or thousand).
 """
 
 from __future__ import annotations
@@ -53,7 +56,7 @@ from scoutplan.followers import Capabilities
 from scoutplan.maps import _BORDER_EPS, GridMap
 
 from .ompl_base import OMPLFollower
-from .ompl_kernels import point_costs, segment_cost
+from .ompl_kernels import point_costs, segment_cost, shortcut_path
 from .ompl_options import OMPLOptions, check_bool, check_int, ompl_seed
 from .ompl_problem import make_map_problem, ompl_modules
 from .roadmap_kernels import (
@@ -76,8 +79,16 @@ __all__ = ["OMPLPRMStar", "PRMStarOptions", "Roadmap"]
 _BLOCK = 8
 
 # A cost-to-goal field whose last search expanded more than this fraction of the
-# milestones is replaced by the next hinted map: a new field costs about one full search.
-_LOOSE_FIELD = 0.1
+# milestones is replaced by the next hinted map. A new field costs one Dijkstra over the
+# whole roadmap and serves the few queries until the next hint (two per flight segment
+# with a sampling follower), so it pays only once the old one's searches near a full one.
+_LOOSE_FIELD = 0.3
+
+# Longest shortcut jump of the returned path, in points 2 cells apart (shortcut_path's
+# default is 32). On map_112's known-map path 16 takes 55 % of the time of 32 for a cost
+# 0.02 % higher (0.9622 vs 0.9620 of the exact optimum); in an episode the shortcut was
+# the dearest part of a call once the search had a cost-to-goal field.
+_SHORTCUT_WINDOW = 16
 
 # Above this fraction of edges to re-weight, recompute all of them (no gather).
 _FULL_REWEIGHT_FRACTION = 0.5
@@ -177,7 +188,8 @@ class Roadmap:
     edge_ptr: np.ndarray = field(init=False, repr=False)
     edge_blocks: np.ndarray = field(init=False, repr=False)
     tree: Any = field(init=False, repr=False)
-    snapshots: list[tuple[np.ndarray, np.ndarray]] = field(init=False, repr=False)
+    # (cost array, weights, uniform blocks) of recent maps, most recently used last.
+    snapshots: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(init=False, repr=False)
     nbw: int = field(init=False, repr=False)
     nbh: int = field(init=False, repr=False)
 
@@ -218,43 +230,57 @@ class Roadmap:
     def full_weights(self, grid: GridMap) -> np.ndarray:
         """Every edge's cost on ``grid`` (cost * m; inf through blocked cells)."""
         w = np.empty(self.m)
-        self._weigh(grid, np.arange(self.m), w)
+        self._weigh(grid, np.arange(self.m), w, uniform_blocks(grid.cost, _BLOCK))
         return w
 
-    def _weigh(self, grid: GridMap, idx: np.ndarray, out: np.ndarray) -> None:
+    def _weigh(self, grid: GridMap, idx: np.ndarray, out: np.ndarray,
+               uniform: np.ndarray) -> None:
         edge_weights(grid.cost, self.uv, self.ea, self.eb, idx, self.edge_ptr,
-                     self.edge_blocks, uniform_blocks(grid.cost, _BLOCK), _BORDER_EPS,
-                     grid.resolution, out)
+                     self.edge_blocks, uniform, _BORDER_EPS, grid.resolution, out)
 
     def weights(self, grid: GridMap, keep: int) -> tuple[np.ndarray, dict[str, Any]]:
         """Edge weights on ``grid``, updated from the closest cached map.
 
         Returns the weights and ``{"changed_cells", "reweighted_edges", "weights_time"}``.
         """
+        w, _, info = self.lazy_weights(grid, keep, lazy=False)
+        return w, info
+
+    def lazy_weights(self, grid: GridMap, keep: int, lazy: bool = True
+                     ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+        """Edge weights on ``grid`` from the closest cached map, NaN where not computed.
+
+        With ``lazy`` the edges over changed cells are only marked NaN, for the searches
+        to weigh when they first reach them (:func:`roadmap_astar`); the searches store
+        what they compute in the returned vector, which the cache holds for the next
+        map. Returns ``(weights, uniform blocks of grid, info)``; ``info["reweighted_edges"]``
+        counts the edges marked or weighed.
+        """
         t0 = time.perf_counter()
         cost = grid.cost
         best_k, best_diff = -1, None
-        for k, (c, _) in enumerate(self.snapshots):
-            if c is cost:
+        for k, snap in enumerate(self.snapshots):
+            if snap[0] is cost:
                 best_k, best_diff = k, np.empty(0, dtype=np.int64)
                 break
-            diff = np.flatnonzero(c.ravel() != cost.ravel())
+            diff = np.flatnonzero(snap[0].ravel() != cost.ravel())
             if best_diff is None or diff.size < best_diff.size:
                 best_k, best_diff = k, diff
+        if best_diff is not None and best_diff.size == 0:
+            self.snapshots.append(self.snapshots.pop(best_k))  # most recently used last
+            _, w, uniform = self.snapshots[-1]
+            if not lazy:
+                self._weigh(grid, np.flatnonzero(np.isnan(w)), w, uniform)
+            return w, uniform, {"changed_cells": 0, "reweighted_edges": 0,
+                                "weights_time": time.perf_counter() - t0}
+        uniform = uniform_blocks(cost, _BLOCK)
         if best_diff is None:
-            w = self.full_weights(grid)
-            changed, redone = int(cost.size), self.m
+            changed = int(cost.size)
+            idx = np.arange(self.m)
+            w = np.full(self.m, np.nan)
         else:
             changed = int(best_diff.size)
-            if changed == 0:
-                self.snapshots.append(self.snapshots.pop(best_k))  # most recently used last
-                return self.snapshots[-1][1], {
-                    "changed_cells": 0,
-                    "reweighted_edges": 0,
-                    "weights_time": time.perf_counter() - t0,
-                }
-            wcells = grid.shape[1]
-            ci, cj = np.divmod(best_diff, wcells)
+            ci, cj = np.divmod(best_diff, grid.shape[1])
             blocks = np.unique((ci // _BLOCK) * self.nbw + cj // _BLOCK)
             idx = edges_of_blocks(self.inc_ptr, self.inc_edges, blocks, self.m)
             # Copied, not updated in place: a caller may still hold the old vector.
@@ -264,17 +290,28 @@ class Roadmap:
                 # maps of one kind follow each other). Evicting the oldest instead would
                 # drop a map of another kind.
                 del self.snapshots[best_k]
+        if lazy:
+            w[idx] = np.nan
+        else:
             if idx.size > _FULL_REWEIGHT_FRACTION * self.m:
                 idx = np.arange(self.m)
-            self._weigh(grid, idx, w)
-            redone = int(idx.size)
-        self.snapshots.append((cost, w))
+            else:  # and what the base itself had left to compute
+                idx = np.union1d(idx, np.flatnonzero(np.isnan(w)))
+            self._weigh(grid, idx, w, uniform)
+        self.snapshots.append((cost, w, uniform))
         del self.snapshots[:-keep]
-        return w, {
+        return w, uniform, {
             "changed_cells": changed,
-            "reweighted_edges": redone,
+            "reweighted_edges": int(idx.size),
             "weights_time": time.perf_counter() - t0,
         }
+
+    def _lazy_args(self, grid: GridMap, uniform: np.ndarray | None) -> tuple[Any, ...]:
+        """The trailing arguments the searches need to weigh NaN edges on ``grid``."""
+        if uniform is None:
+            uniform = uniform_blocks(grid.cost, _BLOCK)
+        return (grid.cost, uniform, self.uv, self.ea, self.eb, self.edge_ptr,
+                self.edge_blocks, _BORDER_EPS, grid.resolution)
 
     def connect(
         self, grid: GridMap, p: tuple[float, float], k: int
@@ -305,10 +342,12 @@ class Roadmap:
             kq = min(4 * kq, self.n, 4096)
 
     def cost_to_goal(self, grid: GridMap, w: np.ndarray, goal: tuple[float, float],
-                     k: int) -> CostToGoal:
-        """The exact cost from every milestone to ``goal`` on ``grid`` (weights ``w``)."""
+                     k: int, uniform: np.ndarray | None = None) -> CostToGoal:
+        """The exact cost from every milestone to ``goal`` on ``grid`` (weights ``w``,
+        NaN ones computed and stored, see :meth:`lazy_weights`)."""
         g_nb, g_wc, tried = self._connect(grid, goal, k)
-        h, expansions = cost_to_goal(self.indptr, self.nbr, self.eid, w, g_nb, g_wc)
+        h, expansions = cost_to_goal(self.indptr, self.nbr, self.eid, w, g_nb, g_wc,
+                                     *self._lazy_args(grid, uniform))
         return CostToGoal(grid.cost, (float(goal[0]), float(goal[1])), h, np.sort(tried),
                           expansions)
 
@@ -320,8 +359,10 @@ class Roadmap:
         goal: tuple[float, float],
         k: int,
         field: CostToGoal | None = None,
+        uniform: np.ndarray | None = None,
     ) -> tuple[np.ndarray | None, dict[str, Any]]:
-        """Cheapest path start -> roadmap -> goal under weights ``w`` (world polyline).
+        """Cheapest path start -> roadmap -> goal under weights ``w`` (world polyline;
+        NaN weights are computed and stored, see :meth:`lazy_weights`).
 
         ``field``, if given, must come from a map whose every cost is at most ``grid``'s
         (the caller checks); it is used as the A* heuristic when it also covers this
@@ -357,6 +398,7 @@ class Roadmap:
             grid.c_min,
             direct,
             field.h if use and field is not None else _NO_FIELD,
+            *self._lazy_args(grid, uniform),
         )
         info = {
             "graph_cost": float(cost),
@@ -454,7 +496,10 @@ class OMPLPRMStar(OMPLFollower):
     ``changed_cells``, ``reweighted_edges``, ``weights_time``, ``field_made`` (and
     ``field_time``, ``field_expansions`` when a hint became a cost-to-goal field),
     ``heuristic`` ("cost_to_goal" or "c_min_distance"), ``query_time``, ``graph_cost``
-    (the roadmap path's cost, before shortcutting) and ``expansions``.
+    (the roadmap path's cost, before shortcutting) and ``expansions``; ``repeated`` is
+    True when the call was on the very map (the same read-only cost array) the last one
+    answered, whose answer it returns again. ``reweighted_edges`` counts the edges over
+    changed cells, which the searches weigh when they first reach them.
 
     An instance holds its roadmap cache and is not thread-safe: use one per thread
     (OMPL stages are serialised per process anyway, see
@@ -473,6 +518,11 @@ class OMPLPRMStar(OMPLFollower):
         # The cost-to-goal field in use and the latest hinted map not yet turned into one.
         self._field: CostToGoal | None = None
         self._hint: tuple[GridMap, tuple[float, float]] | None = None
+        # The last answer: (roadmap, cost array, (start, goal), path, info).
+        self._last: tuple[Any, ...] | None = None
+        # The cost arrays of the latest hint and the one before it (see _field_for).
+        self._latest_hint: np.ndarray | None = None
+        self._older_hint: np.ndarray | None = None
 
     # -- roadmap ----------------------------------------------------------------------
     @property
@@ -483,6 +533,7 @@ class OMPLPRMStar(OMPLFollower):
     def clear(self) -> None:
         """Forget the cached roadmap; the next call builds a new one."""
         self._roadmap = None
+        self._last = None
 
     def build_roadmap(self, grid: GridMap, seed: int | None = None) -> Roadmap | dict[str, Any]:
         """Grow a roadmap for ``grid``'s geometry with OMPL (guarded).
@@ -563,6 +614,11 @@ class OMPLPRMStar(OMPLFollower):
         return (geometry, seed, o.iterations, o.max_milestones)
 
     # -- planning ---------------------------------------------------------------------
+    def _finish_path(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
+        if not self.options.simplify:
+            return path
+        return shortcut_path(grid, path, window=_SHORTCUT_WINDOW)
+
     # -- lower-bound hints --------------------------------------------------------------
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Keep ``grid`` to turn into a cost-to-goal heuristic (see :meth:`_field_for`).
@@ -571,6 +627,7 @@ class OMPLPRMStar(OMPLFollower):
         ``grid`` from above (checked cell by cell, so a broken promise costs time, never
         optimality), and only when the field in use does not serve that query well.
         """
+        self._older_hint, self._latest_hint = self._latest_hint, grid.cost
         self._hint = (grid, (float(goal[0]), float(goal[1])))
 
     def _field_for(self, rm: Roadmap, grid: GridMap, goal: tuple[float, float], k: int
@@ -580,21 +637,27 @@ class OMPLPRMStar(OMPLFollower):
         The field in use is kept while it bounds the queries (a scout's c_min maps only
         rise) and its searches stay small; a hinted map replaces it when the field no
         longer bounds the query, or when its last search expanded more than
-        :data:`_LOOSE_FIELD` of the milestones (the costs revealed since made it loose).
-        A field costs one Dijkstra over the roadmap on the hinted map.
+        :data:`_LOOSE_FIELD` of the milestones (the costs revealed since made it loose),
+        provided the hints rise too (the query bounds the hint before the latest from
+        above as well). A field costs one Dijkstra over the roadmap on the hinted map.
         """
         goal = (float(goal[0]), float(goal[1]))
         f = self._field
         if f is not None and (f.roadmap is not rm or not f.bounds(grid, goal)):
             f = self._field = None
         hint = self._hint
-        if hint is not None and (f is None or f.last_expansions > _LOOSE_FIELD * rm.n):
+        # Hints whose predecessor this query undercuts (a scout in c_max mode: each hint
+        # bounds only the maps of one flight segment) make fields that serve a query or
+        # two for the price of a full search: skip them.
+        rising = self._older_hint is None or CostToGoal.dominates(grid, self._older_hint)
+        if hint is not None and rising and (
+                f is None or f.last_expansions > _LOOSE_FIELD * rm.n):
             hg, hgoal = hint
             if hgoal == goal and rm.serves(hg) and CostToGoal.dominates(grid, hg.cost):
                 self._hint = None
                 t0 = time.perf_counter()
-                hw, _ = rm.weights(hg, self.options.weight_cache)
-                f = self._field = rm.cost_to_goal(hg, hw, goal, k)
+                hw, hu, _ = rm.lazy_weights(hg, self.options.weight_cache)
+                f = self._field = rm.cost_to_goal(hg, hw, goal, k, hu)
                 f.roadmap = rm
                 return f, {"field_made": True, "field_time": time.perf_counter() - t0,
                            "field_expansions": f.expansions}
@@ -607,14 +670,32 @@ class OMPLPRMStar(OMPLFollower):
         rm, info = self._roadmap_for(grid)
         if rm is None:
             return None, info
+        last = self._last
+        if (last is not None and last[0] is rm and last[1] is grid.cost
+                and last[2] == (start, goal)):
+            # The same (read-only) map again, e.g. the reference's check that a second
+            # call does not improve: the answer is a function of the map and the roadmap.
+            path = None if last[3] is None else last[3].copy()
+            again = {k: v for k, v in last[4].items()
+                     if k not in ("build", "roadmap_shared") and not k.startswith("field_")}
+            return path, {**again, "roadmap_reused": True, "changed_cells": 0,
+                          "reweighted_edges": 0, "field_made": False, "repeated": True}
+        path, info = self._query(rm, grid, start, goal, info)
+        if self.options.reuse:
+            self._last = (rm, grid.cost, (start, goal), path, info)
+        return (None if path is None else path.copy()), info
+
+    def _query(self, rm: Roadmap, grid: GridMap, start: tuple[float, float],
+               goal: tuple[float, float], info: dict[str, Any]
+               ) -> tuple[np.ndarray | None, dict[str, Any]]:
         info.update(seed=rm.build["seed"], milestones=rm.n, edges=rm.m)
-        w, winfo = rm.weights(grid, self.options.weight_cache)
-        info.update(winfo)
         k = self.options.connect_k or max(1, math.ceil(K_PRM * math.log(max(rm.n, 2))))
         field, finfo = self._field_for(rm, grid, goal, k)
         info.update(finfo)
+        w, uniform, winfo = rm.lazy_weights(grid, self.options.weight_cache)
+        info.update(winfo)
         t0 = time.perf_counter()
-        path, qinfo = rm.query(grid, w, start, goal, k, field)
+        path, qinfo = rm.query(grid, w, start, goal, k, field, uniform)
         info.update(qinfo, query_time=time.perf_counter() - t0)
         if field is not None and qinfo["heuristic"] == "cost_to_goal":
             field.searches += 1

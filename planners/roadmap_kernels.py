@@ -138,6 +138,32 @@ def block_incidence(
     return ptr, edges, eptr, eblocks
 
 
+@numba.njit(cache=True, inline="always")
+def _edge_weight(
+    e: int,
+    cost: np.ndarray,
+    uniform: np.ndarray,
+    uv: np.ndarray,
+    ea: np.ndarray,
+    eb: np.ndarray,
+    eptr: np.ndarray,
+    eblocks: np.ndarray,
+    eps: float,
+    scale: float,
+) -> float:
+    """The weight of edge ``e`` (see :func:`edge_weights`)."""
+    a = ea[e]
+    b = eb[e]
+    c = uniform[eblocks[eptr[e]]] if eptr[e + 1] > eptr[e] else math.nan
+    for q in range(eptr[e] + 1, eptr[e + 1]):
+        if not uniform[eblocks[q]] == c:  # NaN never equals: not uniform
+            c = math.nan
+            break
+    if c == c:
+        return scale * c * math.hypot(uv[b, 0] - uv[a, 0], uv[b, 1] - uv[a, 1])
+    return scale * segment_cost(cost, uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], eps)
+
+
 @numba.njit(cache=True)
 def edge_weights(
     cost: np.ndarray,
@@ -166,30 +192,30 @@ def edge_weights(
     """
     for k in range(idx.shape[0]):
         e = idx[k]
-        a = ea[e]
-        b = eb[e]
-        c = uniform[eblocks[eptr[e]]] if eptr[e + 1] > eptr[e] else math.nan
-        for q in range(eptr[e] + 1, eptr[e + 1]):
-            if not uniform[eblocks[q]] == c:  # NaN never equals: not uniform
-                c = math.nan
-                break
-        if c == c:
-            out[e] = scale * c * math.hypot(uv[b, 0] - uv[a, 0], uv[b, 1] - uv[a, 1])
-        else:
-            out[e] = scale * segment_cost(cost, uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], eps)
+        out[e] = _edge_weight(e, cost, uniform, uv, ea, eb, eptr, eblocks, eps, scale)
 
 
+@numba.njit(cache=True)
 def uniform_blocks(cost: np.ndarray, block: int) -> np.ndarray:
     """Per ``block`` x ``block`` block (row-major, partial blocks at the high ends): the
-    cost of its cells if they all have the same finite cost, else NaN."""
+    cost of its cells if they all have the same finite cost, else NaN. One pass."""
     h, w = cost.shape
-    nbh, nbw = -(-h // block), -(-w // block)
-    # Edge padding repeats border cells, which changes neither a block's min nor its max.
-    pad = np.pad(cost, ((0, nbh * block - h), (0, nbw * block - w)), mode="edge")
-    tiles = pad.reshape(nbh, block, nbw, block)
-    lo = tiles.min(axis=(1, 3))
-    hi = tiles.max(axis=(1, 3))
-    return np.where((lo == hi) & np.isfinite(lo), lo, np.nan).ravel()
+    nbh = -(-h // block)
+    nbw = -(-w // block)
+    out = np.empty(nbh * nbw)
+    for bi in range(nbh):
+        for bj in range(nbw):
+            c = cost[bi * block, bj * block]
+            ok = c < math.inf
+            i = bi * block
+            while ok and i < min(h, (bi + 1) * block):
+                for j in range(bj * block, min(w, (bj + 1) * block)):
+                    if cost[i, j] != c:
+                        ok = False
+                        break
+                i += 1
+            out[bi * nbw + bj] = c if ok else math.nan
+    return out
 
 
 @numba.njit(cache=True)
@@ -266,6 +292,15 @@ def roadmap_astar(
     hscale: float,
     direct: float,
     field: np.ndarray,
+    cost: np.ndarray,
+    uniform: np.ndarray,
+    uv: np.ndarray,
+    ea: np.ndarray,
+    eb: np.ndarray,
+    eptr: np.ndarray,
+    eblocks: np.ndarray,
+    eps: float,
+    scale: float,
 ) -> tuple[float, np.ndarray, int]:
     """A* from a virtual start (joined to ``s_nb`` at ``s_w``) to a virtual goal.
 
@@ -278,6 +313,11 @@ def roadmap_astar(
     is final when popped and the search stops once the smallest key reaches the best
     complete path found. Returns ``(cost, vertices from the start side to the goal
     side, expansions)``.
+
+    A NaN weight is "not computed on this map yet": it is computed when the search
+    first relaxes the edge (:func:`edge_weights`, from ``cost``, ``uniform`` and the edge
+    geometry ``uv, ea, eb, eptr, eblocks``) and stored in ``w``, so edges the search
+    never reaches are never integrated.
     """
     n = indptr.shape[0] - 1
     use_field = field.shape[0] == n
@@ -316,7 +356,11 @@ def roadmap_astar(
             v = nbr[q]
             if closed[v]:
                 continue
-            we = w[eid[q]]
+            e = eid[q]
+            we = w[e]
+            if we != we:
+                we = _edge_weight(e, cost, uniform, uv, ea, eb, eptr, eblocks, eps, scale)
+                w[e] = we
             if we == np.inf:
                 continue
             nd = gu + we
@@ -352,13 +396,23 @@ def cost_to_goal(
     w: np.ndarray,
     g_nb: np.ndarray,
     g_w: np.ndarray,
+    cost: np.ndarray,
+    uniform: np.ndarray,
+    uv: np.ndarray,
+    ea: np.ndarray,
+    eb: np.ndarray,
+    eptr: np.ndarray,
+    eblocks: np.ndarray,
+    eps: float,
+    scale: float,
 ) -> tuple[np.ndarray, int]:
     """Exact cost from every vertex to a virtual goal joined to ``g_nb`` at ``g_w``
     (Dijkstra; inf where the goal cannot be reached). Returns ``(cost, expansions)``.
 
     On a map whose every weight and goal connection is at most those of a later query,
     this is a consistent heuristic for the query's :func:`roadmap_astar`: ``h(u) <= w(u,
-    v) + h(v)`` holds for the smaller weights, hence for the query's.
+    v) + h(v)`` holds for the smaller weights, hence for the query's. NaN weights are
+    computed as in :func:`roadmap_astar`.
     """
     n = indptr.shape[0] - 1
     d = np.full(n, np.inf)
@@ -382,7 +436,12 @@ def cost_to_goal(
             v = nbr[q]
             if closed[v]:
                 continue
-            nd = du + w[eid[q]]
+            e = eid[q]
+            we = w[e]
+            if we != we:
+                we = _edge_weight(e, cost, uniform, uv, ea, eb, eptr, eblocks, eps, scale)
+                w[e] = we
+            nd = du + we
             if nd < d[v]:
                 d[v] = nd
                 hk, hv, size = _heap_push(hk, hv, size, nd, v)

@@ -27,7 +27,7 @@ from scoutplan.planners.ompl_prmstar import (
     PRMStarOptions,
     Roadmap,
 )
-from scoutplan.planners.roadmap_kernels import segment_blocks
+from scoutplan.planners.roadmap_kernels import segment_blocks, uniform_blocks
 
 REPO = Path(__file__).resolve().parents[2]
 N = 1500  # milestones
@@ -152,6 +152,20 @@ def test_uniform_blocks_are_weighted_by_length(roadmap):
         rtol=1e-12)
 
 
+@pytest.mark.parametrize("h, w, block", [(40, 40, 8), (37, 45, 8), (33, 20, 4), (5, 3, 8)])
+def test_uniform_blocks_against_numpy(h, w, block):
+    rng = np.random.default_rng(h * w)
+    c = np.where(rng.random((h, w)) < 0.9, 2.0, rng.uniform(1, 3, (h, w)))
+    c[:8, :8] = np.inf  # blocked: never uniform
+    c[8:16, :8] = 1.5
+    nbh, nbw = -(-h // block), -(-w // block)
+    tiles = np.pad(c, ((0, nbh * block - h), (0, nbw * block - w)), mode="edge").reshape(
+        nbh, block, nbw, block)
+    lo, hi = tiles.min(axis=(1, 3)), tiles.max(axis=(1, 3))
+    ref = np.where((lo == hi) & np.isfinite(lo), lo, np.nan).ravel()
+    assert np.array_equal(uniform_blocks(c, block), ref, equal_nan=True)
+
+
 def _rising(m, rng, steps):
     """Maps whose costs only rise, as a scout's c_min maps do."""
     cost = np.where(m.traversable, m.cost, np.inf)
@@ -190,6 +204,26 @@ def test_cost_to_goal_hints_change_no_answer(seed):
     a, b = hinted.plan(cheap, start, goal), plain.plan(cheap, start, goal)
     assert a.info["heuristic"] == "c_min_distance"
     assert a.info["graph_cost"] == pytest.approx(b.info["graph_cost"], rel=1e-12)
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**16))
+def test_lazy_weights_are_the_weights_and_give_the_same_answers(roadmap, seed):
+    """Lazily weighed edges (NaN until a search reaches them) hold exactly the eager
+    weights once computed, and the queries' answers are those on the eager weights."""
+    rm, m = roadmap
+    twin = rm.share()
+    _, start, goal = _map()
+    rng = np.random.default_rng(seed)
+    for grid in _rising(m, rng, 4):
+        w, uniform, _ = twin.lazy_weights(grid, keep=2)
+        lazy_path, lazy_info = twin.query(grid, w, start, goal, 20, None, uniform)
+        full = rm.full_weights(grid)
+        done = ~np.isnan(w)
+        assert done.any() and np.array_equal(w[done], full[done])
+        path, info = rm.query(grid, full, start, goal, 20)
+        assert lazy_info["graph_cost"] == info["graph_cost"]
+        assert (lazy_path is None) == (path is None)
 
 
 def test_same_options_and_seed_share_one_roadmap():
