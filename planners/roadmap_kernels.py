@@ -229,52 +229,60 @@ def edges_of_blocks(ptr: np.ndarray, edges: np.ndarray, blocks: np.ndarray, m: i
     return np.flatnonzero(mark)
 
 
-@numba.njit(cache=True)
-def _heap_push(
-    hk: np.ndarray, hv: np.ndarray, size: int, key: float, v: int
-) -> tuple[np.ndarray, np.ndarray, int]:
-    if size == hk.shape[0]:
-        hk2 = np.empty(2 * size)
-        hv2 = np.empty(2 * size, dtype=np.int64)
-        hk2[:size] = hk
-        hv2[:size] = hv
-        hk, hv = hk2, hv2
-    i = size
+@numba.njit(cache=True, inline="always")
+def _sift_up(hk: np.ndarray, hv: np.ndarray, pos: np.ndarray, i: int, key: float,
+             v: int) -> None:
+    """Place ``v`` with ``key`` at or above slot ``i`` of the indexed min-heap."""
     while i > 0:
         p = (i - 1) >> 1
         if hk[p] <= key:
             break
         hk[i] = hk[p]
         hv[i] = hv[p]
+        pos[hv[i]] = i
         i = p
     hk[i] = key
     hv[i] = v
-    return hk, hv, size + 1
+    pos[v] = i
 
 
-@numba.njit(cache=True)
-def _heap_pop(hk: np.ndarray, hv: np.ndarray, size: int) -> tuple[float, int, int]:
-    key = hk[0]
-    v = hv[0]
+@numba.njit(cache=True, inline="always")
+def _push_or_decrease(hk: np.ndarray, hv: np.ndarray, pos: np.ndarray, state: np.ndarray,
+                      size: int, key: float, v: int) -> int:
+    """Insert ``v`` (state 0 -> 1) or lower its key (its key only falls); returns the size.
+    One slot per vertex: the heap never holds more than the open vertices."""
+    if state[v] == 0:
+        state[v] = 1
+        _sift_up(hk, hv, pos, size, key, v)
+        return size + 1
+    _sift_up(hk, hv, pos, pos[v], key, v)
+    return size
+
+
+@numba.njit(cache=True, inline="always")
+def _pop_min(hk: np.ndarray, hv: np.ndarray, pos: np.ndarray, size: int) -> int:
+    """Remove the root of the indexed min-heap; returns the new size."""
     size -= 1
-    lk = hk[size]
-    lv = hv[size]
-    i = 0
-    while True:
-        c1 = 2 * i + 1
-        if c1 >= size:
-            break
-        c2 = c1 + 1
-        cm = c2 if (c2 < size and hk[c2] < hk[c1]) else c1
-        if hk[cm] >= lk:
-            break
-        hk[i] = hk[cm]
-        hv[i] = hv[cm]
-        i = cm
     if size > 0:
+        lk = hk[size]
+        lv = hv[size]
+        i = 0
+        while True:
+            c1 = 2 * i + 1
+            if c1 >= size:
+                break
+            c2 = c1 + 1
+            cm = c2 if (c2 < size and hk[c2] < hk[c1]) else c1
+            if hk[cm] >= lk:
+                break
+            hk[i] = hk[cm]
+            hv[i] = hv[cm]
+            pos[hv[i]] = i
+            i = cm
         hk[i] = lk
         hv[i] = lv
-    return key, v, size
+        pos[lv] = i
+    return size
 
 
 @numba.njit(cache=True)
@@ -323,9 +331,10 @@ def roadmap_astar(
     use_field = field.shape[0] == n
     g = np.full(n, np.inf)
     par = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
-    hk = np.empty(max(64, 4 * s_nb.shape[0]))
-    hv = np.empty(hk.shape[0], dtype=np.int64)
+    state = np.zeros(n, dtype=np.int8)  # 0 unseen, 1 open, 2 closed
+    pos = np.empty(n, dtype=np.int64)
+    hk = np.empty(n)
+    hv = np.empty(n, dtype=np.int64)
     size = 0
     best = direct
     best_v = -1
@@ -339,14 +348,14 @@ def roadmap_astar(
             if use_field and field[v] > hv_:
                 hv_ = field[v]
             if hv_ < math.inf:
-                hk, hv, size = _heap_push(hk, hv, size, g[v] + hv_, v)
+                size = _push_or_decrease(hk, hv, pos, state, size, g[v] + hv_, v)
     while size > 0:
-        f, u, size = _heap_pop(hk, hv, size)
+        f = hk[0]
+        u = hv[0]
         if f >= best:
             break
-        if closed[u]:
-            continue
-        closed[u] = True
+        size = _pop_min(hk, hv, pos, size)
+        state[u] = 2
         expansions += 1
         gu = g[u]
         if gu + g_w[u] < best:
@@ -354,7 +363,7 @@ def roadmap_astar(
             best_v = u
         for q in range(indptr[u], indptr[u + 1]):
             v = nbr[q]
-            if closed[v]:
+            if state[v] == 2:
                 continue
             e = eid[q]
             we = w[e]
@@ -372,7 +381,7 @@ def roadmap_astar(
                     hv_ = field[v]
                 key = nd + hv_
                 if key < best:  # a key at or above the best can never be expanded
-                    hk, hv, size = _heap_push(hk, hv, size, key, v)
+                    size = _push_or_decrease(hk, hv, pos, state, size, key, v)
     if best_v < 0:
         return best, np.empty(0, dtype=np.int64), expansions
     cnt = 0
@@ -416,25 +425,26 @@ def cost_to_goal(
     """
     n = indptr.shape[0] - 1
     d = np.full(n, np.inf)
-    closed = np.zeros(n, dtype=np.bool_)
-    hk = np.empty(max(64, 4 * g_nb.shape[0]))
-    hv = np.empty(hk.shape[0], dtype=np.int64)
+    state = np.zeros(n, dtype=np.int8)  # 0 unseen, 1 open, 2 closed
+    pos = np.empty(n, dtype=np.int64)
+    hk = np.empty(n)
+    hv = np.empty(n, dtype=np.int64)
     size = 0
     expansions = 0
     for q in range(g_nb.shape[0]):
         v = g_nb[q]
         if g_w[q] < d[v]:
             d[v] = g_w[q]
-            hk, hv, size = _heap_push(hk, hv, size, d[v], v)
+            size = _push_or_decrease(hk, hv, pos, state, size, d[v], v)
     while size > 0:
-        du, u, size = _heap_pop(hk, hv, size)
-        if closed[u]:
-            continue
-        closed[u] = True
+        du = hk[0]
+        u = hv[0]
+        size = _pop_min(hk, hv, pos, size)
+        state[u] = 2
         expansions += 1
         for q in range(indptr[u], indptr[u + 1]):
             v = nbr[q]
-            if closed[v]:
+            if state[v] == 2:
                 continue
             e = eid[q]
             we = w[e]
@@ -444,7 +454,7 @@ def cost_to_goal(
             nd = du + we
             if nd < d[v]:
                 d[v] = nd
-                hk, hv, size = _heap_push(hk, hv, size, nd, v)
+                size = _push_or_decrease(hk, hv, pos, state, size, nd, v)
     return d, expansions
 
 
