@@ -126,8 +126,10 @@ class PRMStarOptions(OMPLOptions):
         Milestones of a new roadmap (a deterministic budget).
     reuse : bool
         Keep the roadmap between calls on maps of the same geometry (shape, resolution,
-        origin) and re-weight only the edges whose cells changed. Default True. False
-        builds a new roadmap for every call.
+        origin) and re-weight only the edges whose cells changed; with an iteration
+        budget, also take the roadmap another instance just built with the same seed
+        and budget (it is the same roadmap). Default True. False builds a new roadmap
+        for every call.
     max_milestones : int
         Hard cap on the roadmap size (memory: about 40 edges per milestone).
         Default 60000.
@@ -609,8 +611,8 @@ class OMPLPRMStar(OMPLFollower):
         """The key of a roadmap other instances may share, or None if its build is not
         deterministic (a time limit, or OMPL seeded in this process)."""
         o = self.options
-        if o.time_limit is not None or o.guard != "subprocess":
-            return None
+        if not o.reuse or o.time_limit is not None or o.guard != "subprocess":
+            return None  # reuse=False promises a build per call (timing experiments)
         return (geometry, seed, o.iterations, o.max_milestones)
 
     # -- planning ---------------------------------------------------------------------
