@@ -25,6 +25,7 @@ from ._grid_search import (
     update_padded,
     walk_parents,
 )
+from ._lpa import lpa_change, lpa_rekey, lpa_reset, lpa_search, new_lpa_state
 
 __all__ = ["GridAStar", "GridAStarOptions"]
 
@@ -59,14 +60,27 @@ class GridAStarOptions:
     corner_cutting : bool
         Allow a diagonal step past a blocked orthogonal neighbour. Default False: a
         diagonal needs both orthogonal neighbours traversable (the MovingAI rule).
+    incremental : bool
+        Answer a stream of related maps (the scout's optimistic maps) with Lifelong
+        Planning A*, which repairs the last search where the map changed instead of
+        searching again. Every cost is exact; among several equal-cost optimal paths it
+        may return another one than a fresh A*, so episodes can differ. Default False: a
+        fresh A* per query, the episodes of before. Measured slower than A* on the
+        scout's full episodes so far (a change near the search's root, e.g. when the
+        scout reaches the goal area, costs a whole new search): for experiments.
     """
 
     corner_cutting: bool = False
+    incremental: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.corner_cutting, bool):
             raise PlanningError(
                 f"corner_cutting must be True or False, got {self.corner_cutting!r}"
+            )
+        if not isinstance(self.incremental, bool):
+            raise PlanningError(
+                f"incremental must be True or False, got {self.incremental!r}"
             )
 
 
@@ -82,6 +96,8 @@ class GridAStar(FollowerPlanner):
     ----------
     corner_cutting : bool
         See :class:`GridAStarOptions`.
+    incremental : bool
+        See :class:`GridAStarOptions`.
     """
 
     name = "grid_astar"
@@ -90,16 +106,15 @@ class GridAStar(FollowerPlanner):
         optimal=True, complete=True, deterministic=True, reuses_work=True
     )
     _MAX_FIELDS = 2
-
-    def __init__(self, corner_cutting: bool = False) -> None:
-        self.options = GridAStarOptions(corner_cutting=corner_cutting)
+    def __init__(self, corner_cutting: bool = False, incremental: bool = False) -> None:
+        self.options = GridAStarOptions(corner_cutting=corner_cutting, incremental=incremental)
         # Cached work is keyed by (cell, resolution): distances scale with the resolution,
         # so equal cost arrays at another resolution must not share them.
         # Maps are remembered as (cost array, its map's lineage): the lineage, when two
         # maps share one, names the few cells a comparison has to look at.
         # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field), the
-        # field flat on the padded index astar reads.
-        self._fields: list[tuple[_Base, _Key, np.ndarray]] = []
+        # field flat on the padded index astar reads, None until a query needs it.
+        self._fields: list[tuple[_Base, _Key, np.ndarray | None]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
@@ -114,6 +129,14 @@ class GridAStar(FollowerPlanner):
         self._open_count: tuple[_Base, int] | None = None
         # Tree repair buffers, likewise.
         self._repair_ws: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
+        # One LPA* instance (incremental option): (state, (start, goal, r, shape, lineage
+        # kind), its heuristic field, the map it last answered). It serves one stream of
+        # related maps across hints: a new hint brings a new heuristic and a re-keying.
+        self._lpa: tuple | None = None
+        # The start-rooted field of one hinted map: (its cost array, (start, r), field).
+        self._start_of: tuple | None = None
+        # The LPA* direction decided for a hinted map: (its cost array, backward?).
+        self._direction: tuple | None = None
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -125,15 +148,18 @@ class GridAStar(FollowerPlanner):
         bounds all its later optimistic and feasible maps from below.
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
-        field = padded_cost_to_go(
-            grid.cost, gi, gj, self.options.corner_cutting, grid.resolution
-        )
-        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), field))
+        # The field is computed when a query first needs it: LPA* queries do not.
+        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), None))
         del self._fields[self._MAX_FIELDS :]
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
-        for base, cell, field in self._fields:
+        for k, (base, cell, field) in enumerate(self._fields):
             if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
+                if field is None:
+                    field = padded_cost_to_go(
+                        base[0], *goal_cell, self.options.corner_cutting, grid.resolution
+                    )
+                    self._fields[k] = (base, cell, field)
                 return field
         return NO_FIELD
 
@@ -247,6 +273,10 @@ class GridAStar(FollowerPlanner):
                 return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
             info["graph_cost"] = float(dist[gi, gj])
             return grid.cells_to_world(walk_parents(parent, si, sj, gi, gj)), info
+        if self.options.incremental:
+            answer = self._lpa_plan(grid, (si, sj), (gi, gj))
+            if answer is not None:
+                return answer
         field = self._heuristic(grid, (gi, gj))
         if self._workspace is None or self._workspace[0] != grid.shape:
             self._workspace = (grid.shape, new_workspace(*grid.shape))
@@ -266,6 +296,107 @@ class GridAStar(FollowerPlanner):
             return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
         return grid.cells_to_world(cells), info
 
+    def _lpa_plan(self, grid: GridMap, start_cell, goal_cell):
+        """Answer with the LPA* instance, repairing it on the cells where ``grid`` can
+        differ from its last map, or starting one. None: leave this query to a fresh A*
+        (no hint yet, a map of another stream, or a failed trace).
+
+        The search is rooted at the end of the path far from where the map changes: a
+        change near the root alters the distance of nearly every searched cell, one
+        near the other end only those of the cells around it (D* Lite's reason to search
+        from the goal). The scout's changes happen in the window of the last hint, so
+        each hint decides: a window nearer the start, search backwards from the goal
+        with the exact cost from the start on the hinted map as heuristic; nearer the
+        goal, forwards with the hinted map's cost to the goal (A*'s field). Measured
+        on the scout's maps, a repair against the wrong direction costs about a fresh
+        search, one in the right direction a few percent of it. Both heuristics are
+        lower bounds of the query maps that dominate the hint (checked per query, as for
+        A*'s field); a new hint in the same direction re-keys the queue instead of
+        starting over, a change of direction starts over.
+        """
+        hint = self._hint_for(grid, goal_cell)
+        if hint is None:
+            return None
+        cc, r = self.options.corner_cutting, grid.resolution
+        kind = None if grid.lineage is None else grid.lineage.kind
+        lpa = self._lpa
+        if (lpa is not None and lpa[1][:4] == (start_cell, goal_cell, r, grid.shape)
+                and lpa[1][4] != kind and not self._mostly_open(grid)):
+            # Another stream, mostly blocked: the feasible maps, which the tree and A*
+            # serve well. The instance stays for its own stream; a mostly open one (the
+            # c_min maps after the switch) takes it over.
+            return None
+        backward = self._backward(hint, start_cell, goal_cell, grid.shape[1])
+        key = (start_cell, goal_cell, r, grid.shape, kind, backward)
+        if backward:
+            hfield = self._start_field(hint, start_cell, r)
+        else:
+            hfield = self._heuristic(grid, goal_cell)
+        fresh = True
+        if lpa is not None and lpa[1] == key:
+            state, base = lpa[0], lpa[3]
+            if base[0] is grid.cost:
+                cells = np.empty(0, np.int64)
+            else:
+                cells = differing_cells(grid.lineage, base[1])
+            if cells is not None and 4 * cells.size <= grid.cost.size:
+                fresh = False
+                if lpa[2] is not hfield:
+                    lpa_rekey(state, hfield)
+                lpa_change(state, grid.cost, cells, hfield, cc, r)
+        if fresh:
+            state = lpa[0] if lpa is not None and lpa[1][3] == grid.shape else None
+            if state is None:
+                self._lpa = None  # free the old buffers before allocating new ones
+                state = new_lpa_state(*grid.shape)
+            root, other = (goal_cell, start_cell) if backward else (start_cell, goal_cell)
+            lpa_reset(state, grid.cost, *root, *other, hfield)
+        total, cells, expansions, ok = lpa_search(state, hfield, grid.shape[1], cc, r)
+        if not ok:
+            self._lpa = None
+            return None
+        self._lpa = (state, key, hfield, _base(grid))
+        info = {"expansions": int(expansions), "graph_cost": float(total), "search": "lpa",
+                "heuristic": "start field" if backward else "field"}
+        if not np.isfinite(total):
+            return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
+        return grid.cells_to_world(cells[::-1] if backward else cells), info
+
+    def _backward(self, hint: _Base, start_cell, goal_cell, w: int) -> bool:
+        """Search from the goal (True) or from the start: from the end farther from the
+        hint's window (its ``extra`` cells, the unknown cells set low), kept for hints
+        without a window (the c_min map) and backwards before any window."""
+        extra = np.empty(0, np.int64) if hint[1] is None else hint[1].extra
+        kept = self._direction
+        if kept is not None and (kept[0] is hint[0] or extra.size == 0):
+            return kept[1]
+        if extra.size == 0:
+            backward = True
+        else:
+            i, j = np.divmod(extra, w)
+            ci, cj = float(i.mean()), float(j.mean())
+            to_start = (ci - start_cell[0]) ** 2 + (cj - start_cell[1]) ** 2
+            to_goal = (ci - goal_cell[0]) ** 2 + (cj - goal_cell[1]) ** 2
+            backward = to_start <= to_goal
+        self._direction = (hint[0], backward)
+        return backward
+
+    def _hint_for(self, grid: GridMap, goal_cell) -> _Base | None:
+        """The newest hinted map ``grid`` dominates, for this goal (as :meth:`_heuristic`)."""
+        for base, cell, _ in self._fields:
+            if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
+                return base
+        return None
+
+    def _start_field(self, hint: _Base, start_cell, r: float) -> np.ndarray:
+        """Exact cost from ``start_cell`` on the hinted map ``hint``, kept per hint."""
+        kept = self._start_of
+        if kept is not None and kept[0] is hint[0] and kept[1] == (start_cell, r):
+            return kept[2]
+        field = padded_cost_to_go(hint[0], *start_cell, self.options.corner_cutting, r)
+        self._start_of = (hint[0], (start_cell, r), field)
+        return field
+
     def _refresh_padded(self, grid: GridMap) -> bool:
         """Bring the workspace's padded cost up to ``grid`` on the cells where it can
         differ from the last query map; True if a whole copy is needed instead."""
@@ -281,4 +412,5 @@ class GridAStar(FollowerPlanner):
         return False
 
     def __repr__(self) -> str:
-        return f"GridAStar(corner_cutting={self.options.corner_cutting})"
+        extra = ", incremental=True" if self.options.incremental else ""
+        return f"GridAStar(corner_cutting={self.options.corner_cutting}{extra})"
