@@ -49,6 +49,8 @@ COVERAGES = (("coverage", "coverage [%]"), ("reachable_coverage", "reachable fre
 ORDER = ("path_aware", "goal_aware", "exploration", "cost_aware", "frontier_cost")
 BASELINES_COVERAGE = ("exploration", "cost_aware", "frontier_cost")  # "coverage-based"
 AUTHORS = ("paper:map_102", "paper:map_112", "paper:map_122")
+# The procedural stand-ins of Table I (table1.yaml): map_112's gradient and rock cover.
+STAND_INS = ("mars:1?gradient=medium&obstacles=0.23", "mars:2?gradient=medium&obstacles=0.23")
 
 
 # -- reading -----------------------------------------------------------------------------
@@ -184,7 +186,7 @@ def table(runs: Sequence[Run], scenes: Sequence[str], pooled: bool) -> str:
 
 def cmd_table1(runs: Sequence[Run]) -> str:
     scenes_all = sorted({r["scene"] for r in runs if r["scene"] in AUTHORS
-                         or str(r["scene"]).endswith("obstacles=0.23")})
+                         or r["scene"] in STAND_INS})
     authors = [s for s in AUTHORS if s in scenes_all]
     out = []
     for title, scenes in ((f"authors' maps ({', '.join(authors)})", authors),
@@ -216,9 +218,7 @@ def _fmt(x: float, unit: str = "") -> str:
 
 
 def cmd_claims(runs: Sequence[Run]) -> str:
-    t1 = sorted({r["scene"] for r in runs if r["scene"] in AUTHORS
-                 or str(r["scene"]).endswith("gradient=medium&obstacles=0.23")
-                 and str(r["scene"]).startswith(("mars:1?", "mars:2?"))})
+    t1 = sorted({r["scene"] for r in runs if r["scene"] in AUTHORS or r["scene"] in STAND_INS})
     rows = []
     for preset, name in (("paper", "paper preset"), ("default", "our defaults")):
         pa = _pick(runs, "path_aware", preset, t1)

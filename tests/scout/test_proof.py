@@ -204,6 +204,24 @@ def test_proof_aware_gap_holds_the_threats_back_until_the_bounds_are_close():
         ProofAware(gap=0)
 
 
+@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+def test_the_scorer_sums_the_whole_weight(method):
+    """The scout scores footprints with ``prepare``: it must sum the method's own weight,
+    threat term included (PathAware's fast sparse sum once left it out)."""
+    grid = sp.GridMap(np.ones((20, 30)), resolution=1.0)
+    p = PartialMap(grid)
+    p.reveal(0, 20, 0, 5)
+    cells = np.arange(30) + 10 * 30
+    start, goal = grid.cell_center(10, 0), grid.cell_center(10, 29)
+    ctx = GainContext(p, cells, goal, None, start, 29.0 * 1.2, 1.0)
+    gain = make_gain(method)
+    w = gain.weight(ctx)
+    assert (w > make_gain("path_aware").weight(ctx)).any()  # threats weigh something
+    windows = np.array([[0, 20, 0, 30], [2, 9, 6, 15], [12, 19, 20, 30], [0, 1, 0, 1]])
+    brute = [w[i0:i1, j0:j1].sum() for i0, i1, j0, j1 in windows]
+    np.testing.assert_allclose(gain.prepare(ctx)(windows), brute, rtol=1e-12, atol=1e-12)
+
+
 def test_time_lower_bound():
     grid = sp.GridMap(np.ones((10, 200)), resolution=1.0)
     p = PartialMap(grid)
