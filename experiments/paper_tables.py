@@ -225,22 +225,29 @@ def cmd_claims(runs: Sequence[Run]) -> str:
         scenes = sorted({r["scene"] for r in pa})
         ga = _pick(runs, "goal_aware", preset, scenes)
         cov = {m: _pick(runs, m, preset, scenes) for m in BASELINES_COVERAGE}
-        # Compare on the scenes both sides ran: a baseline run on fewer scenes is
-        # compared with path-aware on those scenes only.
-        def on(rs: Sequence[Run], ref: Sequence[Run]) -> list[Run]:
-            sc = {r["scene"] for r in ref}
-            return [r for r in rs if r["scene"] in sc]
-        c1 = 100 * (1 - _mean(on(pa, ga), "tau_opt") / _mean(ga, "tau_opt")) if ga else math.nan
-        fastest = min(((m, _mean(v, "tau_term")) for m, v in cov.items() if v),
-                      key=lambda x: x[1], default=(None, math.nan))
-        c2 = (100 * (1 - _mean(on(pa, cov[fastest[0]]), "tau_term") / fastest[1])
-              if fastest[0] else math.nan)
+        # Compare on the (scene, seed) pairs both sides ran: the sides may hold other
+        # seeds or scenes (e.g. the paper-preset baselines ran 3 seeds, path-aware 10).
+        def matched(a: Sequence[Run], b: Sequence[Run]) -> tuple[list[Run], list[Run]]:
+            keys = ({(r["scene"], r["seed"]) for r in a}
+                    & {(r["scene"], r["seed"]) for r in b})
+            return ([r for r in a if (r["scene"], r["seed"]) in keys],
+                    [r for r in b if (r["scene"], r["seed"]) in keys])
+
+        def below(base: Sequence[Run], key: str, pa: list[Run] = pa) -> tuple[float, int]:
+            mine, theirs = matched(pa, base)
+            if not theirs:
+                return math.nan, 0
+            return 100 * (1 - _mean(mine, key) / _mean(theirs, key)), len(theirs)
+
+        c1, n1 = below(ga, "tau_opt")
+        fastest = min(((m, _mean(matched(pa, v)[1], "tau_term")) for m, v in cov.items()
+                       if matched(pa, v)[1]), key=lambda x: x[1], default=(None, math.nan))
+        c2, n2 = below(cov[fastest[0]], "tau_term") if fastest[0] else (math.nan, 0)
         def pm(scenes: Sequence[str], key: str, preset: str = preset) -> float:
             return _mean(_pick(runs, "path_aware", preset, scenes), key)
         rows.append((name, {
-            "c1": f"{_fmt(c1, ' %')} ({len(on(pa, ga))} vs {len(ga)} runs)",
-            "c2": f"{_fmt(c2, ' %')} vs {fastest[0]} ({len(cov.get(fastest[0], []) or [])} runs)"
-            if fastest[0] else "–",
+            "c1": f"{_fmt(c1, ' %')} ({n1} paired runs)",
+            "c2": f"{_fmt(c2, ' %')} vs {fastest[0]} ({n2} paired runs)" if fastest[0] else "–",
             "c3": f"{_fmt(_mean(pa, 'coverage'), ' %')} ({len(pa)} runs)",
             "c4": " / ".join(f"{s}: {_fmt(pm([s], 'reachable_coverage'), ' %')}"
                              for s in ("paper:map_115", "box:open")),
