@@ -29,7 +29,7 @@ import numpy as np
 import scoutplan as sp
 from scoutplan.episode import make_config
 from scoutplan.knowledge import PartialMap
-from scoutplan.results_io import load_runs
+from scoutplan.results_io import atomic_output, load_runs
 from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
 
 HERE = Path(__file__).resolve().parent
@@ -54,7 +54,7 @@ def read(folder: Path) -> list[dict]:
     if (folder / "runs").is_dir():
         runs = [{k: r.get(k) for k in FIELDS} for r in load_runs(folder)]
         runs.sort(key=lambda r: (r["scene"], r["method"], r["seed"]))
-        with csv_path.open("w", newline="") as f:
+        with atomic_output(csv_path) as tmp, open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, FIELDS)
             w.writeheader()
             w.writerows(runs)
@@ -101,22 +101,23 @@ def table(pairs: dict, methods: list[str], extra: dict[str, list[dict]] | None =
     return out
 
 
-def ratios(pairs: dict, title: str) -> list[str]:
+def ratios(pairs: dict, title: str, methods: list[str]) -> list[str]:
     if not pairs:
         return []
-    m = {k: {meth: mean([p[meth][k] for p in pairs.values()]) for meth in METHODS}
+    m = {k: {meth: mean([p[meth][k] for p in pairs.values()]) for meth in methods}
          for k in ("tau_first", "tau_opt", "tau_term", "coverage")}
     pa, pr, orc = "path_aware", "proof_aware", "oracle"
-    return [
+    out = [
         f"**{title}** ({len(pairs)} scene-seed pairs):",
         f"- proof_aware / path_aware: mean τ∞ {m['tau_term'][pr] / m['tau_term'][pa]:.3f}×, "
         f"mean τ* {m['tau_opt'][pr] / m['tau_opt'][pa]:.3f}×, "
         f"coverage {m['coverage'][pr]:.3f} vs {m['coverage'][pa]:.3f}",
-        f"- τ∞ as a multiple of the oracle's: path_aware "
-        f"{m['tau_term'][pa] / m['tau_term'][orc]:.2f}×, proof_aware "
-        f"{m['tau_term'][pr] / m['tau_term'][orc]:.2f}×",
-        "",
     ]
+    if orc in methods:
+        out.append(f"- τ∞ as a multiple of the oracle's: path_aware "
+                   f"{m['tau_term'][pa] / m['tau_term'][orc]:.2f}×, proof_aware "
+                   f"{m['tau_term'][pr] / m['tau_term'][orc]:.2f}×")
+    return out + [""]
 
 
 def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, float]]:
@@ -134,27 +135,10 @@ def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, flo
     return out
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("folder", nargs="?", default="results/sweeps/proof")
-    ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
-                                              / "scouting-ipp-maps"))
-    ap.add_argument("--baselines", default="results/sweeps/paper_maps")
-    a = ap.parse_args(argv)
-    folder = Path(a.folder)
-    rows = read(folder)
-    pairs = complete(rows, METHODS)
-    scenes = sorted({k[0] for k in pairs}, key=lambda s: (not s.startswith("paper"), s))
-    lines = ["# Proof-aware scouting (issue 10)", "",
-             f"`python experiments/proof_report.py {' '.join(argv or sys.argv[1:])}`; "
-             "times are simulated scout seconds, mean ± std over seeds; grid A* follower.",
-             "Only (scene, seed) pairs that every method finished are counted.", ""]
-    procedural = {k: v for k, v in pairs.items() if not k[0].startswith("paper:")}
-    paper = {k: v for k, v in pairs.items() if k[0].startswith("paper:")}
-    lines += ratios(pairs, "All scenes")
-    lines += ratios(procedural, "Procedural scenes (held out: never used for tuning)")
-    lines += ratios(paper, "The authors' maps 102/112/122")
-    lb = lower_bounds(scenes, a.maps_dir)
+def oracle_section(pairs: dict, scenes: list[str], maps_dir: str) -> list[str]:
+    """The oracle's tau_inf against the lower bound on any scout's, per scene."""
+    lb = lower_bounds(scenes, maps_dir)
+    lines: list[str] = []
     lines += ["## The oracle against the best possible", "",
               "Lower bound on any scout's τ∞: the must-see cells (the optimal path and "
               "every cell whose bound stays below the optimum with all other cells "
@@ -170,6 +154,34 @@ def main(argv: list[str] | None = None) -> int:
                      f"{t / bound:.2f}× |" if bound > 0 else f"| {s} | {len(ps)} | {t:.0f} "
                      "| 0 | 0 | – |")
     lines.append("")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folder", nargs="?", default="results/sweeps/proof")
+    ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
+                                              / "scouting-ipp-maps"))
+    ap.add_argument("--baselines", default="results/sweeps/paper_maps")
+    a = ap.parse_args(argv)
+    folder = Path(a.folder)
+    rows = read(folder)
+    # The oracle is optional (a sweep may leave it out); path_aware and proof_aware are not.
+    methods = [m for m in METHODS if m != "oracle" or any(r["method"] == m for r in rows)]
+    pairs = complete(rows, methods)
+    scenes = sorted({k[0] for k in pairs}, key=lambda s: (not s.startswith("paper"), s))
+    lines = ["# Proof-aware scouting (issue 10)", "",
+             f"`python experiments/proof_report.py {' '.join(argv or sys.argv[1:])}`; "
+             "times are simulated scout seconds, mean ± std over seeds; grid A* follower.",
+             "Only (scene, seed) pairs that every method finished are counted.", ""]
+    procedural = {k: v for k, v in pairs.items() if not k[0].startswith("paper:")}
+    paper = {k: v for k, v in pairs.items() if k[0].startswith("paper:")}
+    lines += ratios(pairs, "All scenes", methods)
+    lines += ratios(procedural, "Procedural scenes (held out: never used for tuning)",
+                    methods)
+    lines += ratios(paper, "The authors' maps 102/112/122", methods)
+    if "oracle" in methods:
+        lines += oracle_section(pairs, scenes, a.maps_dir)
     # Table I layout.
     t1 = {k: v for k, v in pairs.items() if k[0] in TABLE1_MAPS}
     extra: dict[str, list[dict]] = {}
@@ -181,13 +193,14 @@ def main(argv: list[str] | None = None) -> int:
                     {k: _num(r.get(k)) for k in ("tau_first", "tau_opt", "tau_term",
                                                   "coverage")})
     lines += ["## Table I layout: maps 102/112/122", ""]
-    lines += table(t1, METHODS, dict(sorted(extra.items())))
+    lines += table(t1, methods, dict(sorted(extra.items())))
     lines.append("")
     lines += ["## Per scene", ""]
     for s in scenes:
         ps = {k: v for k, v in pairs.items() if k[0] == s}
-        lines += [f"### {s} ({len(ps)} seeds)", ""] + table(ps, METHODS) + [""]
-    (folder / "summary.md").write_text("\n".join(lines) + "\n")
+        lines += [f"### {s} ({len(ps)} seeds)", ""] + table(ps, methods) + [""]
+    with atomic_output(folder / "summary.md") as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
     return 0
 
