@@ -217,6 +217,15 @@ def _fmt(x: float, unit: str = "") -> str:
     return "–" if not math.isfinite(x) else f"{x:.0f}{unit}"
 
 
+def _matched(a: Sequence[Run], b: Sequence[Run]) -> tuple[list[Run], list[Run]]:
+    """The runs of ``a`` and of ``b`` on the (scene, seed) pairs both hold: the sides may
+    hold other seeds or scenes (e.g. the paper-preset baselines ran 5 seeds, path-aware
+    10)."""
+    keys = {(r["scene"], r["seed"]) for r in a} & {(r["scene"], r["seed"]) for r in b}
+    return ([r for r in a if (r["scene"], r["seed"]) in keys],
+            [r for r in b if (r["scene"], r["seed"]) in keys])
+
+
 def cmd_claims(runs: Sequence[Run]) -> str:
     t1 = sorted({r["scene"] for r in runs if r["scene"] in AUTHORS or r["scene"] in STAND_INS})
     rows = []
@@ -225,23 +234,16 @@ def cmd_claims(runs: Sequence[Run]) -> str:
         scenes = sorted({r["scene"] for r in pa})
         ga = _pick(runs, "goal_aware", preset, scenes)
         cov = {m: _pick(runs, m, preset, scenes) for m in BASELINES_COVERAGE}
-        # Compare on the (scene, seed) pairs both sides ran: the sides may hold other
-        # seeds or scenes (e.g. the paper-preset baselines ran 3 seeds, path-aware 10).
-        def matched(a: Sequence[Run], b: Sequence[Run]) -> tuple[list[Run], list[Run]]:
-            keys = ({(r["scene"], r["seed"]) for r in a}
-                    & {(r["scene"], r["seed"]) for r in b})
-            return ([r for r in a if (r["scene"], r["seed"]) in keys],
-                    [r for r in b if (r["scene"], r["seed"]) in keys])
-
+        # Compare on the (scene, seed) pairs both sides ran (see _matched).
         def below(base: Sequence[Run], key: str, pa: list[Run] = pa) -> tuple[float, int]:
-            mine, theirs = matched(pa, base)
+            mine, theirs = _matched(pa, base)
             if not theirs:
                 return math.nan, 0
             return 100 * (1 - _mean(mine, key) / _mean(theirs, key)), len(theirs)
 
         c1, n1 = below(ga, "tau_opt")
-        fastest = min(((m, _mean(matched(pa, v)[1], "tau_term")) for m, v in cov.items()
-                       if matched(pa, v)[1]), key=lambda x: x[1], default=(None, math.nan))
+        fastest = min(((m, _mean(_matched(pa, v)[1], "tau_term")) for m, v in cov.items()
+                       if _matched(pa, v)[1]), key=lambda x: x[1], default=(None, math.nan))
         c2, n2 = below(cov[fastest[0]], "tau_term") if fastest[0] else (math.nan, 0)
         def pm(scenes: Sequence[str], key: str, preset: str = preset) -> float:
             return _mean(_pick(runs, "path_aware", preset, scenes), key)
@@ -377,31 +379,28 @@ def cmd_scenes(runs: Sequence[Run]) -> str:
 
 def cmd_heldout(runs: Sequence[Run]) -> str:
     """Path-aware (ours) against each baseline with our defaults on the same runs."""
-    pa = {(r["scene"], r["seed"]): r for r in _pick(runs, "path_aware", "default",
-                                                    sorted({str(x["scene"]) for x in runs}))}
+    scenes = sorted({str(r["scene"]) for r in runs})
+    pa = _pick(runs, "path_aware", "default", scenes)
     lines = ["| baseline | runs | τ* pa / base [s] | τ* below | τ∞ pa / base [s] | τ∞ below "
              "| layouts where pa's τ∞ is later |", "|---|---|---|---|---|---|---|"]
     for plugin in ORDER[1:]:
-        base = {(r["scene"], r["seed"]): r for r in runs
-                if plugin_of(r) == plugin and preset_of(r) == "default"}
-        keys = sorted(set(pa) & set(base))
-        if not keys:
+        mine, theirs = _matched(pa, _pick(runs, plugin, "default", scenes))
+        if not theirs:
             continue
-        m = {k: (_mean([pa[x] for x in keys], k), _mean([base[x] for x in keys], k))
-             for k in ("tau_opt", "tau_term")}
-        later = [s for s in sorted({k[0] for k in keys})
-                 if _mean([pa[k] for k in keys if k[0] == s], "tau_term")
-                 > _mean([base[k] for k in keys if k[0] == s], "tau_term")]
+        m = {k: (_mean(mine, k), _mean(theirs, k)) for k in ("tau_opt", "tau_term")}
+        later = [s for s in sorted({r["scene"] for r in theirs})
+                 if _mean([r for r in mine if r["scene"] == s], "tau_term")
+                 > _mean([r for r in theirs if r["scene"] == s], "tau_term")]
         lines.append(
-            f"| {plugin} | {len(keys)} | {m['tau_opt'][0]:.0f} / {m['tau_opt'][1]:.0f} | "
+            f"| {plugin} | {len(theirs)} | {m['tau_opt'][0]:.0f} / {m['tau_opt'][1]:.0f} | "
             f"{100 * (1 - m['tau_opt'][0] / m['tau_opt'][1]):.0f} % | "
             f"{m['tau_term'][0]:.0f} / {m['tau_term'][1]:.0f} | "
             f"{100 * (1 - m['tau_term'][0] / m['tau_term'][1]):.0f} % | "
             f"{', '.join(later) or 'none'} |")
-    cov = _mean(pa.values(), "coverage") / 100
-    lines += ["", f"path_aware (ours): {len(pa)} runs on {len({k[0] for k in pa})} layouts, "
-              f"mean coverage at termination {cov:.3f}. Issue 9's bars: τ* ≥ 30 % below "
-              "goal-aware, τ∞ ≥ 20 % below the fastest baseline, coverage ≤ 0.70."]
+    cov = _mean(pa, "coverage") / 100
+    lines += ["", f"path_aware (ours): {len(pa)} runs on {len({r['scene'] for r in pa})} "
+              f"layouts, mean coverage at termination {cov:.3f}. Issue 9's bars: τ* ≥ 30 % "
+              "below goal-aware, τ∞ ≥ 20 % below the fastest baseline, coverage ≤ 0.70."]
     return "\n".join(lines)
 
 

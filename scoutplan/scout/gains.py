@@ -249,6 +249,10 @@ class PathAware(_WeightSum):
         return w
 
     def prepare(self, ctx: GainContext) -> Scorer:
+        if type(self).weight is not PathAware.weight:
+            # A subclass with a weight of its own (proof_aware, oracle): the fast path
+            # below sums only the path's cells and would leave the rest of it out.
+            return super().prepare(ctx)
         # The weight is zero off the path: write it into a zero map kept between steps
         # and clear those cells again, instead of allocating a whole map per step.
         shape = ctx.partial.explored.shape

@@ -37,7 +37,7 @@ from scoutplan.planners._grid_search import (
 
 from ..errors import PlanningError
 from ..knowledge import PartialMap
-from .gains import GainContext, PathAware, Scorer, summed_area, window_sums
+from .gains import GainContext, PathAware
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "proof_lower_bound",
            "threat_set", "time_lower_bound"]
@@ -193,12 +193,6 @@ class ProofAware(PathAware):
         w = super().weight(ctx)
         extra = self.threat_weights(ctx)
         return w if extra is None else w + extra
-
-    def prepare(self, ctx: GainContext) -> Scorer:
-        # The sum of this class's weight. PathAware.prepare paints only the optimistic
-        # path's cells (its fast path) and would leave the threat term out.
-        table = summed_area(self.weight(ctx))
-        return lambda windows: window_sums(table, windows)
 
 
 # -- the clairvoyant reference ---------------------------------------------------------
