@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from scoutplan.errors import ResultFileError
 from scoutplan.results_io import atomic_output
 from scoutplan.sweep import load_runs
 
@@ -99,10 +100,12 @@ def load(folders: Iterable[str | Path]) -> list[Run]:
     seen: dict[tuple[str, str, str, int], Run] = {}
     disagree = 0
     for folder in folders:
-        if not (Path(folder) / "runs").is_dir() and not (Path(folder) / "runs.jsonl").is_file():
+        try:
+            runs = load_runs(folder)
+        except ResultFileError:
             print(f"note: {folder} holds no runs (not run yet?)", file=sys.stderr)
             continue
-        for r in load_runs(folder):
+        for r in runs:
             for key, tol in (("tau_opt_1pct", 0.01), ("tau_opt_5pct", 0.05)):
                 if key not in r:
                     r[key] = _tau_within(r, tol)

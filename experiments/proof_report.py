@@ -29,7 +29,7 @@ import numpy as np
 import scoutplan as sp
 from scoutplan.episode import make_config
 from scoutplan.knowledge import PartialMap
-from scoutplan.results_io import atomic_output, load_runs
+from scoutplan.results_io import PACKED, atomic_output, load_runs
 from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
 
 HERE = Path(__file__).resolve().parent
@@ -49,9 +49,10 @@ def _num(v: object) -> float:
 
 
 def read(folder: Path) -> list[dict]:
-    """Scalar records: from ``runs/`` (and then written to ``runs.csv``) or ``runs.csv``."""
+    """Scalar records: from the run files (``runs/`` or the packed ``runs.jsonl.gz``; then
+    written to ``runs.csv``) or ``runs.csv``."""
     csv_path = folder / "runs.csv"
-    if (folder / "runs").is_dir():
+    if (folder / "runs").is_dir() or (folder / PACKED).is_file():
         runs = [{k: r.get(k) for k in FIELDS} for r in load_runs(folder)]
         runs.sort(key=lambda r: (r["scene"], r["method"], r["seed"]))
         with atomic_output(csv_path) as tmp, open(tmp, "w", newline="") as f:
@@ -186,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
     t1 = {k: v for k, v in pairs.items() if k[0] in TABLE1_MAPS}
     extra: dict[str, list[dict]] = {}
     base_dir = Path(a.baselines)
-    if (base_dir / "runs").is_dir():
+    if (base_dir / "runs").is_dir() or (base_dir / PACKED).is_file():
         for r in load_runs(base_dir):
             if r["method"] in BASELINES and r["scene"] in TABLE1_MAPS:
                 extra.setdefault(f"{r['method']} (paper_maps, 5 seeds)", []).append(

@@ -22,6 +22,7 @@ fi
 if [[ $part == all || $part == sweeps ]]; then
   for cfg in paper_maps box followers_small table1 followers; do
     $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
+    $SP pack results/sweeps/$cfg  # one runs.jsonl.gz: what git keeps
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
   # A* vs RRT* on one episode (with arrays) and the follower study's figures and table.
@@ -40,6 +41,7 @@ if [[ $part == all || $part == studies ]]; then
   # Several hours on 2 cores; each sweep resumes where it stopped.
   for cfg in box gradients obstacles table1_paper heldout; do
     $SP sweep experiments/configs/$cfg.yaml --out results/sweeps/$cfg --jobs 2
+    $SP pack results/sweeps/$cfg  # one runs.jsonl.gz: what git keeps
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
   # Fig. 10: the explored area at termination, seed 0, both presets.
@@ -71,6 +73,7 @@ fi
 if [[ $part == all || $part == proof ]]; then
   # Issue 10: proof_aware vs path_aware vs the oracle; no per-run arrays kept in git.
   $SP sweep experiments/configs/proof.yaml --out results/sweeps/proof --jobs 2
+  $SP pack results/sweeps/proof
   $PY experiments/proof_report.py results/sweeps/proof --maps-dir $MAPS
   $PY experiments/plot_proof.py --scene paper:map_102 --seed 0 --maps-dir $MAPS \
     --out results/proof

@@ -174,6 +174,12 @@ def _build_parser() -> _Parser:
     ex.add_argument("--out", required=True, metavar="FILE.csv",
                     help="output: .csv, or .parquet (needs pyarrow)")
 
+    pk = sub.add_parser("pack", help="a finished sweep folder's run files -> one runs.jsonl.gz",
+                        description="Pack DIR/runs/*.json into DIR/runs.jsonl.gz (about ten "
+                        "times smaller; how the committed studies are stored). The folder "
+                        "reads, plots and resumes as before; packing again merges new runs.")
+    pk.add_argument("folder", metavar="DIR")
+
     da = sub.add_parser("data", help="the authors' maps: download into the data cache",
                         description="Data sets scoutplan can download (checked against the "
                         "sha256 registry shipped with the package).")
@@ -367,6 +373,15 @@ def _cmd_export(a: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_pack(a: argparse.Namespace) -> int:
+    from .sweep import pack_folder
+
+    n, before, after = pack_folder(a.folder)
+    print(f"{n} runs -> {Path(a.folder) / 'runs.jsonl.gz'} "
+          f"({before / 1e6:.2f} MB -> {after / 1e6:.2f} MB)")
+    return EXIT_OK
+
+
 def _cmd_data(a: argparse.Namespace) -> int:
     from . import data
 
@@ -421,7 +436,7 @@ def _cmd_list(a: argparse.Namespace) -> int:
 
 
 _COMMANDS = {"run": _cmd_run, "sweep": _cmd_sweep, "plot": _cmd_plot, "animate": _cmd_animate,
-             "export": _cmd_export, "data": _cmd_data, "list": _cmd_list}
+             "export": _cmd_export, "pack": _cmd_pack, "data": _cmd_data, "list": _cmd_list}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

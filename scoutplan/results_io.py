@@ -1,13 +1,21 @@
 """Result files: JSON encoding of records, atomic writes, and reading run files back.
 
 The one place where scoutplan writes and reads result JSON (``scoutplan run``'s file,
-a sweep's ``DIR/config.json`` and ``DIR/runs/*.json``, ``DIR/runs.jsonl``), used by the
-CLI, the sweep and the plotting.
+a sweep's ``DIR/config.json`` and ``DIR/runs/*.json``, ``DIR/runs.jsonl``, and the packed
+``DIR/runs.jsonl.gz``), used by the CLI, the sweep and the plotting.
+
+A sweep writes one file per run, so that a killed sweep loses nothing and resumes.
+A finished folder can be *packed* (:func:`pack_runs`, ``scoutplan pack DIR``): every run
+file goes into one gzip'd JSON-lines file, about ten times smaller, which is how the
+committed studies under ``results/sweeps/`` are stored. A packed folder reads and resumes
+like an unpacked one; a loose run file wins over a packed record of the same run (a run
+retried after packing).
 """
 
 from __future__ import annotations
 
 import contextlib
+import gzip
 import json
 import math
 import os
@@ -29,7 +37,9 @@ __all__ = [
     "is_failed",
     "load_result",
     "load_runs",
+    "pack_runs",
     "read_run_file",
+    "run_records",
     "to_jsonable",
     "write_json_atomic",
 ]
@@ -136,6 +146,9 @@ def load_result(path: str | os.PathLike[str]) -> dict[str, Any]:
     return record
 
 
+PACKED = "runs.jsonl.gz"
+"""File name of a folder's packed runs (see :func:`pack_runs`)."""
+
 FAILED = "FAILED"
 """``status`` of a sweep run that ended without a result (error, timeout or crash)."""
 
@@ -145,22 +158,100 @@ def is_failed(record: Mapping[str, Any]) -> bool:
     return record.get("status") == FAILED
 
 
-def finished_runs(runs_dir: str | os.PathLike[str]) -> set[str]:
-    """Stems of the complete run files in ``runs_dir`` (an unreadable one, or the record
-    of a failed run, does not count)."""
-    return {p.stem for p in Path(runs_dir).glob("*.json")
-            if (d := read_run_file(p)) is not None and not is_failed(d)}
+def _packed(out_dir: Path) -> dict[str, dict[str, Any]]:
+    """Run key -> record of ``out_dir``'s packed runs (none if it has no pack).
+
+    Raises
+    ------
+    ResultFileError
+        If the pack exists but cannot be read: it is written atomically, so a damaged
+        one is not a killed writer's leftover and must not be taken as "no runs".
+    """
+    path = out_dir / PACKED
+    if not path.is_file():
+        return {}
+    records: dict[str, dict[str, Any]] = {}
+    try:
+        with gzip.open(path, "rt", encoding="utf-8") as f:
+            for n, line in enumerate(f, start=1):
+                d = json.loads(line)
+                if not isinstance(d, dict) or "status" not in d or "run_key" not in d:
+                    raise ValueError(f"line {n} is not a run record with a run_key")
+                records[str(d["run_key"])] = d
+    except (OSError, EOFError, UnicodeDecodeError, ValueError) as e:
+        raise ResultFileError(f"{path}: cannot read the packed runs ({one_line(e)})") from None
+    return records
 
 
-def failed_runs(runs_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
-    """Stem -> record of the failed runs in ``runs_dir``."""
-    return {p.stem: d for p in Path(runs_dir).glob("*.json")
-            if (d := read_run_file(p)) is not None and is_failed(d)}
+def run_records(out_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """Run key -> record of every readable run of a sweep folder, failed ones included:
+    the packed runs (``runs.jsonl.gz``) overlaid by the loose ``runs/*.json`` files."""
+    out = Path(out_dir)
+    records = _packed(out)
+    for p in sorted((out / "runs").glob("*.json")):
+        if (d := read_run_file(p)) is not None:
+            records[p.stem] = d
+    return dict(sorted(records.items()))
+
+
+def finished_runs(out_dir: str | os.PathLike[str]) -> set[str]:
+    """Keys of the complete runs of a sweep folder (packed or not; the record of a
+    failed run does not count)."""
+    return {k for k, d in run_records(out_dir).items() if not is_failed(d)}
+
+
+def failed_runs(out_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
+    """Key -> record of the failed runs of a sweep folder (packed or not)."""
+    return {k: d for k, d in run_records(out_dir).items() if is_failed(d)}
+
+
+def pack_runs(out_dir: str | os.PathLike[str]) -> tuple[int, int, int]:
+    """Pack a sweep folder's run files into ``DIR/runs.jsonl.gz`` and remove them.
+
+    Records are merged with an existing pack (a loose file wins), sorted by run key and
+    written as compact JSON lines, gzip'd with a zero timestamp: packing the same runs
+    twice gives the same bytes, so a committed pack changes only when its runs do. The
+    pack is complete on disk before any run file is removed, so a kill at any point
+    loses nothing. The caller keeps sweeps off the folder (``scoutplan pack`` takes the
+    sweep's lock).
+
+    Returns
+    -------
+    (runs, bytes before, bytes after)
+        How many records the pack holds, and the size of the run files plus the old
+        pack before and of the new pack after.
+
+    Raises
+    ------
+    ResultFileError
+        If the folder holds no runs, or its pack cannot be read.
+    """
+    out = Path(out_dir)
+    loose = sorted((out / "runs").glob("*.json"))
+    records = run_records(out)
+    if not records:
+        raise ResultFileError(f"{out} holds no run results to pack "
+                              f"(expected {out / 'runs'}/*.json)")
+    pack = out / PACKED
+    before = sum(p.stat().st_size for p in loose) + (pack.stat().st_size if pack.is_file()
+                                                     else 0)
+    lines = "".join(json.dumps(to_jsonable({**d, "run_key": k}), separators=(",", ":"),
+                               allow_nan=False) + "\n" for k, d in records.items())
+    data = gzip.compress(lines.encode("utf-8"), compresslevel=9, mtime=0)
+    with atomic_output(pack) as tmp, open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    for p in loose:
+        if read_run_file(p) is not None:  # unreadable leftovers stay for a human to see
+            p.unlink()
+    return len(records), before, len(data)
 
 
 def load_runs(out_dir: str | os.PathLike[str], *,
               include_failed: bool = False) -> list[dict[str, Any]]:
-    """Every complete run record of a result folder (``runs/*.json`` and ``runs.jsonl``).
+    """Every complete run record of a result folder (``runs/*.json``, ``runs.jsonl.gz``
+    and ``runs.jsonl``), in run-key order.
 
     Parameters
     ----------
@@ -173,8 +264,7 @@ def load_runs(out_dir: str | os.PathLike[str], *,
         If the folder holds no runs.
     """
     out = Path(out_dir)
-    runs = [d for p in sorted((out / "runs").glob("*.json"))
-            if (d := read_run_file(p)) is not None and (include_failed or not is_failed(d))]
+    runs = [d for d in run_records(out).values() if include_failed or not is_failed(d)]
     jsonl = out / "runs.jsonl"
     if jsonl.is_file():
         for line in jsonl.read_text(encoding="utf-8").splitlines():
@@ -185,5 +275,6 @@ def load_runs(out_dir: str | os.PathLike[str], *,
             if isinstance(d, dict) and "status" in d and (include_failed or not is_failed(d)):
                 runs.append(d)
     if not runs:
-        raise ResultFileError(f"{out} holds no run results (expected {out / 'runs'}/*.json)")
+        raise ResultFileError(f"{out} holds no run results (expected {out / 'runs'}/*.json "
+                              f"or {out / PACKED})")
     return runs

@@ -26,6 +26,8 @@ the sweep's ``scout_options`` with its method's options laid over them (a method
 an atomic rename of a complete temporary file, so a killed sweep loses at most the runs
 in flight, never leaves a partial file, and re-running skips what is there. Runs are
 computed by worker processes (or Dask workers) and written by the parent alone.
+A finished folder can be packed (:func:`pack_folder`, ``scoutplan pack DIR``) into one
+``DIR/runs.jsonl.gz``; it reads and resumes as before, new runs going to ``runs/`` again.
 
 A run that raises, overruns ``run_timeout_s`` or kills its worker process is recorded
 as ``{"status": "FAILED", "failure": "error"|"timeout"|"crash", "error": ...}`` in its
@@ -54,10 +56,10 @@ from .followers import is_import_path
 from .provenance import provenance
 from .results_io import (
     FAILED,
-    failed_runs,
-    finished_runs,
+    is_failed,
     load_runs,
-    read_run_file,
+    pack_runs,
+    run_records,
     to_jsonable,
     write_json_atomic,
 )
@@ -68,6 +70,7 @@ __all__ = [
     "SweepSummary",
     "load_config",
     "load_runs",
+    "pack_folder",
     "run_key",
     "run_sweep",
     "to_jsonable",
@@ -521,6 +524,25 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> dict[str, Any] | None:
     return old
 
 
+def pack_folder(out_dir: str | os.PathLike[str]) -> tuple[int, int, int]:
+    """Pack a sweep folder's run files into ``DIR/runs.jsonl.gz`` (see
+    :func:`scoutplan.results_io.pack_runs`), holding the sweep lock so that no sweep
+    writes the folder meanwhile.
+
+    Raises
+    ------
+    ConfigError
+        If ``out_dir`` is not a folder or a sweep is running on it.
+    ResultFileError
+        If it holds no runs.
+    """
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise ConfigError(f"{out} is not a sweep folder (no such folder)")
+    with _Lock(out):
+        return pack_runs(out)
+
+
 class _Lock:
     """An exclusive lock on ``DIR/.lock`` so two sweeps never write the same folder."""
 
@@ -628,11 +650,11 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
         stored = dict((old or {}).get("inputs") or {})
         write_json_atomic(out / "config.json", {**cfg.to_dict(), "inputs": {**stored, **inputs}})
         specs = cfg.runs()
-        finished = finished_runs(runs_dir)
-        failed = failed_runs(runs_dir)
+        records = run_records(out)
+        finished = {k for k, d in records.items() if not is_failed(d)}
+        failed = {k: d for k, d in records.items() if is_failed(d)}
         if finished:
-            check_provenance(out, (d for p in runs_dir.glob("*.json") if p.stem in finished
-                                   and (d := read_run_file(p)) is not None), tell)
+            check_provenance(out, (records[k] for k in finished), tell)
         todo = [s for s in specs if s.key not in finished
                 and (retry_failed or s.key not in failed)]
         kept = [s.key for s in specs if s.key in failed and not retry_failed]

@@ -4,6 +4,7 @@ listings: the contract's exit codes, one-line errors, no partial files."""
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 import shutil
 from pathlib import Path
@@ -148,12 +149,14 @@ def test_animate_bad_input(capsys, result: Path, tmp_path: Path, case, fragment)
 # -- export -----------------------------------------------------------------------------
 def test_export(capsys, tmp_path: Path):
     folder = tmp_path / "box"
-    shutil.copytree(REPO / "results" / "sweeps" / "box" / "runs", folder / "runs")
+    folder.mkdir()
+    shutil.copy(REPO / "results" / "sweeps" / "box" / "runs.jsonl.gz", folder)  # packed
     code, out, err = run_cli(capsys, "export", str(folder), "--out", str(tmp_path / "t.csv"))
     assert code == 0, err
     with open(tmp_path / "t.csv", encoding="utf-8", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == len(list((folder / "runs").glob("*.json")))
+    with gzip.open(folder / "runs.jsonl.gz", "rt", encoding="utf-8") as f:
+        assert len(rows) == sum(1 for _ in f) == 80
     assert out.startswith(f"{len(rows)} runs x ")
     for argv, fragment in ([str(folder), "--out", str(tmp_path / "t.xlsx")], "unknown table"), \
             ([str(tmp_path / "none"), "--out", str(tmp_path / "u.csv")], "no such result"):

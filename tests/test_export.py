@@ -4,6 +4,7 @@ the run records' scalar fields."""
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 import math
 import shutil
@@ -19,8 +20,15 @@ BOX = REPO / "results" / "sweeps" / "box"
 
 
 def _records(folder: Path) -> list[dict]:
-    return [json.loads(p.read_text(encoding="utf-8"))
-            for p in sorted((folder / "runs").glob("*.json"))]
+    """The folder's run records read by hand: the packed ones (the committed studies are
+    packed, one JSON record a gzip'd line) and any loose run files."""
+    packed = folder / "runs.jsonl.gz"
+    records = []
+    if packed.is_file():
+        with gzip.open(packed, "rt", encoding="utf-8") as f:
+            records = [json.loads(line) for line in f]
+    return records + [json.loads(p.read_text(encoding="utf-8"))
+                      for p in sorted((folder / "runs").glob("*.json"))]
 
 
 def _expected(record: dict, prefix: str = "") -> dict:

@@ -4,6 +4,8 @@ valid."""
 
 from __future__ import annotations
 
+import gzip
+import json
 import os
 import re
 
@@ -33,7 +35,10 @@ def test_readme_python_blocks_run(shared_data, served, monkeypatch, tmp_path):
     # Against an independent NumPy line integral (tests/reference.py), not path_cost.
     r, m = namespace["r"], namespace["m"]
     assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
-    assert len(namespace["runs"]) == len(list((REPO / "results/sweeps/box/runs").glob("*.json")))
+    box = REPO / "results/sweeps/box"  # packed (scoutplan pack): one JSON record a line
+    with gzip.open(box / "runs.jsonl.gz", "rt", encoding="utf-8") as f:
+        n_packed = sum(json.loads(line)["status"] != "FAILED" for line in f)
+    assert len(namespace["runs"]) == n_packed + len(list((box / "runs").glob("*.json")))
     assert os.path.isfile(tmp_path / "cache" / "scouting-ipp-maps" / "map_112.png")
 
 
