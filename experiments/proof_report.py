@@ -10,8 +10,11 @@ experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` bes
   (never used for tuning: held out) and over the authors' maps;
 * each method's tau_inf as a multiple of the oracle's, and the oracle's against a lower
   bound on any scout's tau_inf (:func:`scoutplan.scout.proof.time_lower_bound`);
-* the Table I layout on maps 102/112/122, with the paper's baselines from
-  ``results/sweeps/paper_maps`` (5 seeds) where present.
+* which seeds ran, against the folder's ``config.json`` (a gap is said, not hidden);
+* the Table I layout (maps 102/112/122, and those with the stand-ins ``mars:1``/``mars:2``)
+  with proof_aware and the oracle as extra columns, the other methods (our defaults) read
+  from the Table I folders (``--baselines``, by default ``results/sweeps/paper_maps`` and
+  ``results/sweeps/table1``, as in ``results/table1_presets.md``).
 
     python experiments/proof_report.py results/sweeps/proof
 """
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import sys
 from pathlib import Path
@@ -39,6 +43,9 @@ METHODS = ["path_aware", "proof_aware", "oracle"]
 LABEL = {"oracle": "oracle (clairvoyant reference)"}
 BASELINES = ["cost_aware", "frontier_cost", "goal_aware", "exploration"]
 TABLE1_MAPS = ["paper:map_102", "paper:map_112", "paper:map_122"]
+# Table I's scenes here: the authors' maps and the stand-ins for their 212/312.
+TABLE1_ALL = TABLE1_MAPS + ["mars:1?gradient=medium&obstacles=0.23",
+                            "mars:2?gradient=medium&obstacles=0.23"]
 
 
 def _num(v: object) -> float:
@@ -121,6 +128,59 @@ def ratios(pairs: dict, title: str, methods: list[str]) -> list[str]:
     return out + [""]
 
 
+def coverage_of_config(folder: Path, rows: list[dict]) -> list[str]:
+    """Which (method, seed) runs exist against the folder's config: the gap, stated."""
+    path = folder / "config.json"
+    if not path.is_file():
+        return []
+    cfg = json.loads(path.read_text(encoding="utf-8"))
+    methods, scenes, seeds = list(cfg["methods"]), cfg["scenes"], cfg["seeds"]
+    done = {(r["scene"], r["method"], r["seed"]) for r in rows}
+    want = len(methods) * len(scenes) * len(seeds)
+    have = sum((s, m, k) in done for s in scenes for m in methods for k in seeds)
+    out = [f"Runs: {have} of the config's {want} ({len(scenes)} scenes × {len(seeds)} "
+           f"seeds × {len(methods)} methods)."]
+    if have < want:
+        for m in methods:
+            per = [sorted(k for k in seeds if (s, m, k) in done) for s in scenes]
+            full = [k for k in seeds if all(k in p for p in per)]
+            n = sum(map(len, per))
+            out.append(f"- {m}: {n} runs; seeds {_spans(full) or 'none'} on every scene"
+                       + ("" if n == len(full) * len(scenes) else
+                          f", {n - len(full) * len(scenes)} more on some scenes"))
+        out.append("The rest did not run (not enough CPU in the session); re-running the "
+                   "sweep resumes.")
+    return out + [""]
+
+
+def _spans(seeds: list[int]) -> str:
+    """[0, 1, 2, 5] -> '0–2, 5'."""
+    out: list[str] = []
+    for k in seeds:
+        if out and out[-1][1] == k - 1:
+            out[-1][1] = k
+        else:
+            out.append([k, k])
+    return ", ".join(f"{a}–{b}" if b > a else f"{a}" for a, b in out)
+
+
+def baselines(folders: list[str], scenes: list[str]) -> dict[str, list[dict]]:
+    """The other methods' runs on ``scenes`` (each (scene, method, seed) once)."""
+    seen: dict[tuple[str, str, int], dict] = {}
+    for d in folders:
+        if not Path(d).is_dir():
+            continue
+        for r in load_runs(d):
+            if r["method"] in BASELINES and r["scene"] in scenes:
+                seen.setdefault((r["scene"], r["method"], int(r["seed"])),
+                                {k: _num(r.get(k)) for k in ("tau_first", "tau_opt",
+                                                              "tau_term", "coverage")})
+    extra: dict[str, list[dict]] = {}
+    for (_, m, _), rec in sorted(seen.items()):
+        extra.setdefault(m, []).append(rec)
+    return {f"{m} ({len(rs)} runs)": rs for m, rs in sorted(extra.items())}
+
+
 def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, float]]:
     """Scene -> (t_reach, t_sweep): what no scout can beat, from the first frame."""
     cfg = make_config()
@@ -163,7 +223,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("folder", nargs="?", default="results/sweeps/proof")
     ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
                                               / "scouting-ipp-maps"))
-    ap.add_argument("--baselines", default="results/sweeps/paper_maps")
+    ap.add_argument("--baselines", nargs="+",
+                    default=["results/sweeps/paper_maps", "results/sweeps/table1"],
+                    help="folders with the other methods' runs for the Table I layout")
     a = ap.parse_args(argv)
     folder = Path(a.folder)
     rows = read(folder)
@@ -175,6 +237,7 @@ def main(argv: list[str] | None = None) -> int:
              f"`python experiments/proof_report.py {' '.join(argv or sys.argv[1:])}`; "
              "times are simulated scout seconds, mean ± std over seeds; grid A* follower.",
              "Only (scene, seed) pairs that every method finished are counted.", ""]
+    lines += coverage_of_config(folder, rows)
     procedural = {k: v for k, v in pairs.items() if not k[0].startswith("paper:")}
     paper = {k: v for k, v in pairs.items() if k[0].startswith("paper:")}
     lines += ratios(pairs, "All scenes", methods)
@@ -183,19 +246,19 @@ def main(argv: list[str] | None = None) -> int:
     lines += ratios(paper, "The authors' maps 102/112/122", methods)
     if "oracle" in methods:
         lines += oracle_section(pairs, scenes, a.maps_dir)
-    # Table I layout.
-    t1 = {k: v for k, v in pairs.items() if k[0] in TABLE1_MAPS}
-    extra: dict[str, list[dict]] = {}
-    base_dir = Path(a.baselines)
-    if (base_dir / "runs").is_dir() or (base_dir / PACKED).is_file():
-        for r in load_runs(base_dir):
-            if r["method"] in BASELINES and r["scene"] in TABLE1_MAPS:
-                extra.setdefault(f"{r['method']} (paper_maps, 5 seeds)", []).append(
-                    {k: _num(r.get(k)) for k in ("tau_first", "tau_opt", "tau_term",
-                                                  "coverage")})
-    lines += ["## Table I layout: maps 102/112/122", ""]
-    lines += table(t1, methods, dict(sorted(extra.items())))
-    lines.append("")
+    # Table I layout, the proof study's own runs plus the other methods' (our defaults).
+    for title, which in [("maps 102/112/122", TABLE1_MAPS),
+                         ("maps 102/112/122 and the stand-ins mars:1, mars:2", TABLE1_ALL)]:
+        t1 = {k: v for k, v in pairs.items() if k[0] in which}
+        if not t1:
+            continue
+        lines += [f"## Table I layout: {title}", "",
+                  f"path_aware, proof_aware, oracle: {len(t1)} scene-seed pairs of this "
+                  "sweep; the other methods (our defaults) from "
+                  f"{', '.join(a.baselines)}. The oracle knows the true map: a clairvoyant "
+                  "limit, not a method.", ""]
+        lines += table(t1, methods, baselines(a.baselines, which))
+        lines.append("")
     lines += ["## Per scene", ""]
     for s in scenes:
         ps = {k: v for k, v in pairs.items() if k[0] == s}

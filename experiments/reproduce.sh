@@ -77,6 +77,12 @@ if [[ $part == all || $part == proof ]]; then
   $PY experiments/proof_report.py results/sweeps/proof --maps-dir $MAPS
   $PY experiments/plot_proof.py --scene paper:map_102 --seed 0 --maps-dir $MAPS \
     --out results/proof
+  # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.
+  $PY experiments/proof_tune.py run --out results/proof/tuning.jsonl
+  $PY experiments/proof_tune.py summary results/proof/tuning.jsonl --common pa tw01 p6 \
+    > results/proof/tuning.txt
+  $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 2 \
+    --method path_aware proof_aware --out results/bench_scout_proof.txt
 fi
 
 if [[ $part == all || $part == bench ]]; then

@@ -1,0 +1,150 @@
+"""Issue 10's tuning trials: proof_aware variants against path_aware on tuning scenes.
+
+The tuning scenes (``mars:21``-``mars:26``, seeds 0-2) are not in
+``experiments/configs/proof.yaml``, whose procedural scenes stay held out. ``run`` appends
+one JSON line per episode to ``--out`` (a killed run resumes: episodes already in the
+file are skipped); ``summary`` prints each variant's mean tau_inf and tau* as multiples
+of path_aware's over the (scene, seed) pairs both finished, and its coverage.
+
+    python experiments/proof_tune.py run --out results/proof/tuning.jsonl
+    python experiments/proof_tune.py summary results/proof/tuning.jsonl --common pa tw01 p6
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+import scoutplan as sp
+from scoutplan.scout.gains import GainContext, register_method
+from scoutplan.scout.proof import ProofAware
+
+
+class NearExplored(ProofAware):
+    """The threat part only on threat cells within ``reach`` cells of explored ground
+    (where a reveal is most likely to raise a bound)."""
+
+    def __init__(self, reach: float = 20.0, **options: float) -> None:
+        super().__init__(**options)
+        self.reach = float(reach)
+
+    def threat_weights(self, ctx: GainContext, among: np.ndarray | None = None
+                       ) -> np.ndarray | None:
+        near = ndimage.distance_transform_edt(~ctx.partial.explored) <= self.reach
+        return super().threat_weights(ctx, near if among is None else near & among)
+
+
+# The variants tried (ProofAware's defaults: threat_weight 0.05, power 2).
+VARIANTS: dict[str, Callable[[], ProofAware]] = {
+    "pa": lambda: ProofAware(threat_weight=0.05, power=2.0),
+    "tw01": lambda: ProofAware(threat_weight=0.01, power=2.0),
+    "p6": lambda: ProofAware(threat_weight=0.05, power=6.0),
+    "fr20": lambda: NearExplored(reach=20.0, threat_weight=0.05, power=2.0),
+}
+SCENES = [f"mars:{k}" for k in range(21, 27)]
+
+
+def run(out: Path, methods: list[str], scenes: list[str], seeds: list[int]) -> None:
+    for k, f in VARIANTS.items():
+        register_method(k, f)
+    done = {(r["scene"], r["seed"], r["method"]) for r in read(out)}
+    with out.open("a", encoding="utf-8") as f:
+        for scene in scenes:
+            sc = sp.load_scene(scene)
+            for seed in seeds:
+                for m in methods:
+                    if (scene, seed, m) in done:
+                        continue
+                    t0 = time.process_time()
+                    r = sp.scout(sc, method=m, seed=seed, budget=1500)
+                    f.write(json.dumps({
+                        "scene": scene, "seed": seed, "method": m, "status": r.status.name,
+                        "tau_first": r.tau_first, "tau_opt": r.tau_opt,
+                        "tau_term": r.tau_term, "coverage": round(r.coverage, 3),
+                        "cpu_s": round(time.process_time() - t0, 1)}) + "\n")
+                    f.flush()
+
+
+def read(path: Path) -> list[dict]:
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()
+            if line.strip()]
+
+
+def summary(path: Path, common: list[str]) -> list[str]:
+    by: dict[tuple[str, int], dict[str, dict]] = {}
+    for r in read(path):
+        by.setdefault((r["scene"], r["seed"]), {})[r["method"]] = r
+    out = [f"# python experiments/proof_tune.py summary {path}"
+           + (f" --common {' '.join(common)}" if common else "")]
+    ran = [m for m in VARIANTS if any(m in v for v in by.values())]
+    out += _ratios(by, ran, [], "each variant over the pairs it and path_aware finished")
+    if common:
+        out += _ratios(by, common, common, "over the pairs path_aware and all of "
+                       f"{', '.join(common)} finished (like for like)")
+    out.append("# per pair: tau_inf [s] of path_aware and each variant")
+    for (scene, seed), v in sorted(by.items()):
+        cells = " ".join(f"{m}={v[m]['tau_term']:.1f}" if m in v and
+                         math.isfinite(v[m]["tau_term"]) else f"{m}=–"
+                         for m in ["path_aware", *VARIANTS])
+        out.append(f"{scene} seed {seed}: {cells}")
+    return out
+
+
+def _ratios(by: dict[tuple[str, int], dict[str, dict]], methods: list[str],
+            need: list[str], title: str) -> list[str]:
+    out = [f"# {title}: mean tau_inf and tau* / path_aware's, mean coverage",
+           f"{'variant':8} {'pairs':>5} {'tau_inf':>8} {'tau*':>7} {'coverage':>17}"]
+    for m in methods:
+        ps = [v for v in by.values() if all(k in v for k in ("path_aware", m, *need))]
+        if not ps:
+            continue
+        mean = {k: (np.mean([p[m][k] for p in ps]), np.mean([p["path_aware"][k] for p in ps]))
+                for k in ("tau_term", "tau_opt", "coverage")}
+        out.append(f"{m:8} {len(ps):5d} {mean['tau_term'][0] / mean['tau_term'][1]:7.3f}x "
+                   f"{mean['tau_opt'][0] / mean['tau_opt'][1]:6.3f}x "
+                   f"{mean['coverage'][0]:.3f} vs {mean['coverage'][1]:.3f}")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--out", type=Path, required=True)
+    r.add_argument("--methods", nargs="+", default=["path_aware", *VARIANTS])
+    r.add_argument("--scenes", nargs="+", default=SCENES)
+    r.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    s = sub.add_parser("summary")
+    s.add_argument("file", type=Path)
+    s.add_argument("--common", nargs="*", default=[], help="also compare these variants "
+                   "over the pairs all of them finished")
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        unknown = sorted(set(a.methods) - {"path_aware", *VARIANTS})
+        if unknown:
+            print(f"error: unknown variant {unknown[0]!r} (known: path_aware, "
+                  f"{', '.join(VARIANTS)})", file=sys.stderr)
+            return 2
+        run(a.out, a.methods, a.scenes, a.seeds)
+        return 0
+    unknown = sorted(set(a.common) - set(VARIANTS)) if a.cmd == "summary" else []
+    if unknown:
+        print(f"error: unknown variant {unknown[0]!r} (known: {', '.join(VARIANTS)})",
+              file=sys.stderr)
+        return 2
+    print("\n".join(summary(a.file, a.common)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,82 @@
+"""experiments/proof_report.py and proof_tune.py on hand-made records: the statement of
+which seeds ran (a partial sweep must say so), the baselines read once per run, and the
+tuning summary's ratios, checked against numbers worked out by hand."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(name, REPO / "experiments" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+pr = _load("proof_report")
+pt = _load("proof_tune")
+
+
+@pytest.mark.parametrize("seeds, text", [([], ""), ([3], "3"), ([0, 1, 2, 5], "0–2, 5"),
+                                         ([0, 2, 4, 5, 6], "0, 2, 4–6")])
+def test_spans(seeds, text):
+    assert pr._spans(seeds) == text
+
+
+def test_a_partial_sweep_says_which_seeds_ran(tmp_path):
+    (tmp_path / "config.json").write_text(json.dumps(
+        {"scenes": ["a", "b"], "methods": {"path_aware": {}, "oracle": {}},
+         "seeds": [0, 1, 2, 3]}))
+    rows = [{"scene": s, "method": m, "seed": k} for s in "ab" for m in ("path_aware",
+                                                                         "oracle")
+            for k in (0, 1)]
+    rows.append({"scene": "a", "method": "oracle", "seed": 3})
+    out = pr.coverage_of_config(tmp_path, rows)
+    assert out[0].startswith("Runs: 9 of the config's 16 (2 scenes × 4 seeds × 2 methods)")
+    assert "- path_aware: 4 runs; seeds 0–1 on every scene" in out
+    assert "- oracle: 5 runs; seeds 0–1 on every scene, 1 more on some scenes" in out
+    full = [{"scene": s, "method": m, "seed": k} for s in "ab"
+            for m in ("path_aware", "oracle") for k in range(4)]
+    assert pr.coverage_of_config(tmp_path, full) == [
+        "Runs: 16 of the config's 16 (2 scenes × 4 seeds × 2 methods).", ""]
+
+
+def test_baselines_count_a_run_found_twice_once(tmp_path):
+    rec = {"scene": "paper:map_102", "method": "goal_aware", "seed": 0, "status": "OPTIMAL",
+           "tau_first": 1.0, "tau_opt": 2.0, "tau_term": 3.0, "coverage": 0.5}
+    for d in ("x", "y"):
+        (tmp_path / d / "runs").mkdir(parents=True)
+        (tmp_path / d / "runs" / "r.json").write_text(json.dumps(rec))
+    other = {**rec, "scene": "mars:9"}  # not a Table I scene: left out
+    (tmp_path / "y" / "runs" / "o.json").write_text(json.dumps(other))
+    got = pr.baselines([str(tmp_path / "x"), str(tmp_path / "y"), str(tmp_path / "none")],
+                       pr.TABLE1_MAPS)
+    assert got == {"goal_aware (1 runs)": [{"tau_first": 1.0, "tau_opt": 2.0,
+                                            "tau_term": 3.0, "coverage": 0.5}]}
+
+
+def test_tuning_summary_ratios(tmp_path):
+    def rec(scene, method, tau_opt, tau_term, coverage):
+        return {"scene": scene, "seed": 0, "method": method, "status": "OPTIMAL",
+                "tau_first": 1.0, "tau_opt": tau_opt, "tau_term": tau_term,
+                "coverage": coverage, "cpu_s": 1.0}
+    rows = [rec("s1", "path_aware", 100, 200, 0.5), rec("s1", "pa", 50, 100, 0.7),
+            rec("s2", "path_aware", 100, 200, 0.5), rec("s2", "pa", 150, 200, 0.9),
+            rec("s2", "p6", 100, 300, 0.6)]
+    path = tmp_path / "t.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out = pt.summary(path, ["pa", "p6"])
+    # pa over s1, s2: tau_inf (100 + 200) / (200 + 200) = 0.75, tau* 200 / 200 = 1.
+    assert "pa           2   0.750x  1.000x 0.800 vs 0.500" in out
+    # like for like (only s2 has both): pa 200 / 200, p6 300 / 200.
+    i = next(k for k, line in enumerate(out) if "like for like" in line)
+    assert out[i + 2] == "pa           1   1.000x  1.500x 0.900 vs 0.500"
+    assert out[i + 3] == "p6           1   1.500x  1.000x 0.600 vs 0.500"
+    assert "s1 seed 0: path_aware=200.0 pa=100.0 tw01=– p6=– fr20=–" in out
