@@ -14,18 +14,27 @@ from scoutplan.maps import GridMap, Lineage, differing_cells
 
 from ._grid_search import (
     NO_FIELD,
-    astar,
     decreased_cells,
     dominates,
     flood_from,
     new_repair_workspace,
-    new_workspace,
     padded_cost_to_go,
     repair_decrease,
     update_padded,
     walk_parents,
 )
 from ._lpa import lpa_change, lpa_rekey, lpa_reset, lpa_search, new_lpa_state
+from ._resume import (
+    divergence,
+    fill_padded,
+    new_resume_state,
+    pops,
+    resume_clear,
+    resume_path,
+    resume_restore,
+    resume_search,
+    resume_start,
+)
 
 __all__ = ["GridAStar", "GridAStarOptions"]
 
@@ -68,10 +77,17 @@ class GridAStarOptions:
         fresh A* per query, the episodes of before. Measured slower than A* on the
         scout's full episodes so far (a change near the search's root, e.g. when the
         scout reaches the goal area, costs a whole new search): for experiments.
+    resume : bool
+        Default True: a query with the same start, goal and heuristic as the last A*
+        search continues that search from the first point where the changed cells can
+        make a difference (see ``planners/_resume.py``) instead of starting over. The
+        answer is a fresh A*'s to the last bit, path included; False searches afresh
+        every time (for comparison).
     """
 
     corner_cutting: bool = False
     incremental: bool = False
+    resume: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.corner_cutting, bool):
@@ -82,6 +98,8 @@ class GridAStarOptions:
             raise PlanningError(
                 f"incremental must be True or False, got {self.incremental!r}"
             )
+        if not isinstance(self.resume, bool):
+            raise PlanningError(f"resume must be True or False, got {self.resume!r}")
 
 
 class GridAStar(FollowerPlanner):
@@ -98,6 +116,8 @@ class GridAStar(FollowerPlanner):
         See :class:`GridAStarOptions`.
     incremental : bool
         See :class:`GridAStarOptions`.
+    resume : bool
+        See :class:`GridAStarOptions`.
     """
 
     name = "grid_astar"
@@ -106,8 +126,10 @@ class GridAStar(FollowerPlanner):
         optimal=True, complete=True, deterministic=True, reuses_work=True
     )
     _MAX_FIELDS = 2
-    def __init__(self, corner_cutting: bool = False, incremental: bool = False) -> None:
-        self.options = GridAStarOptions(corner_cutting=corner_cutting, incremental=incremental)
+    def __init__(self, corner_cutting: bool = False, incremental: bool = False,
+                 resume: bool = True) -> None:
+        self.options = GridAStarOptions(corner_cutting=corner_cutting,
+                                        incremental=incremental, resume=resume)
         # Cached work is keyed by (cell, resolution): distances scale with the resolution,
         # so equal cost arrays at another resolution must not share them.
         # Maps are remembered as (cost array, its map's lineage): the lineage, when two
@@ -120,8 +142,13 @@ class GridAStar(FollowerPlanner):
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
         # The last few query maps, to notice a decrease-only stream.
         self._recent: list[tuple[_Base, _Key]] = []
-        # A* buffers for one grid shape (the padded border must match the shape).
+        # A* buffers for one grid shape (the padded border must match the shape): the
+        # state of a resumable search (planners/_resume.py), which keeps the last search.
         self._workspace: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
+        # What the kept search answered: (start, goal, r, h_cost), its heuristic field
+        # (the same object for a resume), its cost.
+        self._searched: tuple | None = None
+        self._changed: np.ndarray | None = None  # see _refresh_padded
         # The map whose costs the workspace's padded cost holds: the next query related
         # to it by lineage updates only the cells where the two can differ.
         self._padded_of: _Base | None = None
@@ -278,23 +305,57 @@ class GridAStar(FollowerPlanner):
             if answer is not None:
                 return answer
         field = self._heuristic(grid, (gi, gj))
-        if self._workspace is None or self._workspace[0] != grid.shape:
-            self._workspace = (grid.shape, new_workspace(*grid.shape))
-            self._padded_of = None
-        fill = self._refresh_padded(grid)
         # The octile heuristic needs the map's smallest cost (a whole-map pass); a field
         # does not.
         h_cost = grid.c_min if field.size == 0 else 0.0
-        cost, cells, expansions = astar(
-            grid.cost, si, sj, gi, gj, self.options.corner_cutting, grid.resolution,
-            h_cost, field, self._workspace[1], fill,
-        )
-        self._padded_of = _base(grid)
-        info = {"expansions": int(expansions), "graph_cost": float(cost),
-                "search": "astar", "heuristic": "field" if field.size else "octile"}
+        cost, cells, expansions, kept = self._astar(grid, (si, sj), (gi, gj), field, h_cost)
+        info = {"expansions": expansions, "graph_cost": float(cost),
+                "search": "astar", "heuristic": "field" if field.size else "octile",
+                "resumed_pops": kept}
         if not np.isfinite(cost):
             return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
         return grid.cells_to_world(cells), info
+
+    def _astar(self, grid: GridMap, start_cell, goal_cell, field: np.ndarray,
+               h_cost: float) -> tuple[float, np.ndarray, int, int]:
+        """A* on ``grid``; with ``resume``, continuing the kept search when it asked
+        the same question (start, goal, heuristic) on a map related to this one by
+        lineage. Returns (cost, path cells, expansions as a fresh A* counts them, pops
+        kept from the last search)."""
+        if self._workspace is None or self._workspace[0] != grid.shape:
+            self._workspace = None  # free the old buffers before allocating new ones
+            self._workspace = (grid.shape, new_resume_state(*grid.shape))
+            self._padded_of = self._searched = None
+        st = self._workspace[1]
+        changed = None
+        if self._refresh_padded(grid):
+            fill_padded(st, grid.cost)
+        else:
+            changed = self._changed
+        (si, sj), (gi, gj) = start_cell, goal_cell
+        w = grid.shape[1]
+        key = (start_cell, goal_cell, grid.resolution, h_cost)
+        last = self._searched
+        kept = 0
+        if (self.options.resume and changed is not None and last is not None
+                and last[0] == key and last[1] is field):
+            k = divergence(st, changed, w)
+            if k >= pops(st):  # no popped node sees a change: the same search
+                total, kept = last[2], pops(st)
+            else:
+                kept = resume_restore(st, k)
+                total = resume_search(grid.cost, gi, gj, self.options.corner_cutting,
+                                      grid.resolution, h_cost, field, st)
+        else:
+            resume_clear(st)
+            resume_start(st, si, sj, w)
+            total = resume_search(grid.cost, gi, gj, self.options.corner_cutting,
+                                  grid.resolution, h_cost, field, st)
+        self._padded_of = _base(grid)
+        self._searched = (key, field, total)
+        if not np.isfinite(total):
+            return np.inf, np.empty((0, 2), np.int64), pops(st), kept
+        return total, resume_path(st, si, sj, gi, gj, w), pops(st), kept
 
     def _lpa_plan(self, grid: GridMap, start_cell, goal_cell):
         """Answer with the LPA* instance, repairing it on the cells where ``grid`` can
@@ -399,18 +460,23 @@ class GridAStar(FollowerPlanner):
 
     def _refresh_padded(self, grid: GridMap) -> bool:
         """Bring the workspace's padded cost up to ``grid`` on the cells where it can
-        differ from the last query map; True if a whole copy is needed instead."""
+        differ from the last query map (kept in ``_changed`` for a resume); True if a
+        whole copy is needed instead."""
         last = self._padded_of
+        self._changed = None
         if last is None:
             return True
         if last[0] is grid.cost:
+            self._changed = np.empty(0, np.int64)
             return False
         cells = differing_cells(grid.lineage, last[1])
         if cells is None or 4 * cells.size > grid.cost.size:
             return True
         update_padded(self._workspace[1], grid.cost, cells)
+        self._changed = cells
         return False
 
     def __repr__(self) -> str:
         extra = ", incremental=True" if self.options.incremental else ""
+        extra += "" if self.options.resume else ", resume=False"
         return f"GridAStar(corner_cutting={self.options.corner_cutting}{extra})"
