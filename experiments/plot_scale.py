@@ -34,12 +34,23 @@ def main() -> int:
     fig, ax = plt.subplots(figsize=(6, 4.5))
     styles = {"new": ("C0", "this code"), "ref": ("C3", "before (--ref)")}
     for code, (color, label) in styles.items():
-        rs = sorted((r for r in recs if r["code"] == code), key=lambda r: r["cells"])
-        if not rs:
-            continue
-        cells = np.array([r["cells"] for r in rs])
-        ax.loglog(cells, [r["wall_s"] for r in rs], "o", color=color, label=f"{label}: wall")
-        ax.loglog(cells, [r["cpu_s"] for r in rs], "x", color=color, label=f"{label}: CPU")
+        for budgeted in (False, True):
+            # A budgeted run is the first part of its episode only: drawn hollow, so
+            # that it is not read as a whole episode.
+            rs = sorted((r for r in recs if r["code"] == code
+                         and (r.get("budget") is not None) == budgeted),
+                        key=lambda r: r["cells"])
+            if not rs:
+                continue
+            cells = np.array([r["cells"] for r in rs])
+            part = ""
+            if budgeted:
+                spans = sorted({format(r["budget"], "g") for r in rs})
+                part = f" (first {'/'.join(spans)} s of flight)"
+            ax.loglog(cells, [r["wall_s"] for r in rs], "o", color=color,
+                      mfc="none" if budgeted else color, label=f"{label}: wall{part}")
+            ax.loglog(cells, [r["cpu_s"] for r in rs], "x", color=color,
+                      label=f"{label}: CPU{part}")
     # Guides through the smallest run of this code: time ~ cells and ~ cells^2.
     base = min((r for r in recs if r["code"] == "new"), key=lambda r: r["cells"], default=None)
     if base is not None:
