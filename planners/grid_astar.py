@@ -126,6 +126,7 @@ class GridAStar(FollowerPlanner):
         optimal=True, complete=True, deterministic=True, reuses_work=True
     )
     _MAX_FIELDS = 2
+
     def __init__(self, corner_cutting: bool = False, incremental: bool = False,
                  resume: bool = True) -> None:
         self.options = GridAStarOptions(corner_cutting=corner_cutting,
