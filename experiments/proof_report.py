@@ -142,12 +142,14 @@ def coverage_of_config(folder: Path, rows: list[dict]) -> list[str]:
            f"seeds × {len(methods)} methods)."]
     if have < want:
         for m in methods:
-            per = [sorted(k for k in seeds if (s, m, k) in done) for s in scenes]
-            full = [k for k in seeds if all(k in p for p in per)]
-            n = sum(map(len, per))
-            out.append(f"- {m}: {n} runs; seeds {_spans(full) or 'none'} on every scene"
-                       + ("" if n == len(full) * len(scenes) else
-                          f", {n - len(full) * len(scenes)} more on some scenes"))
+            groups: dict[str, list[str]] = {}
+            for s in scenes:
+                ran = _spans(sorted(k for k in seeds if (s, m, k) in done)) or "none"
+                groups.setdefault(ran, []).append(s)
+            n = sum((s, m, k) in done for s in scenes for k in seeds)
+            out.append(f"- {m}: {n} runs; " + "; ".join(
+                f"seeds {ran} on {len(ss)} scene(s)" if ran != "none" else
+                f"none on {len(ss)} scene(s)" for ran, ss in groups.items()))
         out.append("The rest did not run (not enough CPU in the session); re-running the "
                    "sweep resumes.")
     return out + [""]

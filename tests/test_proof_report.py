@@ -40,8 +40,8 @@ def test_a_partial_sweep_says_which_seeds_ran(tmp_path):
     rows.append({"scene": "a", "method": "oracle", "seed": 3})
     out = pr.coverage_of_config(tmp_path, rows)
     assert out[0].startswith("Runs: 9 of the config's 16 (2 scenes × 4 seeds × 2 methods)")
-    assert "- path_aware: 4 runs; seeds 0–1 on every scene" in out
-    assert "- oracle: 5 runs; seeds 0–1 on every scene, 1 more on some scenes" in out
+    assert "- path_aware: 4 runs; seeds 0–1 on 2 scene(s)" in out
+    assert "- oracle: 5 runs; seeds 0–1, 3 on 1 scene(s); seeds 0–1 on 1 scene(s)" in out
     full = [{"scene": s, "method": m, "seed": k} for s in "ab"
             for m in ("path_aware", "oracle") for k in range(4)]
     assert pr.coverage_of_config(tmp_path, full) == [
