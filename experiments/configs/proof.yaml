@@ -1,10 +1,9 @@
 # Issue 10: proof-aware scouting against path-aware (our default) and the clairvoyant
 # oracle (a limit, not a method for users). The authors' cost-gradient maps and ten
-# procedural scenes; no procedural scene was used to choose proof_aware's defaults (there
-# was no time for the planned tuning on mars:21-23; the defaults were set by reasoning and
-# one map_112 seed-0 episode). No per-run arrays. Under the load of 2026-12-16 only part
-# of it ran: stage A (all scenes, seeds 0-1) was stopped after map_112; stage B ran
-# map_122 and mars:1-4 with seed 0 (see results/sweeps/proof/summary.md).
+# procedural scenes. No scene here was used to choose proof_aware's defaults: the tuning
+# trials ran on mars:21-26 (experiments/proof_tune.py, results/proof/tuning.txt) and kept
+# the defaults. No per-run arrays; the committed folder is packed (scoutplan pack).
+# results/sweeps/proof/summary.md says which of these runs were done (not all were).
 scenes:
   - paper:map_102
   - paper:map_112
