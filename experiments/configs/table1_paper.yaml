@@ -18,9 +18,9 @@ methods:
   frontier_cost_paper: {plugin: frontier_cost, preset: paper}
 followers:
   astar: {plugin: grid_astar}
-# 5 seeds, not 10: every baseline with the paper preset explores nearly the whole scene
-# (~25-40 s of CPU a run), and 250 runs did not fit the CPU of the session that ran it.
-# Add seeds here and re-run to extend it (the sweep resumes; results/ says how many ran).
-seeds: [0, 1, 2, 3, 4]
+# 10 seeds as the paper's Table I. Seeds 0-4 ran in one session and 5-9 in the next (the
+# sweep resumed the packed folder; every baseline with the paper preset explores nearly
+# the whole scene, ~15-40 s of CPU a run).
+seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 budget: 1500
 arrays: false
