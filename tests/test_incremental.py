@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from streams import reveal_episodes
 
-import scoutplan as sp
 from scoutplan.knowledge import PartialMap
 from scoutplan.planners import _grid_search as gs
 from scoutplan.planners.grid_astar import GridAStar
@@ -38,25 +38,8 @@ def test_summed_area_has_the_bits_of_the_two_cumsums(seed, h, w):
                           _cumsum_table((~explored).astype(np.float64)))
 
 
-@st.composite
-def episodes(draw):
-    """A true map and a sequence of reveal windows."""
-    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
-    h, w = draw(st.integers(3, 24)), draw(st.integers(3, 24))
-    cost = np.round(rng.uniform(1.0, 4.0, (h, w)), 1)
-    trav = rng.random((h, w)) > draw(st.sampled_from([0.0, 0.2]))
-    trav[0, 0] = trav[h - 1, w - 1] = True
-    windows = []
-    for _ in range(draw(st.integers(1, 10))):
-        i0, j0 = int(rng.integers(0, h)), int(rng.integers(0, w))
-        windows.append((i0, min(i0 + int(rng.integers(1, 6)), h),
-                        j0, min(j0 + int(rng.integers(1, 6)), w)))
-    hold = [bool(b) for b in rng.random(len(windows)) < 0.5]
-    return sp.GridMap(cost, trav, resolution=0.5), windows, hold
-
-
 @SETTINGS
-@given(episodes())
+@given(reveal_episodes())
 def test_views_on_reused_arrays_equal_fresh_views_and_held_views_never_change(case):
     truth, windows, hold = case
     pm = PartialMap(truth)
@@ -78,7 +61,7 @@ def test_views_on_reused_arrays_equal_fresh_views_and_held_views_never_change(ca
 
 
 @SETTINGS
-@given(episodes())
+@given(reveal_episodes())
 def test_path_aware_scores_equal_the_dense_weight_table(case):
     truth, windows, _ = case
     pm = PartialMap(truth)
@@ -101,7 +84,7 @@ def test_path_aware_scores_equal_the_dense_weight_table(case):
 
 
 @SETTINGS
-@given(episodes())
+@given(reveal_episodes())
 def test_a_follower_reusing_its_padded_map_answers_as_one_that_copies_it(case):
     truth, windows, _ = case
     h, w = truth.shape
@@ -122,7 +105,7 @@ def test_a_follower_reusing_its_padded_map_answers_as_one_that_copies_it(case):
 
 
 @SETTINGS
-@given(episodes())
+@given(reveal_episodes())
 def test_the_kept_open_count_decides_as_the_whole_map_scan(case):
     truth, windows, _ = case
     pm = PartialMap(truth)

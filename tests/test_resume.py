@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from streams import reveal_episodes
 
 from scoutplan.errors import PlanningError
 from scoutplan.knowledge import PartialMap
@@ -122,28 +123,12 @@ def test_a_restore_keeps_the_pops_before_the_change():
     assert total == _fresh(cost, 0, 0, 59, 59, False, 1.0, gs.NO_FIELD)[0]
 
 
-@st.composite
-def scout_streams(draw):
-    """A true map and reveal windows, as the scout's views see them."""
-    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
-    h, w = draw(st.integers(3, 24)), draw(st.integers(3, 24))
-    cost = np.round(rng.uniform(1.0, 4.0, (h, w)), 1)
-    trav = rng.random((h, w)) > draw(st.sampled_from([0.0, 0.2]))
-    trav[0, 0] = trav[h - 1, w - 1] = True
-    windows = []
-    for _ in range(draw(st.integers(1, 10))):
-        i0, j0 = int(rng.integers(0, h)), int(rng.integers(0, w))
-        windows.append((i0, min(i0 + int(rng.integers(1, 6)), h),
-                        j0, min(j0 + int(rng.integers(1, 6)), w)))
-    return GridMap(cost, trav, resolution=R), windows
-
-
 @SETTINGS
-@given(scout_streams(), st.sampled_from([1, 4, 1024]))
+@given(reveal_episodes(), st.sampled_from([1, 4, 1024]))
 def test_the_follower_resuming_answers_as_a_fresh_one(case, gap):
     """c_max maps with hints over the next window, c_min maps and feasible maps
     interleaved, as the scout asks them: every answer equals ``resume=False``'s."""
-    truth, windows = case
+    truth, windows, _ = case
     h, w = truth.shape
     start, goal = truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1)
     pm = PartialMap(truth)
