@@ -32,8 +32,6 @@ from .errors import ResultFileError
 __all__ = [
     "FAILED",
     "atomic_output",
-    "failed_runs",
-    "finished_runs",
     "is_failed",
     "load_result",
     "load_runs",
@@ -192,17 +190,6 @@ def run_records(out_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
         if (d := read_run_file(p)) is not None:
             records[p.stem] = d
     return dict(sorted(records.items()))
-
-
-def finished_runs(out_dir: str | os.PathLike[str]) -> set[str]:
-    """Keys of the complete runs of a sweep folder (packed or not; the record of a
-    failed run does not count)."""
-    return {k for k, d in run_records(out_dir).items() if not is_failed(d)}
-
-
-def failed_runs(out_dir: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
-    """Key -> record of the failed runs of a sweep folder (packed or not)."""
-    return {k: d for k, d in run_records(out_dir).items() if is_failed(d)}
 
 
 def pack_runs(out_dir: str | os.PathLike[str]) -> tuple[int, int, int]:

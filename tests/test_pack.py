@@ -10,7 +10,7 @@ import pytest
 
 from scoutplan.cli import main
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import PACKED, finished_runs, load_runs, pack_runs, run_records
+from scoutplan.results_io import PACKED, is_failed, load_runs, pack_runs, run_records
 from scoutplan.sweep import _Lock, pack_folder, run_key, run_sweep, validate_config
 
 TINY = "mars:2?size=64x48&resolution=2"
@@ -43,7 +43,7 @@ def test_pack_keeps_every_record_and_removes_the_run_files(swept):
     assert [d["run_key"] for d in lines] == sorted(files)  # one line per run, key order
     assert {d["run_key"]: d for d in lines} == files
     assert load_runs(swept) == [files[k] for k in sorted(files)]
-    assert finished_runs(swept) == set(files)
+    assert {k for k, d in run_records(swept).items() if not is_failed(d)} == set(files)
 
 
 def test_packing_twice_gives_the_same_bytes(swept):
