@@ -24,7 +24,7 @@ import numpy as np
 from scipy import ndimage
 
 import scoutplan as sp
-from scoutplan.scout.gains import GainContext, register_method
+from scoutplan.scout.gains import Exploration, GainContext, GainStrategy, PathAware, register_method
 from scoutplan.scout.proof import ProofAware
 
 
@@ -43,12 +43,20 @@ class NearExplored(ProofAware):
 
 
 # The variants tried (ProofAware's defaults: threat_weight 0.05, power 2).
-VARIANTS: dict[str, Callable[[], ProofAware]] = {
+VARIANTS: dict[str, Callable[..., GainStrategy]] = {
     "pa": lambda: ProofAware(threat_weight=0.05, power=2.0),
     "tw01": lambda: ProofAware(threat_weight=0.01, power=2.0),
     "p6": lambda: ProofAware(threat_weight=0.05, power=6.0),
     "fr20": lambda: NearExplored(reach=20.0, threat_weight=0.05, power=2.0),
+    # The sweep route (TreeConfig route="lanes") under three gains; the exploration
+    # gain makes it the lawnmower baseline. The classes take the scout's gain options.
+    "path_lanes": PathAware,
+    "proof_lanes": ProofAware,
+    "mower": Exploration,
 }
+# Scout options of a variant besides its gain (default: none).
+OPTIONS: dict[str, dict[str, str]] = {k: {"route": "lanes"}
+                                      for k in ("path_lanes", "proof_lanes", "mower")}
 SCENES = [f"mars:{k}" for k in range(21, 27)]
 
 
@@ -64,7 +72,7 @@ def run(out: Path, methods: list[str], scenes: list[str], seeds: list[int]) -> N
                     if (scene, seed, m) in done:
                         continue
                     t0 = time.process_time()
-                    r = sp.scout(sc, method=m, seed=seed, budget=1500)
+                    r = sp.scout(sc, method=m, seed=seed, budget=1500, **OPTIONS.get(m, {}))
                     f.write(json.dumps({
                         "scene": scene, "seed": seed, "method": m, "status": r.status.name,
                         "tau_first": r.tau_first, "tau_opt": r.tau_opt,
@@ -91,11 +99,11 @@ def summary(path: Path, common: list[str]) -> list[str]:
     if common:
         out += _ratios(by, common, common, "over the pairs path_aware and all of "
                        f"{', '.join(common)} finished (like for like)")
-    out.append("# per pair: tau_inf [s] of path_aware and each variant")
+    out.append("# per pair: tau_inf [s] of path_aware and each variant ran")
     for (scene, seed), v in sorted(by.items()):
         cells = " ".join(f"{m}={v[m]['tau_term']:.1f}" if m in v and
                          math.isfinite(v[m]["tau_term"]) else f"{m}=–"
-                         for m in ["path_aware", *VARIANTS])
+                         for m in ["path_aware", *ran])
         out.append(f"{scene} seed {seed}: {cells}")
     return out
 
@@ -103,14 +111,14 @@ def summary(path: Path, common: list[str]) -> list[str]:
 def _ratios(by: dict[tuple[str, int], dict[str, dict]], methods: list[str],
             need: list[str], title: str) -> list[str]:
     out = [f"# {title}: mean tau_inf and tau* / path_aware's, mean coverage",
-           f"{'variant':8} {'pairs':>5} {'tau_inf':>8} {'tau*':>7} {'coverage':>17}"]
+           f"{'variant':11} {'pairs':>5} {'tau_inf':>8} {'tau*':>7} {'coverage':>17}"]
     for m in methods:
         ps = [v for v in by.values() if all(k in v for k in ("path_aware", m, *need))]
         if not ps:
             continue
         mean = {k: (np.mean([p[m][k] for p in ps]), np.mean([p["path_aware"][k] for p in ps]))
                 for k in ("tau_term", "tau_opt", "coverage")}
-        out.append(f"{m:8} {len(ps):5d} {mean['tau_term'][0] / mean['tau_term'][1]:7.3f}x "
+        out.append(f"{m:11} {len(ps):5d} {mean['tau_term'][0] / mean['tau_term'][1]:7.3f}x "
                    f"{mean['tau_opt'][0] / mean['tau_opt'][1]:6.3f}x "
                    f"{mean['coverage'][0]:.3f} vs {mean['coverage'][1]:.3f}")
     return out

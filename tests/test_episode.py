@@ -161,14 +161,17 @@ def small_scenes(draw):
     return scene, opts, draw(st.integers(0, 1000)), draw(st.sampled_from(["paper", "goal_seen"]))
 
 
-@settings(max_examples=56, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=70, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_scenes(), st.sampled_from([
     ("path_aware", {}),
+    ("path_aware", {"route": "lanes"}),
+    ("exploration", {"route": "lanes"}),
     ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
     ("path_aware", {"sample_space": "observed"}),
     ("path_aware", {"defer_c_max": False}),
     ("proof_aware", {}),
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
+    ("proof_aware", {"route": "lanes"}),
     ("oracle", {}),
 ]))
 def test_random_scenes_terminate_right(case, variant):
@@ -178,9 +181,9 @@ def test_random_scenes_terminate_right(case, variant):
     check_guarantees(scene, res)
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_scenes(), st.sampled_from(["exploration", "goal_aware", "cost_aware",
-                                        "frontier_cost"]))
+                                        "frontier_cost", "lawnmower"]))
 def test_baselines_terminate_right(case, method):
     scene, opts, seed, _ = case
     check_guarantees(scene, sp.scout(scene, method=method, seed=seed, **opts))

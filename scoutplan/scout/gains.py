@@ -186,9 +186,14 @@ class GainStrategy(abc.ABC):
 
     The scout calls :meth:`prepare` once per planning step (the map and the optimistic
     path are fixed during a step), then scores many footprints with the returned scorer.
+
+    A method that is a flight pattern as much as a gain (the lawnmower) names its route
+    in ``route`` (a :class:`~scoutplan.scout.tree.TreeConfig` route); it then replaces
+    the scout's ``route`` option. None (the default): the option decides.
     """
 
     name: ClassVar[str]
+    route: ClassVar[str | None] = None
 
     @abc.abstractmethod
     def prepare(self, ctx: GainContext) -> Scorer:
@@ -330,6 +335,21 @@ class Exploration(_WeightSum):
         return lambda windows: window_sums(table, windows)
 
 
+class Lawnmower(Exploration):
+    """The coverage baseline every survey is measured against: a boustrophedon sweep
+    (lanes one footprint apart along the map's longer side, ``route="lanes"``) over
+    whatever is unexplored, blind to costs and paths.
+
+    Not in the paper. On the authors' 320 x 240 m maps with a 40 m footprint it sees
+    85-95 % of the map in about 200 s, and the proof comes as it does: a sweep sees more
+    new ground per second than short rest-to-rest flights between viewpoints
+    (``results/sweeps/proof/summary.md``).
+    """
+
+    name = "lawnmower"
+    route = "lanes"
+
+
 class GoalAware(_WeightSum):
     """Unexplored cells in view, weighted by the capped inverse distance to the goal.
 
@@ -397,7 +417,8 @@ class FrontierCost(_WeightSum):
 
 
 _METHODS: dict[str, Callable[[], GainStrategy]] = {
-    cls.name: cls for cls in (PathAware, Exploration, GoalAware, CostAware, FrontierCost)
+    cls.name: cls
+    for cls in (PathAware, Exploration, Lawnmower, GoalAware, CostAware, FrontierCost)
 }
 # The paper's eq. 7 as written: every unexplored optimistic-path cell in view counts 1.
 _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)

@@ -1,6 +1,6 @@
 """The scout's next flight segment: gains on the viewpoint tree, growth, and the choice
 of the node to fly to (direct route with the reveal penalty, Schmid et al.'s root child,
-or the lattice fallback)."""
+the next lane of a sweep, or the lattice fallback)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import numpy as np
 
 from ..knowledge import PartialMap
 from .gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
+from .lanes import Lanes
 from .motion import MotionModel
 from .sensor import Camera
 from .tree import ViewpointTree
@@ -23,8 +24,10 @@ class SegmentPlanner:
     the next flight.
 
     The flight goes straight to the node of best gain per flight second (with the reveal
-    penalty, ``TreeConfig.route == "direct"``), or to Schmid et al.'s best root child
-    (``"tree"``); when no node sees anything, a lattice fallback keeps the scout complete.
+    penalty, ``TreeConfig.route == "direct"``), to Schmid et al.'s best root child
+    (``"tree"``), or along the next lane of a sweep (``"lanes"``, :class:`Lanes`: no
+    tree is grown); when nothing is seen that way, a lattice fallback keeps the scout
+    complete.
 
     Parameters
     ----------
@@ -61,6 +64,13 @@ class SegmentPlanner:
         ys = np.arange(ymin + step / 2, ymax, step)
         self._lattice = np.array([(x, y) for y in ys for x in xs])
         self._lattice_windows = self.windows(self._lattice)
+        # A method that is a flight pattern (the lawnmower) brings its own route.
+        self.route = gain.route or tree.config.route
+        self._lanes: Lanes | None = None
+        self._lane_windows: list[np.ndarray] = []
+        if self.route == "lanes":
+            self._lanes = Lanes(truth.bounds, camera.footprint, truth.resolution)
+            self._lane_windows = [self.windows(p) for p in self._lanes.points]
 
     def windows(self, points: np.ndarray) -> np.ndarray:
         t = self.partial.truth
@@ -84,8 +94,14 @@ class SegmentPlanner:
         timings["gains_s"] += time.perf_counter() - tg
 
         tt = time.perf_counter()
+        if self._lanes is not None:
+            target = self._lane(score, unexplored)
+            if target is None:
+                target = self._fallback(score, unexplored)
+            timings["tree_s"] += time.perf_counter() - tt
+            return target
         self._grow(score, unexplored)
-        if tree.config.route == "direct":
+        if self.route == "direct":
             target = self._direct(unexplored)
         else:
             target = self._tree_child()
@@ -114,6 +130,24 @@ class SegmentPlanner:
             g = 0.0 if window_sums(unexplored_table, w)[0] == 0 else float(score(w)[0])
             v = tree.add(p, tree.best_parent(p, g, near), g)
             tree.rewire_through(v)
+
+    def _lane(self, score: Scorer, unexplored_table: np.ndarray) -> int | None:
+        """The next lane flight as a new node below the root; None when no lane view
+        holds anything the method weighs."""
+        assert self._lanes is not None
+        tree = self.tree
+
+        def weighs(k: int) -> np.ndarray:
+            w = self._lane_windows[k]
+            live = window_sums(unexplored_table, w) > 0
+            if live.any():
+                live[live] = score(w[live]) > 0.0
+            return live
+
+        target = self._lanes.next_target(tree.pos[tree.root], weighs)
+        if target is None:
+            return None
+        return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))
 
     def _tree_child(self) -> int | None:
         """Schmid et al.'s choice: the root child with the best subtree value (ties at

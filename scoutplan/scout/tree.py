@@ -49,7 +49,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree"}
+    route : {"direct", "tree", "lanes"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -57,6 +57,13 @@ class TreeConfig:
         a rest-to-rest flight costs time, so the straight flight is the cheapest route to
         any node; chains of zero-gain tree edges made the scout zig-zag in transit (on
         map_112, 5 seeds: tau_inf 490 s with "tree", 289 s with "direct").
+        "lanes": a boustrophedon sweep. Straight lanes along the map's longer side, one
+        footprint apart, each flown in one straight flight over the stretch whose views
+        the method still weighs; the scout finishes the lane it is on, then flies to the
+        nearest end of the nearest lane with weight left (see
+        :meth:`~scoutplan.scout.planner.SegmentPlanner.step`). No tree is grown. With
+        the exploration gain it is the lawnmower baseline; with any gain it flies few,
+        long flights, so little time goes into the stops of rest-to-rest flights.
     reveal_penalty : float
         "direct" only: a flight costs its flight time plus this times the time the camera
         would need, at full speed, to sweep the unexplored cells under it (a flight over
@@ -80,8 +87,9 @@ class TreeConfig:
             raise PlanningError(
                 f"sample_space must be 'map' or 'observed', got {self.sample_space!r}"
             )
-        if self.route not in ("direct", "tree"):
-            raise PlanningError(f"route must be 'direct' or 'tree', got {self.route!r}")
+        if self.route not in ("direct", "tree", "lanes"):
+            raise PlanningError(
+                f"route must be 'direct', 'tree' or 'lanes', got {self.route!r}")
         if not (math.isfinite(self.reveal_penalty) and self.reveal_penalty >= 0):
             raise PlanningError(
                 f"reveal_penalty must be a finite number >= 0, got {self.reveal_penalty!r}"
