@@ -1,5 +1,6 @@
-# Issue 10: proof-aware scouting against path-aware (our default) and the clairvoyant
-# oracle (a limit, not a method for users). The authors' cost-gradient maps and ten
+# Issue 10: proof-aware scouting against path-aware (our default), the clairvoyant
+# oracle (a limit, not a method for users) and the lawnmower (a boustrophedon coverage
+# baseline, route "lanes"; it draws no random numbers, so its seeds repeat one episode). The authors' cost-gradient maps and ten
 # procedural scenes. No procedural scene here was used to choose proof_aware's defaults
 # (set by reasoning and one map_112 seed-0 episode when it was built); the tuning
 # trials ran on mars:21-26 (experiments/proof_tune.py, results/proof/tuning.txt) and kept
@@ -20,7 +21,7 @@ scenes:
   - "mars:9?gradient=high&obstacles=0.25"
   - "mars:10?gradient=low&obstacles=0.15"
 maps_dir: ../shared/data/scouting-ipp-maps
-methods: [path_aware, proof_aware, oracle]
+methods: [path_aware, proof_aware, oracle, lawnmower]
 followers:
   astar: {plugin: grid_astar}
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
