@@ -1,10 +1,12 @@
-"""Why proof-aware scouting ends sooner: the cells that still undercut the optimum.
+"""Why some scouts end the proof sooner: the cells that still undercut the optimum.
 
-Runs one path-aware and one proof-aware episode on a scene (saved as JSON with arrays),
-then, from the saved results only, draws for each the explored ground at tau* (the
-optimum found) and the threat set left then: unexplored cells whose bound through them
-(start- and goal-rooted cost-to-go on the c_min optimistic map) is below the optimum.
-Everything in it must still be explored or have its bound raised before the proof ends.
+Runs one episode per method on a scene (saved as JSON with arrays; by default
+path-aware, proof-aware and the lawnmower), then, from the saved results only, draws for
+each the explored ground and the threat set (unexplored cells whose bound through them,
+start- and goal-rooted cost-to-go on the c_min optimistic map, is below the optimum) at
+two moments: the method's own tau* (the optimum found), and the moment the first of them
+ends its proof. Everything red must still be explored or have its bound raised before
+the proof ends.
 
     python experiments/plot_proof.py --scene "mars:3" --seed 0 --out results/proof
 """
@@ -24,7 +26,7 @@ from scoutplan.plotting import explored_mask
 from scoutplan.scout.proof import BoundFields, threat_set
 
 HERE = Path(__file__).resolve().parent
-METHODS = ("path_aware", "proof_aware")
+METHODS = ("path_aware", "proof_aware", "lawnmower")
 
 
 def threat_at(run: dict, scene: sp.Scene, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -47,12 +49,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--maps-dir", default=str(HERE.parent.parent / "shared" / "data"
                                               / "scouting-ipp-maps"))
     ap.add_argument("--out", default="results/proof")
+    ap.add_argument("--methods", nargs="+", default=list(METHODS))
     a = ap.parse_args(argv)
+    unknown = sorted(set(a.methods) - set(sp.list_methods()))
+    if unknown:
+        print(f"error: unknown method {unknown[0]!r} (known: {', '.join(sp.list_methods())})",
+              file=sys.stderr)
+        return 2
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     scene = sp.load_scene(a.scene, maps_dir=a.maps_dir)
     runs = {}
-    for m in METHODS:
+    for m in a.methods:
         path = out / f"episode_{m}.json"
         if not path.is_file():
             res = sp.scout(scene, method=m, seed=a.seed)
@@ -66,16 +74,17 @@ def main(argv: list[str] | None = None) -> int:
 
     g = scene.grid
     x0, y0, x1, y1 = g.bounds
-    # Two moments: tau* (the optimum found) and the middle of the proof phase, a time
-    # common to both runs (half way from the later tau* to the earlier tau_inf).
-    t_mid = 0.5 * (max(float(r["tau_opt"]) for r in runs.values())
-                   + min(float(r["tau_term"]) for r in runs.values()))
-    fig, axes = plt.subplots(2, 2, figsize=(12, 9.4), constrained_layout=True)
+    # Two moments: each method's tau* (the optimum found), and a time common to all: the
+    # first tau_inf (one scout has proved the optimum; how much is left for the others).
+    t_end = min(float(r["tau_term"]) for r in runs.values())
+    n = len(a.methods)
+    fig, axes = plt.subplots(2, n, figsize=(6 * n, 9.4), constrained_layout=True,
+                             squeeze=False)
     lines = []
-    for col, m in enumerate(METHODS):
+    for col, m in enumerate(a.methods):
         run = runs[m]
         t_opt = float(run["tau_opt"])
-        for row, (t, what) in enumerate([(t_opt, "τ*"), (t_mid, "mid-proof")]):
+        for row, (t, what) in enumerate([(t_opt, "τ*"), (t_end, "the first τ∞")]):
             ax = axes[row, col]
             seen, threat = threat_at(run, scene, t)
             img = np.full(g.shape + (3,), 0.35)

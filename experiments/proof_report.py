@@ -39,8 +39,9 @@ from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
 HERE = Path(__file__).resolve().parent
 FIELDS = ["scene", "method", "seed", "status", "tau_first", "tau_opt", "tau_term",
           "coverage", "free_coverage", "follower_cost", "optimal_cost", "wall_time_s"]
-METHODS = ["path_aware", "proof_aware", "oracle"]
-LABEL = {"oracle": "oracle (clairvoyant reference)"}
+METHODS = ["path_aware", "proof_aware", "oracle", "lawnmower"]
+OPTIONAL = ("oracle", "lawnmower")  # a sweep may leave these out
+LABEL = {"oracle": "oracle (clairvoyant reference)", "lawnmower": "lawnmower (coverage sweep)"}
 BASELINES = ["cost_aware", "frontier_cost", "goal_aware", "exploration"]
 TABLE1_MAPS = ["paper:map_102", "paper:map_112", "paper:map_122"]
 # Table I's scenes here: the authors' maps and the stand-ins for their 212/312.
@@ -121,10 +122,21 @@ def ratios(pairs: dict, title: str, methods: list[str]) -> list[str]:
         f"mean τ* {m['tau_opt'][pr] / m['tau_opt'][pa]:.3f}×, "
         f"coverage {m['coverage'][pr]:.3f} vs {m['coverage'][pa]:.3f}",
     ]
+    if "lawnmower" in methods:
+        lm = "lawnmower"
+        out.append(f"- lawnmower / path_aware: mean τ∞ "
+                   f"{m['tau_term'][lm] / m['tau_term'][pa]:.3f}×, mean τ* "
+                   f"{m['tau_opt'][lm] / m['tau_opt'][pa]:.3f}×, mean τ1 "
+                   f"{m['tau_first'][lm] / m['tau_first'][pa]:.3f}×, coverage "
+                   f"{m['coverage'][lm]:.3f} vs {m['coverage'][pa]:.3f}")
     if orc in methods:
         out.append(f"- τ∞ as a multiple of the oracle's: path_aware "
                    f"{m['tau_term'][pa] / m['tau_term'][orc]:.2f}×, proof_aware "
-                   f"{m['tau_term'][pr] / m['tau_term'][orc]:.2f}×")
+                   f"{m['tau_term'][pr] / m['tau_term'][orc]:.2f}×"
+                   + (f", lawnmower {m['tau_term']['lawnmower'] / m['tau_term'][orc]:.2f}×"
+                      if "lawnmower" in methods else ""))
+    out.append("- proof phase, mean τ∞ − τ*: " + ", ".join(
+        f"{meth} {m['tau_term'][meth] - m['tau_opt'][meth]:.0f} s" for meth in methods))
     return out + [""]
 
 
@@ -231,8 +243,9 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     folder = Path(a.folder)
     rows = read(folder)
-    # The oracle is optional (a sweep may leave it out); path_aware and proof_aware are not.
-    methods = [m for m in METHODS if m != "oracle" or any(r["method"] == m for r in rows)]
+    # path_aware and proof_aware are needed; the others are shown when the sweep has them.
+    methods = [m for m in METHODS
+               if m not in OPTIONAL or any(r["method"] == m for r in rows)]
     pairs = complete(rows, methods)
     scenes = sorted({k[0] for k in pairs}, key=lambda s: (not s.startswith("paper"), s))
     lines = ["# Proof-aware scouting (issue 10)", "",
@@ -255,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         if not t1:
             continue
         lines += [f"## Table I layout: {title}", "",
-                  f"path_aware, proof_aware, oracle: {len(t1)} scene-seed pairs of this "
+                  f"{', '.join(methods)}: {len(t1)} scene-seed pairs of this "
                   "sweep; the other methods (our defaults) from "
                   f"{', '.join(a.baselines)}. The oracle knows the true map: a clairvoyant "
                   "limit, not a method.", ""]
