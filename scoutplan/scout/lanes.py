@@ -58,6 +58,7 @@ class Lanes:
             n = max(int(round((a1 - a0 - footprint) / spacing)) + 1, 2)
             along = np.linspace(a0 + half, a1 - half, n)
         self.along_x = along_x
+        self.half = half
         self.across = across
         self.points = [
             np.column_stack((along, np.full_like(along, c))) if along_x
@@ -70,22 +71,31 @@ class Lanes:
         """Where to fly next from ``pos``, or None when no lane has weight left.
 
         ``weighs(k)`` gives, per sample point of lane ``k``, whether its view holds a
-        cell the method weighs (gain > 0). A lane's stretch runs from its first to its
-        last such point. On a lane with a stretch, fly to the stretch's far end (finish
-        the lane); otherwise fly to the nearest end of the nearest stretch (ties: the
-        lower lane).
+        cell the method weighs (gain > 0). A lane's *stretches* are its runs of such
+        points, split where two lie more than a footprint apart. When the scout is on a
+        lane and within one of its stretches (or less than half a footprint beyond an
+        end), it flies to that stretch's far end: it finishes the stretch. Otherwise it
+        flies to the nearest end of the nearest stretch (ties: the lower lane). So a
+        sliver left behind (a few cells that the frames of an earlier flight just
+        missed) waits until it is the nearest, instead of calling the scout back along a
+        whole lane.
         """
-        across_pos = pos[1] if self.along_x else pos[0]
+        axis = 0 if self.along_x else 1
+        along_pos, across_pos = pos[axis], pos[1 - axis]
         best: tuple[float, np.ndarray] | None = None
         for k, pts in enumerate(self.points):
             live = np.flatnonzero(weighs(k))
             if not live.size:
                 continue
-            ends = pts[[live[0], live[-1]]]
-            d = np.hypot(*(ends - pos).T)
-            if abs(self.across[k] - across_pos) < 1e-9:  # on this lane: finish it
-                return ends[int(np.argmax(d))].copy()
-            near = int(np.argmin(d))
-            if best is None or d[near] < best[0]:
-                best = (float(d[near]), ends[near].copy())
+            on_lane = abs(self.across[k] - across_pos) < 1e-9
+            cuts = np.flatnonzero(np.diff(pts[live, axis]) > 2 * self.half) + 1
+            for run in np.split(live, cuts):
+                ends = pts[[run[0], run[-1]]]
+                d = np.hypot(*(ends - pos).T)
+                if on_lane and (ends[0, axis] - self.half <= along_pos
+                                <= ends[1, axis] + self.half):
+                    return ends[int(np.argmax(d))].copy()  # finish the stretch
+                near = int(np.argmin(d))
+                if best is None or d[near] < best[0]:
+                    best = (float(d[near]), ends[near].copy())
         return None if best is None else best[1]

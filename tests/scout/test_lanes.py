@@ -49,21 +49,41 @@ def test_the_lanes_views_cover_every_cell(h, w, r, footprint):
     assert seen.all()
 
 
-def test_next_target_finishes_the_lane_then_takes_the_nearest_end():
+def test_next_target_finishes_the_stretch_then_takes_the_nearest_end():
     lanes = Lanes((0.0, 0.0, 320.0, 240.0), 40.0, 0.5)
     n = len(lanes.points[0])
     live = {k: np.zeros(n, dtype=bool) for k in range(6)}
     live[0][100:400] = True  # lane 0: x from 70 to 219.5
     live[3][:] = True
     pick = lambda pos: lanes.next_target(np.array(pos), lambda k: live[k])  # noqa: E731
-    # On lane 0 (y = 20): its far stretch end, whichever side the scout is on.
-    assert pick([10.0, 20.0]).tolist() == [219.5, 20.0]
-    assert pick([250.0, 20.0]).tolist() == [70.0, 20.0]
+    # On lane 0 (y = 20), within its stretch or less than 20 m beyond an end: the far
+    # end (finish it). Farther out it is a stretch like any other: its nearest end.
+    assert pick([60.0, 20.0]).tolist() == [219.5, 20.0]
+    assert pick([230.0, 20.0]).tolist() == [70.0, 20.0]
+    assert pick([10.0, 20.0]).tolist() == [70.0, 20.0]
     # Off every lane: the nearest stretch end (lane 3's left end is 50 m from here,
     # lane 0's left end 70 m).
     assert pick([0.0, 120.0]).tolist() == [20.0, 140.0]
     live[0][:] = live[3][:] = False
     assert pick([0.0, 120.0]) is None
+
+
+def test_a_sliver_behind_waits_until_it_is_the_nearest():
+    # Lane 0 keeps two stretches 270 m apart: a sliver at its left end and the last few
+    # metres at its right end, where the scout is. It finishes the right one, then takes
+    # lane 1 (40 m away) rather than fly 280 m back for the sliver.
+    lanes = Lanes((0.0, 0.0, 320.0, 240.0), 40.0, 0.5)
+    n = len(lanes.points[0])
+    live = {k: np.zeros(n, dtype=bool) for k in range(6)}
+    live[0][:5] = True  # x 20 to 22
+    live[0][-6:] = True  # x 297.5 to 300
+    live[1][:] = True
+    pick = lambda pos: lanes.next_target(np.array(pos), lambda k: live[k])  # noqa: E731
+    assert pick([300.0, 20.0]).tolist() == [297.5, 20.0]
+    live[0][-6:] = False
+    assert pick([297.5, 20.0]).tolist() == [300.0, 60.0]
+    live[1][:] = False
+    assert pick([297.5, 20.0]).tolist() == [22.0, 20.0]  # now the nearest end
 
 
 @pytest.mark.parametrize("method, options", [
