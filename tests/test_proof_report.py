@@ -80,3 +80,23 @@ def test_tuning_summary_ratios(tmp_path):
     assert out[i + 2] == "pa              1   1.000x  1.500x 0.900 vs 0.500"
     assert out[i + 3] == "p6              1   1.500x  1.000x 0.600 vs 0.500"
     assert "s1 seed 0: path_aware=200.0 pa=100.0 p6=–"  # the variants that ran in out
+
+
+def test_motion_report_pairs_and_ratios():
+    mr = _load("motion_report")
+
+    def rec(method, scene, seed, tau, cov, status="OPTIMAL"):
+        return {"method": method, "scene": scene, "seed": seed, "status": status,
+                "tau_first": tau / 2, "tau_opt": tau - 10, "tau_term": tau, "coverage": cov}
+    runs = [rec("path_aware", "s", 0, 300, 0.5), rec("lawnmower", "s", 0, 150, 0.9),
+            rec("path_aware", "s", 1, 500, 0.7), rec("lawnmower", "s", 1, 150, 0.9),
+            rec("path_aware", "t", 0, 400, 0.6),  # no lawnmower run: not a pair
+            rec("path_aware_a100", "s", 0, 200, 0.5),
+            rec("lawnmower_a100", "s", 0, 100, 0.8, "MAX_TIME_REACHED")]  # not OPTIMAL
+    ps = mr.pairs(runs, "")
+    assert sorted(ps) == [("s", 0), ("s", 1)]
+    assert mr.pairs(runs, "_a100") == {}
+    rows = mr.block(ps)
+    # tau_inf: path_aware (300 + 500) / 2 = 400, lawnmower 150, ratio 0.375 -> 0.38.
+    assert "| τ∞ [s] | 400 | 150 | 0.38× |" in rows
+    assert "| coverage | 0.60 | 0.90 | 1.50× |" in rows
