@@ -101,7 +101,7 @@ def _build_parser() -> _Parser:
     p = _Parser(prog="scoutplan", description="Cooperative scout-follower planning: a scout "
                 "drone explores unknown terrain so a rover finds its minimum-cost path.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser,
-                           metavar="{run,sweep,plot,animate,export,data,list}")
+                           metavar="{run,sweep,plot,animate,export,pack,data,list}")
 
     r = sub.add_parser("run", help="one scouting episode -> JSON",
                        description="Run one scouting episode and write its result as JSON.")
