@@ -71,10 +71,16 @@ if [[ $part == all || $part == studies ]]; then
 fi
 
 if [[ $part == all || $part == proof ]]; then
-  # Issue 10: proof_aware vs path_aware vs the oracle; no per-run arrays kept in git.
+  # Issue 10: proof_aware vs path_aware vs the oracle and the lawnmower; no per-run
+  # arrays kept in git.
   $SP sweep experiments/configs/proof.yaml --out results/sweeps/proof --jobs 2
   $SP pack results/sweeps/proof
   $PY experiments/proof_report.py results/sweeps/proof --maps-dir $MAPS
+  # The lawnmower against path_aware under three motion models.
+  $SP sweep experiments/configs/lawnmower_motion.yaml --out results/sweeps/lawnmower_motion \
+    --jobs 2
+  $SP pack results/sweeps/lawnmower_motion
+  $PY experiments/motion_report.py results/sweeps/lawnmower_motion
   $PY experiments/plot_proof.py --scene paper:map_102 --seed 0 --maps-dir $MAPS \
     --out results/proof
   # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.

@@ -58,12 +58,13 @@ class TreeConfig:
         any node; chains of zero-gain tree edges made the scout zig-zag in transit (on
         map_112, 5 seeds: tau_inf 490 s with "tree", 289 s with "direct").
         "lanes": a boustrophedon sweep. Straight lanes along the map's longer side, one
-        footprint apart, each flown in one straight flight over the stretch whose views
-        the method still weighs; the scout finishes the lane it is on, then flies to the
-        nearest end of the nearest lane with weight left (see
-        :meth:`~scoutplan.scout.planner.SegmentPlanner.step`). No tree is grown. With
-        the exploration gain it is the lawnmower baseline; with any gain it flies few,
-        long flights, so little time goes into the stops of rest-to-rest flights.
+        footprint apart, each stretch of views the method still weighs flown in one
+        straight flight; the scout finishes the stretch it is in, then flies to the
+        nearest end of the nearest stretch left (see
+        :meth:`scoutplan.scout.lanes.Lanes.next_target`). No tree is grown. With the
+        exploration gain it is the lawnmower baseline; with any gain it flies few, long
+        flights, so little time goes into the ramps of rest-to-rest flights. The
+        ``lawnmower`` method flies lanes whatever this option says.
     reveal_penalty : float
         "direct" only: a flight costs its flight time plus this times the time the camera
         would need, at full speed, to sweep the unexplored cells under it (a flight over
