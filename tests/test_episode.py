@@ -323,8 +323,8 @@ def test_an_incomplete_follower_on_a_diagonal_squeeze_stops_unproven():
     assert res.status is EpisodeStatus.INFEASIBLE
 
 
-# -- proof-aware scouting and the oracle on every scene kind and follower ---------------
-@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+# -- proof-aware scouting, the oracle and the lawnmower on every scene kind and follower --
+@pytest.mark.parametrize("method", ["proof_aware", "oracle", "lawnmower"])
 @pytest.mark.parametrize("spec", ["mars:3?size=96x72", "box:open?size=80x60",
                                   "box:closed?size=80x60"])
 def test_proof_methods_on_scene_kinds(method, spec):
@@ -332,7 +332,7 @@ def test_proof_methods_on_scene_kinds(method, spec):
     check_guarantees(scene, sp.scout(scene, method=method, seed=0, **SMALL))
 
 
-@pytest.mark.parametrize("method", ["proof_aware", "oracle"])
+@pytest.mark.parametrize("method", ["proof_aware", "oracle", "lawnmower"])
 def test_proof_methods_with_a_sampling_follower(method):
     """With PRM* the verdict is the follower's own (its own full-map optimum within the
     tolerance); the gain's grid fields only guide the scout."""
