@@ -340,10 +340,13 @@ class Lawnmower(Exploration):
     (lanes one footprint apart along the map's longer side, ``route="lanes"``) over
     whatever is unexplored, blind to costs and paths.
 
-    Not in the paper. On the authors' 320 x 240 m maps with a 40 m footprint it sees
-    85-95 % of the map in about 200 s, and the proof comes as it does: a sweep sees more
-    new ground per second than short rest-to-rest flights between viewpoints
-    (``results/sweeps/proof/summary.md``).
+    Not in the paper. On 320 x 240 m maps with a 40 m footprint it sees 85-95 % of the
+    map in about 200 s, and the proof comes as it does: a sweep sees more new ground per
+    second than short rest-to-rest flights between viewpoints. Measured
+    (``results/sweeps/proof/summary.md``, ``results/sweeps/lawnmower_motion/summary.md``):
+    it proves the optimum sooner than path_aware under our motion model (tau_inf 0.56x)
+    and still when stops cost nothing (0.86x at a_max 100), but it finds the first path
+    and the optimum later when stops cost nothing (tau* 1.23x).
     """
 
     name = "lawnmower"
