@@ -8,6 +8,13 @@ run: simulated flight time over wall time (the real-time factor) and over CPU ti
 time per camera frame, peak memory, and the split of wall time (the episode's
 ``timings``).
 
+``--replan step`` runs this checkout's episodes with the scout option ``replan="step"``
+(the follower re-plans at the scout's planning steps instead of at every frame; the
+verdicts keep their guarantees, and come at the end of the flight in which they became
+possible), recorded as code ``step``; the printout then also gives its speed-up over the
+per-frame runs of the same size and seed (code ``new``, else ``ref``), and both
+episodes' tau_inf. ``--replan step --ref .`` compares the two in the same run, alternating.
+
 ``--ref PATH`` also runs every episode with the code of another checkout (e.g. a
 worktree of main before a change), with that checkout's own ``.venv/bin/python`` (an
 editable install there; without one, the checkout is put first on ``PYTHONPATH``),
@@ -38,14 +45,16 @@ DEFAULT_RUNS = ["640x480:0,1", "1280x960:0,1", "2560x1920:0,1"]
 PARTS = ["follower_s", "gains_s", "tree_s", "sensing_s", "reference_s"]
 
 
-def _child(size: str, seed: int, budget: float | None) -> None:
+def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
     """Run one episode here and print its record as one JSON line on stdout."""
     import scoutplan as sp
 
     sp.scout(sp.load_scene("mars:1?size=64x48"), method="path_aware", seed=0)  # compile
     scene = sp.load_scene(f"mars:1?size={size}")
+    opts = {} if replan == "auto" else {"replan": replan}  # the ref may predate the option
     w0, c0 = time.perf_counter(), time.process_time()
-    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed, budget=budget)
+    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed, budget=budget,
+                 **opts)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     h, w = scene.grid.shape
     print(json.dumps({
@@ -68,7 +77,7 @@ def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None)
             env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
     out = subprocess.run(
         [python, os.path.abspath(__file__), "--child", size, str(seed),
-         "none" if budget is None else repr(budget)],
+         "none" if budget is None else repr(budget), "step" if code == "step" else "auto"],
         env=env, capture_output=True, text=True, check=False,
     )
     if out.returncode != 0:
@@ -112,24 +121,40 @@ def table(records: list[dict]) -> str:
     pairs = {}
     for r in records:
         pairs.setdefault((r["size"], r["seed"], r.get("budget")), {})[r["code"]] = r
-    ratio_lines = []
+    ratio_lines, step_lines = [], []
     for (size, seed, budget), p in pairs.items():
+        upto = "" if budget is None else f" (first {budget:g} s)"
+        frame = p.get("new", p.get("ref"))  # "--replan step --ref ." : this code per frame
+        if frame is not None and "step" in p:
+            n, s_ = frame, p["step"]
+            step_lines.append(
+                f"{size:>10} seed {seed}{upto}: per-frame/step cpu "
+                f"{n['cpu_s'] / s_['cpu_s']:.2f}x, wall {n['wall_s'] / s_['wall_s']:.2f}x; "
+                f"tau_inf {_tau(n)} vs {_tau(s_)}, coverage {n['coverage']:.3f} vs "
+                f"{s_['coverage']:.3f}")
         if "new" in p and "ref" in p:
             n, o = p["new"], p["ref"]
             same = "same episode" if (n["sim_s"], n["frames"], n["status"]) == (
                 o["sim_s"], o["frames"], o["status"]) else "EPISODES DIFFER"
-            upto = "" if budget is None else f" (first {budget:g} s)"
             ratio_lines.append(
                 f"{size:>10} seed {seed}{upto}: ref/new wall {o['wall_s'] / n['wall_s']:.2f}x, "
                 f"cpu {o['cpu_s'] / n['cpu_s']:.2f}x ({same})")
     if ratio_lines:
         lines += ["", "speed-up of this code over --ref, same run:"] + ratio_lines
+    if step_lines:
+        lines += ["", "speed-up of replan=step over per-frame re-planning (this code; "
+                  "the episodes differ: verdicts wait for the end of a flight):"] + step_lines
     return "\n".join(lines)
+
+
+def _tau(r: dict) -> str:
+    t = r.get("tau_term")
+    return "-" if t is None else f"{t:.2f} s"
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)  # SIZE SEED [BUDGET]
+    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)  # SIZE SEED [BUDGET [REPLAN]]
     ap.add_argument("--budget", type=float, default=None,
                     help="simulated seconds per episode (default: to the verdict); a "
                          "budgeted run measures the first part of the episode only")
@@ -138,10 +163,14 @@ def main() -> int:
     ap.add_argument("--ref", default=None, help="checkout of the code to compare with")
     ap.add_argument("--out", default="bench_scale.jsonl", help="JSON lines, appended")
     ap.add_argument("--table", action="store_true", help="only print the table of --out")
+    ap.add_argument("--replan", choices=["auto", "step"], default="auto",
+                    help="step: this checkout's runs re-plan at planning steps (code 'step')")
     a = ap.parse_args()
     if a.child:
-        size, seed, budget = (a.child + ["none"])[:3]
-        _child(size, int(seed), None if budget == "none" else float(budget))
+        size, seed, *rest = a.child
+        budget = rest[0] if rest else "none"
+        replan = rest[1] if len(rest) > 1 else "auto"
+        _child(size, int(seed), None if budget == "none" else float(budget), replan)
         return 0
     out = Path(a.out)
     if a.table:
@@ -157,7 +186,8 @@ def main() -> int:
         return 2
     done = {(r["size"], r["seed"], r["code"], r.get("budget")) for r in _load(out)}
     out.parent.mkdir(parents=True, exist_ok=True)
-    codes = ["new", "ref"] if a.ref else ["new"]
+    own = "step" if a.replan == "step" else "new"
+    codes = [own, "ref"] if a.ref else [own]
     for size, seed in runs:
         for code in codes:
             if (size, seed, code, a.budget) in done:
