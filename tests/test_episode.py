@@ -161,7 +161,7 @@ def small_scenes(draw):
     return scene, opts, draw(st.integers(0, 1000)), draw(st.sampled_from(["paper", "goal_seen"]))
 
 
-@settings(max_examples=70, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=77, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_scenes(), st.sampled_from([
     ("path_aware", {}),
     ("path_aware", {"route": "lanes"}),
@@ -169,6 +169,7 @@ def small_scenes(draw):
     ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
     ("path_aware", {"sample_space": "observed"}),
     ("path_aware", {"defer_c_max": False}),
+    ("path_aware", {"replan": "step"}),
     ("proof_aware", {}),
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
     ("proof_aware", {"route": "lanes"}),
