@@ -32,7 +32,8 @@ def main() -> int:
         print(f"plot_scale: {path} holds no runs", file=sys.stderr)
         return 2
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    styles = {"new": ("C0", "this code"), "ref": ("C3", "before (--ref)")}
+    styles = {"new": ("C0", "this code"), "ref": ("C3", "before (--ref)"),
+              "step": ("C2", "this code, replan=step")}
     for code, (color, label) in styles.items():
         for budgeted in (False, True):
             # A budgeted run is the first part of its episode only: drawn hollow, so
