@@ -1,4 +1,5 @@
-"""Issue 10's tables: proof_aware vs path_aware vs the oracle, from a saved sweep.
+"""Issue 10's tables: proof_aware vs path_aware vs the oracle (and the lawnmower, when
+the sweep has it), from a saved sweep.
 
 Reads the run records of ``results/sweeps/proof`` (``scoutplan sweep
 experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` beside them
@@ -6,8 +7,9 @@ experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` bes
 
 * per scene and pooled: mean tau_1, tau*, tau_inf and coverage per method, over the
   (scene, seed) pairs every method finished;
-* proof_aware / path_aware ratios, pooled over all scenes, over the procedural scenes
-  (never used for tuning: held out) and over the authors' maps;
+* proof_aware / path_aware (and lawnmower / path_aware) ratios and each method's proof
+  phase (mean tau_inf - tau*), pooled over all scenes, over the procedural scenes (never
+  used for tuning: held out) and over the authors' maps;
 * each method's tau_inf as a multiple of the oracle's, and the oracle's against a lower
   bound on any scout's tau_inf (:func:`scoutplan.scout.proof.time_lower_bound`);
 * which seeds ran, against the folder's ``config.json`` (a gap is said, not hidden);

@@ -1,5 +1,9 @@
 """Issue 10's tuning trials: proof_aware variants against path_aware on tuning scenes.
 
+The variants: proof_aware's weights (``pa`` is its defaults), and the ``lanes`` route
+(a boustrophedon sweep) under the path-aware gain, the proof-aware gain and the
+exploration gain (``mower``: the lawnmower).
+
 The tuning scenes (``mars:21``-``mars:26``, seeds 0-2) are not in
 ``experiments/configs/proof.yaml``, whose procedural scenes stay held out. ``run`` appends
 one JSON line per episode to ``--out`` (a killed run resumes: episodes already in the
