@@ -377,10 +377,11 @@ def unpad(flat: np.ndarray, h: int, w: int) -> np.ndarray:
 
 
 _MAX_BUCKETS = 1 << 12  # beyond this cost ratio the heap flood is the cheaper one
+_CHUNK = 128  # queue entries per chunk of a bucket
 
 
 @numba.njit(cache=True)
-def _bucket_flood(cost, gi, gj, corner_cutting, resolution):
+def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capacity=-1):
     """Dijkstra distances from (gi, gj), flat on the padded index, with a bucket queue
     (Dial).
 
@@ -390,12 +391,22 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution):
     its bucket. Every settled distance is then ``min`` over its neighbours ``m`` of
     ``d[m] + edge`` in the same floating-point expression as the heap search, and with
     positive edges that fixed point is unique: the field equals the heap flood's bit
-    for bit, at O(1) per queue operation instead of O(log frontier). The buckets are
-    circular (an edge spans fewer than ``k`` of them) and each is an intrusive doubly
-    linked list, so a decrease moves a node in O(1) without stale entries.
+    for bit, at O(1) per queue operation instead of O(log frontier).
+
+    Why this layout (measured 1.3-2x faster than a doubly linked list per bucket with
+    decrease-key on 1280 x 960 and 2560 x 1920 maps, ``experiments/bench_flood.py``): a
+    decrease does not unlink the node but appends it again (lazy deletion: an entry
+    is stale when its node's distance now falls in a lower bucket, and a node taken
+    twice from one bucket relaxes nothing the second time). Entries go into chunks of
+    ``chunk`` cells from a small recycled pool, so the queue's memory is written in
+    order and stays in cache; each cell's cost and distance sit side by side, so one
+    cache line serves both when a neighbour is relaxed. The buckets are circular (an
+    edge spans fewer than ``k`` of them, ``k`` a power of two).
 
     Returns an empty array when the cost range would need more than ``_MAX_BUCKETS``
-    buckets (then the heap is cheaper).
+    buckets (then the heap is cheaper), or when more than ``capacity`` entries (default:
+    every possible one on small maps, half the cells on large ones) wait at once; the
+    caller then floods on the heap.
     """
     h, w = cost.shape
     W = w + 2
@@ -411,70 +422,94 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution):
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     width = 0.5 * resolution * lo  # the smallest edge, r * (c + c) / 2, is 2 widths
-    k = int(diag_r * 2.0 * hi / width) + 3  # buckets an edge can span, plus slack
-    if k > _MAX_BUCKETS:
+    span = int(diag_r * 2.0 * hi / width) + 3  # buckets an edge can span, plus slack
+    if span > _MAX_BUCKETS:
         return np.empty(0)
-    pc = np.full(n, np.inf)
+    k = 1
+    while k < span:
+        k *= 2
+    mask = k - 1
+    inv = 1.0 / width  # bucket = int(d * inv): monotone in d, so the invariant holds
+    # pd[2y] is cell y's cost, pd[2y + 1] its distance.
+    pd = np.full(2 * n, np.inf)
     for i in range(h):
         for j in range(w):
-            pc[(i + 1) * W + j + 1] = cost[i, j]
-    d = np.full(n, np.inf)
-    state = np.zeros(n, dtype=np.int8)  # 0 new, 1 queued, 2 settled
-    nxt = np.empty(n, dtype=np.int32)
-    prv = np.empty(n, dtype=np.int32)
-    head = np.full(k, -1, dtype=np.int32)
+            pd[2 * ((i + 1) * W + j + 1)] = cost[i, j]
     off = np.empty(8, dtype=np.int64)
     for q in range(8):
         off[q] = _DI[q] * W + _DJ[q]
+    if capacity < 0:  # each cell is queued at most once per neighbour
+        capacity = 8 * n if n <= 1 << 16 else n // 2
+    n_chunks = capacity // chunk + min(k, capacity) + 1  # + one partial chunk per bucket
+    entry = np.empty(n_chunks * chunk, dtype=np.int32)
+    chain = np.empty(n_chunks, dtype=np.int32)  # next chunk of a bucket, or of the free list
+    fill = np.zeros(n_chunks, dtype=np.int32)
+    for c in range(n_chunks - 1):
+        chain[c] = c + 1
+    chain[n_chunks - 1] = -1
+    head = np.full(k, -1, dtype=np.int32)  # each bucket's newest chunk
     src = (gi + 1) * W + gj + 1
-    d[src] = 0.0
-    head[0] = src
-    nxt[src] = -1
-    prv[src] = -1
-    state[src] = 1
-    queued = 1
+    pd[2 * src + 1] = 0.0
+    head[0] = 0
+    free = chain[0]
+    chain[0] = -1
+    fill[0] = 1
+    entry[0] = src
+    n_buckets = 1  # non-empty buckets
     b = 0  # absolute index of the bucket being emptied
-    while queued > 0:
-        slot = b % k
-        x = head[slot]
-        if x < 0:
+    while n_buckets > 0:
+        c = head[b & mask]
+        if c < 0:
             b += 1
             continue
-        head[slot] = nxt[x]  # pop the list's first node: it is final
-        if nxt[x] >= 0:
-            prv[nxt[x]] = -1
-        state[x] = 2
-        queued -= 1
-        gx = d[x]
-        for q in range(8):
-            y = x + off[q]
-            if pc[y] == np.inf or state[y] == 2:
-                continue
-            step = _padded_step(pc, x, y, q, W, corner_cutting, half_r, diag_r)
-            if step == np.inf:
-                continue
-            ng = gx + step
-            if ng < d[y]:
-                if state[y] == 1:  # unlink from its old bucket
-                    p = prv[y]
-                    nx = nxt[y]
-                    if p >= 0:
-                        nxt[p] = nx
+        head[b & mask] = -1  # relaxations land two buckets up or more: it stays empty
+        n_buckets -= 1
+        while c >= 0:
+            base = c * chunk
+            for e in range(fill[c]):
+                x = entry[base + e]
+                gx = pd[2 * x + 1]
+                if int(gx * inv) != b:
+                    continue  # stale: x was taken from a lower bucket
+                cx = pd[2 * x]
+                for q in range(8):
+                    y = x + off[q]
+                    cy = pd[2 * y]
+                    if cy == np.inf:
+                        continue
+                    if q < 4:  # the expressions of _padded_step, on this layout
+                        step = half_r * (cx + cy)
                     else:
-                        head[int(d[y] / width) % k] = nx
-                    if nx >= 0:
-                        prv[nx] = p
-                else:
-                    state[y] = 1
-                    queued += 1
-                d[y] = ng
-                s = int(ng / width) % k
-                nx = head[s]
-                nxt[y] = nx
-                prv[y] = -1
-                if nx >= 0:
-                    prv[nx] = y
-                head[s] = y
+                        if not corner_cutting and (pd[2 * (y - _DI[q] * W)] == np.inf
+                                                   or pd[2 * (x + _DI[q] * W)] == np.inf):
+                            continue
+                        step = diag_r * (cx + cy)
+                    ng = gx + step
+                    if ng < pd[2 * y + 1]:  # never true for a settled y
+                        pd[2 * y + 1] = ng
+                        s = int(ng * inv) & mask
+                        t = head[s]
+                        if t < 0 or fill[t] == chunk:
+                            if free < 0:
+                                return np.empty(0)  # the pool is used up
+                            nc = free
+                            free = chain[nc]
+                            chain[nc] = t
+                            fill[nc] = 0
+                            if t < 0:
+                                n_buckets += 1
+                            head[s] = nc
+                            t = nc
+                        entry[t * chunk + fill[t]] = y
+                        fill[t] += 1
+            nxt = chain[c]
+            chain[c] = free  # the chunk is done: back to the pool
+            free = c
+            c = nxt
+        b += 1
+    d = np.empty(n)
+    for y in range(n):
+        d[y] = pd[2 * y + 1]
     return d
 
 

@@ -45,3 +45,25 @@ def test_bucket_flood_declines_a_huge_cost_range():
     assert gs._bucket_flood(cost, 1, 1, False, 1.0).size == 0
     want = _heap_flood(cost, 1, 1, False, 1.0)
     assert np.array_equal(gs.cost_to_go(cost, 1, 1, False, 1.0), want)
+
+
+@settings(max_examples=60, deadline=None)
+@given(cost_maps(), st.sampled_from([1, 2, 3, 128]))
+def test_bucket_flood_with_small_chunks_equals_heap_flood(case, chunk):
+    """Tiny chunks make every bucket a chain of chunks and recycle them constantly."""
+    cost, gi, gj, cc, r = case
+    h, w = cost.shape
+    d = gs._bucket_flood(cost, gi, gj, cc, r, chunk)
+    if d.size == 0:  # a cost range beyond the bucket limit
+        return
+    want = _heap_flood(cost, gi, gj, cc, r)
+    assert np.array_equal(gs.unpad(d, h, w), want)
+
+
+def test_bucket_flood_declines_when_its_queue_is_full():
+    """Past its capacity the bucket flood gives up, and cost_to_go floods on the heap."""
+    rng = np.random.default_rng(3)
+    cost = rng.uniform(1.0, 4.0, (40, 50))
+    assert gs._bucket_flood(cost, 20, 25, False, 0.5, 2, 10).size == 0
+    full = gs._bucket_flood(cost, 20, 25, False, 0.5)
+    assert np.array_equal(gs.unpad(full, 40, 50), _heap_flood(cost, 20, 25, False, 0.5))
