@@ -20,7 +20,8 @@ worktree of main before a change), with that checkout's own ``.venv/bin/python``
 editable install there; without one, the checkout is put first on ``PYTHONPATH``),
 alternating with this checkout's runs, so that the two are compared under the same
 machine load (the machine these figures come from is shared: compare the ratios, not
-the absolute times).
+the absolute times). ``--together`` runs the two at the same time instead, one per
+core: for long episodes, where load changes between two runs in a row.
 
 Results are appended to ``--out`` (JSON lines) as they come, and runs already there are
 skipped: an interrupted benchmark resumes where it stopped. Print the table of a saved
@@ -39,6 +40,7 @@ import resource
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 DEFAULT_RUNS = ["640x480:0,1", "1280x960:0,1", "2560x1920:0,1"]
@@ -165,6 +167,9 @@ def main() -> int:
     ap.add_argument("--table", action="store_true", help="only print the table of --out")
     ap.add_argument("--replan", choices=["auto", "step"], default="auto",
                     help="step: this checkout's runs re-plan at planning steps (code 'step')")
+    ap.add_argument("--together", action="store_true",
+                    help="with --ref: run the two codes of a run at the same time, one per "
+                         "core, so that both see the same load (for long runs)")
     a = ap.parse_args()
     if a.child:
         size, seed, *rest = a.child
@@ -189,13 +194,19 @@ def main() -> int:
     own = "step" if a.replan == "step" else "new"
     codes = [own, "ref"] if a.ref else [own]
     for size, seed in runs:
-        for code in codes:
-            if (size, seed, code, a.budget) in done:
-                continue
-            print(f"bench_scale: {size} seed {seed} ({code}) ...", file=sys.stderr, flush=True)
-            rec = _run(size, seed, code, a.ref, a.budget)
-            with out.open("a") as f:
-                f.write(json.dumps(rec) + "\n")
+        todo = [c for c in codes if (size, seed, c, a.budget) not in done]
+        if not todo:
+            continue
+        print(f"bench_scale: {size} seed {seed} ({', '.join(todo)}"
+              f"{' together' if a.together else ''}) ...", file=sys.stderr, flush=True)
+        if a.together:
+            with ThreadPoolExecutor(len(todo)) as pool:
+                futures = [pool.submit(_run, size, seed, c, a.ref, a.budget) for c in todo]
+                recs = [f.result() for f in futures]
+        else:
+            recs = [_run(size, seed, c, a.ref, a.budget) for c in todo]
+        with out.open("a") as f:
+            f.writelines(json.dumps(rec) + "\n" for rec in recs)
     print(table(_load(out)))
     return 0
 
