@@ -99,4 +99,6 @@ if [[ $part == all || $part == bench ]]; then
   $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation_scout.txt
   $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
   $PY experiments/plot_convergence.py results/ompl_bench.json
+  # The exact flood behind grid A*'s hints (add --ref CHECKOUT for a same-run ratio).
+  $PY experiments/bench_flood.py --out results/scale/bench_flood.txt
 fi
