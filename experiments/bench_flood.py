@@ -11,6 +11,10 @@ a 2560 x 1920 episode). This prints, per map, the median wall time per cell of:
   ``.venv/bin/python``), run in a subprocess alternating with this one, so that the
   ratio is taken under the same machine load.
 
+Each code runs ``--rounds`` times per map, alternating (the machine these figures come
+from is shared, and one round's ratio can be off by 2x); the table gives the medians
+over rounds and the lowest and highest round's ratio.
+
 Every field is checked against the heap flood bit for bit before it is timed. Maps:
 ``truth`` is the cost map of ``mars:1?size=WxH`` (0.5 m/cell); ``hint`` is a map like
 the scout's c_max-mode hint: the true cost on the third of the map nearest the start,
@@ -91,6 +95,12 @@ def _run(python: str, size: str, kind: str, reps: int, with_heap: bool) -> dict:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+def _ratios(x: np.ndarray) -> str:
+    if np.isnan(x).all():
+        return "-"
+    return f"{np.median(x):.2f}x [{x.min():.2f}, {x.max():.2f}]"
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--child"]:
@@ -99,30 +109,39 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", nargs="+", default=["640x480", "1280x960", "2560x1920"])
     ap.add_argument("--reps", type=int, default=5, help="timed floods per map and code")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating rounds per map")
     ap.add_argument("--ref", help="another checkout whose bucket flood to time alongside")
     ap.add_argument("--out", help="also write the printed table to this file")
     a = ap.parse_args(argv)
-    if a.reps < 1:
-        ap.error("--reps must be >= 1")
+    if a.reps < 1 or a.rounds < 1:
+        ap.error("--reps and --rounds must be >= 1")
+    for size in a.sizes:
+        w, _, h = size.partition("x")
+        if not (w.isdigit() and h.isdigit()):
+            ap.error(f"--sizes: bad size {size!r} (want WxH, e.g. 640x480)")
     ref_python = None
     if a.ref:
         ref_python = Path(a.ref) / ".venv" / "bin" / "python"
         if not ref_python.exists():
             ap.error(f"--ref {a.ref}: no .venv/bin/python there")
     lines = [f"# python experiments/bench_flood.py {' '.join(argv)}",
-             "# median wall time per cell (ns); ratios are ref (or heap) / bucket, same run",
+             "# median wall time per cell (ns) over rounds; ratios are ref (or heap) / bucket,"
+             " same round: median [lowest, highest round]",
              f"{'size':>10} {'map':>6} {'bucket':>8} {'heap':>8} {'ref':>8} "
-             f"{'heap/bucket':>12} {'ref/bucket':>11}"]
+             f"{'heap/bucket':>20} {'ref/bucket':>20}"]
     print("\n".join(lines), flush=True)
     for size in a.sizes:
         for kind in ("truth", "hint"):
-            new = _run(sys.executable, size, kind, a.reps, True)
-            ref = _run(str(ref_python), size, kind, a.reps, False) if ref_python else None
-            n = new["cells"]
-            b, hp = 1e9 * new["bucket_s"] / n, 1e9 * new["heap_s"] / n
-            r = 1e9 * ref["bucket_s"] / n if ref else float("nan")
-            line = (f"{size:>10} {kind:>6} {b:8.0f} {hp:8.0f} {r:8.0f} "
-                    f"{hp / b:11.2f}x {r / b:10.2f}x")
+            rows = []
+            for _ in range(a.rounds):
+                new = _run(sys.executable, size, kind, a.reps, True)
+                ref = _run(str(ref_python), size, kind, a.reps, False) if ref_python else None
+                n = new["cells"]
+                rows.append((1e9 * new["bucket_s"] / n, 1e9 * new["heap_s"] / n,
+                             1e9 * ref["bucket_s"] / n if ref else float("nan")))
+            b, hp, r = np.array(rows).T
+            line = (f"{size:>10} {kind:>6} {np.median(b):8.0f} {np.median(hp):8.0f} "
+                    f"{np.median(r):8.0f} {_ratios(hp / b):>20} {_ratios(r / b):>20}")
             print(line, flush=True)
             lines.append(line)
     if a.out:

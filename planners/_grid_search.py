@@ -394,7 +394,7 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capaci
     for bit, at O(1) per queue operation instead of O(log frontier).
 
     Why this layout (measured 1.3-2x faster than a doubly linked list per bucket with
-    decrease-key on 1280 x 960 and 2560 x 1920 maps, ``experiments/bench_flood.py``): a
+    decrease-key on 640 x 480 to 2560 x 1920 maps, ``experiments/bench_flood.py``): a
     decrease does not unlink the node but appends it again (lazy deletion: an entry
     is stale when its node's distance now falls in a lower bucket, and a node taken
     twice from one bucket relaxes nothing the second time). Entries go into chunks of
@@ -404,9 +404,9 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capaci
     edge spans fewer than ``k`` of them, ``k`` a power of two).
 
     Returns an empty array when the cost range would need more than ``_MAX_BUCKETS``
-    buckets (then the heap is cheaper), or when more than ``capacity`` entries (default:
-    every possible one on small maps, half the cells on large ones) wait at once; the
-    caller then floods on the heap.
+    buckets (then the heap is cheaper), or when its pool of about ``capacity`` entries
+    (default: every entry there can be on small maps, half the cells on large ones) runs
+    out; the caller then floods on the heap.
     """
     h, w = cost.shape
     W = w + 2
