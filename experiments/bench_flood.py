@@ -1,8 +1,8 @@
 """Speed of the exact cost-to-go flood (the grid A* hint and the proof-aware fields).
 
 On large terrains the scout's lower-bound hints are a whole-map Dijkstra flood per
-flight segment (issue 13: about a third of the follower's time over the first 300 s of
-a 2560 x 1920 episode). This prints, per map, the median wall time per cell of:
+flight segment (issue 13: before this flood, 354 s of the follower's 741 s over a whole
+2560 x 1920 episode). This prints, per map, the median wall time per cell of:
 
 - ``bucket``: this checkout's bucket-queue flood (:func:`_bucket_flood`);
 - ``heap``: the same field on the binary heap of the A* search (the bit-for-bit
@@ -21,7 +21,7 @@ the scout's c_max-mode hint: the true cost on the third of the map nearest the s
 the dearest cost elsewhere, and a 40 m window at the cheapest.
 
     python experiments/bench_flood.py --sizes 640x480 1280x960 2560x1920 \\
-        --ref ../wt-before --out results/scale/bench_flood.txt
+        --reps 5 --rounds 5 --ref ../wt-before --out results/scale/bench_flood.txt
 """
 
 from __future__ import annotations

@@ -149,6 +149,11 @@ def table(records: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _append(path: Path, records: list[dict]) -> None:
+    with path.open("a") as f:
+        f.writelines(json.dumps(rec) + "\n" for rec in records)
+
+
 def _tau(r: dict) -> str:
     t = r.get("tau_term")
     return "-" if t is None else f"{t:.2f} s"
@@ -202,11 +207,10 @@ def main() -> int:
         if a.together:
             with ThreadPoolExecutor(len(todo)) as pool:
                 futures = [pool.submit(_run, size, seed, c, a.ref, a.budget) for c in todo]
-                recs = [f.result() for f in futures]
+                _append(out, [f.result() for f in futures])
         else:
-            recs = [_run(size, seed, c, a.ref, a.budget) for c in todo]
-        with out.open("a") as f:
-            f.writelines(json.dumps(rec) + "\n" for rec in recs)
+            for c in todo:  # each record as it comes: an interrupted run resumes there
+                _append(out, [_run(size, seed, c, a.ref, a.budget)])
     print(table(_load(out)))
     return 0
 
