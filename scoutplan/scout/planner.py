@@ -95,16 +95,13 @@ class SegmentPlanner:
 
         tt = time.perf_counter()
         if self._lanes is not None:
-            target = self._lane(score, unexplored)
-            if target is None:
-                target = self._fallback(score, unexplored)
-            timings["tree_s"] += time.perf_counter() - tt
-            return target
-        self._grow(score, unexplored)
-        if self.route == "direct":
-            target = self._direct(unexplored)
+            target = self._lane(score, unexplored)  # no tree is grown
         else:
-            target = self._tree_child()
+            self._grow(score, unexplored)
+            if self.route == "direct":
+                target = self._direct(unexplored)
+            else:
+                target = self._tree_child()
         if target is None:
             target = self._fallback(score, unexplored)
         timings["tree_s"] += time.perf_counter() - tt
