@@ -42,7 +42,11 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=2, help="seeds 0..N-1 (default 2)")
     ap.add_argument("--scenes", nargs="*", default=SCENES)
     ap.add_argument("--methods", nargs="*", default=METHODS)
+    ap.add_argument("--replan", choices=["auto", "hold", "frame", "step"], default="auto",
+                    help="the scout's replan option (default auto; 'frame' gives the "
+                         "episodes of the code before 'hold' existed)")
     a = ap.parse_args()
+    opts = {} if a.replan == "auto" else {"replan": a.replan}
     for spec in a.scenes:
         try:
             scene = sp.load_scene(spec, maps_dir=a.maps_dir)
@@ -51,7 +55,7 @@ def main() -> int:
             continue
         for method in a.methods:
             for seed in range(a.seeds):
-                r = sp.scout(scene, method=method, follower="grid_astar", seed=seed)
+                r = sp.scout(scene, method=method, follower="grid_astar", seed=seed, **opts)
                 print(f"{spec:40s} {method:12s} grid_astar {seed} {r.status.name:16s} "
                       f"{r.tau_term} {record_hash(r)}", flush=True)
     return 0

@@ -243,13 +243,18 @@ class ScoutConfig:
         In c_max mode, re-plan the optimistic path once per flight segment, not at every
         frame, when the revealed cells leave it valid (see
         :class:`scoutplan.verdict.FollowerSide`); c_min mode is always exact per frame.
-    replan : {"auto", "frame", "step"}
-        When the follower re-plans: at every camera frame, or at the scout's planning
-        steps (once per flight segment; the paths at hand are still checked at every
-        frame, see ``lazy`` in :class:`scoutplan.verdict.FollowerSide`). "auto" (default):
-        every frame for exactly optimal followers (grid A*), at the steps for sampling
-        followers (RRT*, PRM*), whose calls are dear. Verdicts stay sound either way;
-        "step" can only make ``tau_*`` later.
+    replan : {"auto", "hold", "frame", "step"}
+        When the follower re-plans. "frame": at every camera frame whose revealed cells
+        change the optimistic path. "hold": likewise, except that a path still valid and
+        cheaper than the feasible one is kept until the scout's next planning step (see
+        ``hold`` in :class:`scoutplan.verdict.FollowerSide`): with an exactly optimal
+        follower every switch and verdict comes at the same frame as with "frame", for
+        far fewer re-plans; the recorded lower bound between two re-plans is the last
+        one planned. "step": at the scout's planning steps (once per flight segment;
+        the paths at hand are still checked at every frame, see ``lazy`` there).
+        "auto" (default): "hold" for exactly optimal followers (grid A*), "step" for
+        sampling followers (RRT*, PRM*), whose calls are dear. Verdicts stay sound
+        either way; "step" can only make ``tau_*`` later.
     max_time : float
         Safety cap on simulated scout seconds when no budget is given.
     """
@@ -275,9 +280,9 @@ class ScoutConfig:
             raise PlanningError(
                 f"switch_rule must be 'paper' or 'goal_seen', got {self.switch_rule!r}"
             )
-        if self.replan not in ("auto", "frame", "step"):
+        if self.replan not in ("auto", "hold", "frame", "step"):
             raise PlanningError(
-                f"replan must be 'auto', 'frame' or 'step', got {self.replan!r}"
+                f"replan must be 'auto', 'hold', 'frame' or 'step', got {self.replan!r}"
             )
         if not isinstance(self.defer_c_max, bool):
             raise PlanningError(f"defer_c_max must be true or false, got {self.defer_c_max!r}")
@@ -453,11 +458,12 @@ class _Episode:
         self.exact_optimal_cost = exact_optimal_cost(scene)
         self.partial = PartialMap(truth)
         follower = make()
-        lazy = config.replan == "step" or (
-            config.replan == "auto" and not follower.capabilities.optimal
-        )
+        exact_follower = follower.capabilities.optimal
+        lazy = config.replan == "step" or (config.replan == "auto" and not exact_follower)
+        hold = config.replan == "hold" or (config.replan == "auto" and exact_follower)
         self.side = FollowerSide(self.partial, scene.start, scene.goal, follower, self.c_min,
-                                 self.c_max, config.switch_rule, config.defer_c_max, lazy)
+                                 self.c_max, config.switch_rule, config.defer_c_max, lazy,
+                                 hold)
         self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
                                   config.tree)
         self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
@@ -597,7 +603,8 @@ class _Episode:
         timings = {**self.timings, "follower_s": side.plan_time,
                    "optimistic_plans": float(side.n_optimistic_plans),
                    "feasible_plans": float(side.n_feasible_plans),
-                   "lower_bound_hints": float(side.n_hints)}
+                   "lower_bound_hints": float(side.n_hints),
+                   "held_paths": float(side.n_held)}
         fields = getattr(self.planner.gain, "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds

@@ -18,6 +18,11 @@ from .maps import GridMap, path_cost
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 
+# A held path must undercut the feasible cost by this relative margin: a path that lies in
+# explored space costs at least the feasible optimum up to the rounding of two float sums
+# (the follower's and path_cost's), far below this.
+_WITNESS_MARGIN = 1e-9
+
 
 class Mode(enum.Enum):
     """What unknown cells cost in the optimistic map."""
@@ -59,6 +64,14 @@ class FollowerSide:
         (no verdict until it is re-planned), and an optimistic path found to lie in
         explored space is adopted as the feasible path when it is cheaper. No verdict
         is taken on a path planned on an older map than the cells it depends on.
+    hold : bool
+        With an exactly optimal follower and per-frame re-planning: when revealed cells
+        change the optimistic path, keep it instead of re-planning while it is still a
+        *witness* (valid on the map of now, cheaper than the feasible path, not all
+        explored), re-checked at every frame, and re-plan at :meth:`refresh` or as soon
+        as it is no witness. Every switch and verdict comes at the same frame as with a
+        re-plan at every frame (see Notes); the optimistic path and the lower bound
+        between two re-plans are the last ones planned (the bound stays a lower bound).
 
     Notes
     -----
@@ -79,6 +92,18 @@ class FollowerSide:
     feasible path, which is all the switch needs; the bounds and both verdicts come from
     the feasible path and from c_min mode, which is re-planned exactly at every frame.
     On map_112 about 30 % of the c_max re-plans were of this kind.
+
+    Why ``hold`` changes no decision: a path in explored space is a path of the feasible
+    map, so it costs at least the feasible optimum, the upper bound UB. A witness is a
+    valid path of the optimistic map of now costing less than UB, so the exact optimum of
+    that map costs less than UB too and is not in explored space: a re-plan at this frame
+    would neither switch nor find OPTIMAL, and since a path exists, not INFEASIBLE. As
+    soon as the held path is no witness (its cost reached UB, a revealed cell blocked it,
+    UB fell below it, or it became explored), the optimum is planned at that frame, as
+    without ``hold``. The scout plans its segments on a path planned at :meth:`refresh`,
+    the exact optimum of the same map; only where several paths are optimal can it be
+    another one than a re-plan per frame would have kept (the grid follower's heuristic
+    fields depend on when it last re-planned), and the episode then goes another way.
     """
 
     partial: PartialMap
@@ -90,6 +115,7 @@ class FollowerSide:
     switch_rule: str = "paper"
     defer_c_max: bool = True
     lazy: bool = False
+    hold: bool = False
     mode: Mode = Mode.C_MAX
     optimistic: PlanResult | None = None
     optimistic_cells: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
@@ -97,10 +123,12 @@ class FollowerSide:
     n_optimistic_plans: int = 0
     n_feasible_plans: int = 0
     n_hints: int = 0
+    n_held: int = 0
     plan_time: float = 0.0
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
     _stale: bool = field(default=False, init=False, repr=False)
     _deferred: bool = field(default=False, init=False, repr=False)
+    _held: bool = field(default=False, init=False, repr=False)  # a witness held (hold)
     _feasible_dirty: bool = field(default=False, init=False, repr=False)
     # optimistic_cells as a flat mask: "does a revealed cell touch the path" per frame.
     _on_path: np.ndarray = field(init=False, repr=False)
@@ -167,7 +195,7 @@ class FollowerSide:
         grid = self.partial.optimistic(self.c)
         res = self._plan(grid)
         self.n_optimistic_plans += 1
-        self._stale = self._deferred = False
+        self._stale = self._deferred = self._held = False
         if res.found:
             self.optimistic = res
             self._set_optimistic_cells(self.follower.support_cells(self.partial.truth, res.path))
@@ -240,16 +268,35 @@ class FollowerSide:
             else:
                 self._replan_feasible()
         change = "path" if self._stale else self._optimistic_change(new_cells)
-        if change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max:
+        if (change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max
+                and not self._held):
             self._deferred = True
-        elif change != "none":
+        elif change != "none" or self._held:  # a held path is re-checked at every frame
             if self.lazy and self.optimistic is not None:
                 self._stale = True  # re-planned at the next planning step
+            elif self.hold and self._is_witness():
+                self._held = self._deferred = True  # re-planned at the next planning step
+                self.n_held += 1
             else:
                 self._replan_optimistic()
         if self.lazy:
             self._adopt_optimistic()
         return self._check()
+
+    def _is_witness(self) -> bool:
+        """True if the optimistic path at hand is valid on the optimistic map of now (its
+        support cells traversable), costs less there than the feasible path, and has a
+        cell unexplored (see ``hold`` in the class notes)."""
+        opt = self.optimistic
+        cells = self.optimistic_cells
+        if opt is None or not opt.found or cells.size == 0:
+            return False
+        if self.partial.explored.reshape(-1)[cells].all():
+            return False  # implied by the cost test below, up to rounding
+        grid = self.partial.optimistic(self.c)
+        if not np.isfinite(grid.cost.reshape(-1)[cells]).all():
+            return False
+        return path_cost(grid, opt.path) < self.upper_bound * (1 - _WITNESS_MARGIN)
 
     def _check_c_min(self, new_cells: np.ndarray) -> None:
         """Raise if a revealed cell is cheaper than ``c_min``: the lower bound (and with it

@@ -170,6 +170,7 @@ def small_scenes(draw):
     ("path_aware", {"sample_space": "observed"}),
     ("path_aware", {"defer_c_max": False}),
     ("path_aware", {"replan": "step"}),
+    ("path_aware", {"replan": "frame"}),
     ("proof_aware", {}),
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
     ("proof_aware", {"route": "lanes"}),
@@ -249,6 +250,7 @@ def test_budget_exhausted():
         ({"a_max": -1.0}, "a_max must be"),
         ({"switch_rule": "never"}, "switch_rule"),
         ({"defer_c_max": 1}, "defer_c_max must be true or false"),
+        ({"replan": "always"}, "replan must be 'auto', 'hold', 'frame' or 'step'"),
         ({"route": "zigzag"}, "route must be"),
     ],
 )
@@ -344,3 +346,23 @@ def test_proof_methods_with_a_sampling_follower(method):
     assert res.status is EpisodeStatus.OPTIMAL
     assert res.follower_cost <= res.optimal_cost * (1 + 1e-2)
     assert res.tau_first <= res.tau_opt <= res.tau_term
+
+
+def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
+    """The default ("hold" with grid A*) makes far fewer optimistic re-plans than
+    re-planning at every changing frame, and here flies the same episode to the same
+    times (README command 1's figures)."""
+    scene = sp.load_scene("default")
+    frame = sp.scout(scene, method="path_aware", seed=0, replan="frame")
+    hold = sp.scout(scene, method="path_aware", seed=0)
+    for r in (frame, hold):
+        assert (r.tau_first, r.tau_opt, r.tau_term) == (79.0, 115.0, 235.0)
+    assert np.array_equal(frame.scout_path, hold.scout_path)
+    assert hold.follower_cost == frame.follower_cost
+    assert frame.timings["held_paths"] == 0 < hold.timings["held_paths"]
+    assert hold.timings["optimistic_plans"] < 0.6 * frame.timings["optimistic_plans"]
+    # The recorded lower bound is a lower bound at every frame, exact at the re-plans.
+    lb_frame = {h["t"]: h["lb"] for h in frame.history}
+    for h in hold.history:
+        if h["lb"] is not None:
+            assert h["lb"] <= lb_frame[h["t"]] * (1 + 1e-12)

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import scoutplan as sp
 from scoutplan.knowledge import PartialMap
-from scoutplan.verdict import FollowerSide, Mode
+from scoutplan.verdict import FollowerSide, Mode, Verdict
 
 
 def _side(defer: bool) -> tuple[FollowerSide, PartialMap]:
@@ -43,3 +45,102 @@ def test_without_deferral_the_replan_is_immediate():
     side.update(partial.reveal(8, 9, 0, 30))
     assert side.n_optimistic_plans == plans + 1
     assert side.refresh() is None
+
+
+# -- hold: keep a witness instead of re-planning ----------------------------------------
+
+def _random_truth(rng: np.random.Generator, h: int, w: int, blocked: float) -> sp.GridMap:
+    # Continuous costs: two different paths cost the same with probability 0, so an
+    # explored and an unexplored optimal path never tie (the decisions would then depend
+    # on which of the two a search returns).
+    cost = rng.uniform(1.0, 5.0, size=(h, w))
+    free = rng.random((h, w)) >= blocked
+    free[h - 1, 0] = free[0, w - 1] = True  # start and goal
+    return sp.GridMap(cost, traversable=free, resolution=1.0)
+
+
+def _pair(truth: sp.GridMap) -> tuple[list[FollowerSide], list[PartialMap]]:
+    h, w = truth.shape
+    start, goal = truth.cells_to_world(np.array([[h - 1, 0], [0, w - 1]]))
+    sides, partials = [], []
+    for hold in (False, True):
+        partial = PartialMap(truth)
+        # c_min below and c_max above every true cost: no revealed cell equals either,
+        # so the two sides classify every revealed cell alike.
+        sides.append(FollowerSide(partial, tuple(start), tuple(goal),
+                                  sp.make_follower("grid_astar"), c_min=0.9, c_max=5.5,
+                                  defer_c_max=False, hold=hold))
+        partials.append(partial)
+    return sides, partials
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), h=st.integers(4, 14), w=st.integers(4, 14),
+       blocked=st.sampled_from([0.0, 0.15, 0.3]))
+def test_hold_switches_and_decides_at_the_same_frames_as_replanning_every_frame(
+        seed, h, w, blocked):
+    """Two follower sides see the same windows revealed; one re-plans at every changing
+    frame, the other holds witnesses. Mode, verdict and upper bound agree at every frame,
+    and the held lower bound never exceeds the exact one. (Without ``defer_c_max``: with
+    it, the side that re-plans per frame keeps a c_max path that may no longer be the
+    cheapest, and then the switch can come at another frame.)"""
+    rng = np.random.default_rng(seed)
+    truth = _random_truth(rng, h, w, blocked)
+    sides, partials = _pair(truth)
+    for side, partial in zip(sides, partials, strict=True):
+        side.prepare((h - 3, h, 0, 3))
+        side.update(partial.reveal(max(h - 3, 0), h, 0, 3))
+    for _ in range(4 * h * w):
+        size = int(rng.integers(1, 4))
+        i, j = int(rng.integers(0, h)), int(rng.integers(0, w))
+        window = (max(i - size, 0), min(i + size, h), max(j - size, 0), min(j + size, w))
+        step = rng.random() < 0.25  # the scout plans its next segment
+        verdicts = []
+        for side, partial in zip(sides, partials, strict=True):
+            v = side.refresh() if step else None
+            if v is None:
+                side.prepare(window)
+                v = side.update(partial.reveal(*window))
+            verdicts.append(v)
+        frame, hold = sides
+        assert verdicts[0] == verdicts[1]
+        assert frame.mode is hold.mode
+        assert frame.upper_bound == hold.upper_bound
+        if frame.mode is Mode.C_MIN:
+            assert hold.lower_bound <= frame.lower_bound * (1 + 1e-12)
+        if verdicts[0] is not None:
+            break
+    assert verdicts[0] is not None or partials[0].coverage == 1.0
+    if verdicts[0] is Verdict.OPTIMAL:
+        assert hold.feasible.cost == pytest.approx(frame.feasible.cost, rel=1e-12)
+
+
+def test_a_held_path_is_replanned_at_refresh_and_when_it_is_blocked():
+    # 5 x 12 cells at 1 m, cost 2, one blocked cell on the straight row 2; unknown cells
+    # cost c_max = 3, so the optimistic path runs straight along row 2.
+    free = np.ones((5, 12), dtype=bool)
+    free[2, 8] = False
+    truth = sp.GridMap(np.full((5, 12), 2.0), traversable=free, resolution=1.0)
+    start, goal = (tuple(p) for p in truth.cells_to_world(np.array([[2, 0], [2, 11]])))
+    partial = PartialMap(truth)
+    side = FollowerSide(partial, start, goal, sp.make_follower("grid_astar"),
+                        c_min=1.0, c_max=3.0, hold=True)
+    side.update(partial.reveal(0, 5, 0, 2))
+    plans, before = side.n_optimistic_plans, side.optimistic.path.copy()
+    assert {truth.cell_of(*p)[0] for p in before} == {2}
+    # Cells of the path revealed cheaper than c_max: the path stays valid and no feasible
+    # path exists yet (UB inf), so it is held, not re-planned.
+    assert side.update(partial.reveal(0, 5, 4, 6)) is None
+    assert (side.n_optimistic_plans, side.n_held) == (plans, 1)
+    assert np.array_equal(side.optimistic.path, before)
+    held_cost = side.optimistic.cost  # planned before the reveal: 11 m at 3, less 0.5 m
+    assert held_cost == pytest.approx(31.5)
+    side.refresh()  # the scout's next planning step re-plans it exactly
+    assert side.n_optimistic_plans == plans + 1
+    fresh = sp.make_follower("grid_astar").plan(partial.optimistic(3.0), start, goal)
+    assert side.optimistic.cost == pytest.approx(fresh.cost, rel=1e-12)
+    assert side.optimistic.cost == pytest.approx(29.5)  # cols 4-5 now cost 2
+    # Revealing the blocked cell on the path makes it no witness: re-planned at once.
+    side.update(partial.reveal(0, 5, 8, 9))
+    assert side.n_optimistic_plans == plans + 2
+    assert (2, 8) not in {truth.cell_of(*p) for p in side.optimistic.path}
