@@ -3,7 +3,7 @@
 Reads ``results/sweeps/hold`` (``scoutplan sweep experiments/configs/hold.yaml``): method
 instances ``M`` and ``M_frame`` per gain ``M``. Writes ``summary.md`` beside the runs:
 per gain, how many (scene, seed) episodes are the same under both (equal status, times,
-coverage, feasible cost and frame count), the mean times of both, and the follower's
+coverages and feasible cost), the mean times of both, and the follower's
 re-plans and time as ratios (the re-plan counts are deterministic; the times are wall
 seconds on a shared machine); then every episode that differs.
 
@@ -21,7 +21,10 @@ import numpy as np
 from scoutplan.errors import ResultFileError
 from scoutplan.results_io import atomic_output, load_runs
 
-SAME = ("status", "tau_first", "tau_opt", "tau_term", "coverage", "follower_cost")
+# The fields that tell two episodes apart without per-run arrays (the thinned history is
+# no use: it keeps an entry where the lower bound changed, and "hold" records fewer).
+SAME = ("status", "tau_first", "tau_opt", "tau_opt_1pct", "tau_opt_5pct", "tau_term",
+        "sim_time_s", "coverage", "free_coverage", "reachable_coverage", "follower_cost")
 TIMES = [("tau_first", "τ1 [s]"), ("tau_opt", "τ* [s]"), ("tau_term", "τ∞ [s]"),
          ("coverage", "coverage")]
 
@@ -37,8 +40,7 @@ def pairs(runs: list[dict], method: str) -> dict[tuple[str, int], dict[str, dict
 
 
 def same(a: dict, b: dict) -> bool:
-    return (all(a.get(k) == b.get(k) for k in SAME)
-            and len(a.get("history", [])) == len(b.get("history", [])))
+    return all(a.get(k) == b.get(k) for k in SAME)
 
 
 def _mean(ps: list[dict[str, dict]], kind: str, key: str) -> float:

@@ -104,6 +104,9 @@ class FollowerSide:
     the exact optimum of the same map; only where several paths are optimal can it be
     another one than a re-plan per frame would have kept (the grid follower's heuristic
     fields depend on when it last re-planned), and the episode then goes another way.
+    The same holds for the c_max switch when ``defer_c_max`` is off; with it, a side
+    that re-plans per frame itself keeps c_max paths that may no longer be the
+    cheapest, so there the switch can also come at another frame.
     """
 
     partial: PartialMap
