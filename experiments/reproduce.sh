@@ -101,4 +101,8 @@ if [[ $part == all || $part == bench ]]; then
   $PY experiments/plot_convergence.py results/ompl_bench.json
   # The exact flood behind grid A*'s hints (add --ref CHECKOUT for a same-run ratio).
   $PY experiments/bench_flood.py --out results/scale/bench_flood.txt
+  # Issue 13: replan="hold" (the default) against replan="frame", same episodes counted.
+  $SP sweep experiments/configs/hold.yaml --out results/sweeps/hold --jobs 2
+  $SP pack results/sweeps/hold
+  $PY experiments/hold_report.py results/sweeps/hold
 fi
