@@ -242,16 +242,19 @@ class ScoutConfig:
     defer_c_max : bool
         In c_max mode, re-plan the optimistic path once per flight segment, not at every
         frame, when the revealed cells leave it valid (see
-        :class:`scoutplan.verdict.FollowerSide`); c_min mode is always exact per frame.
+        :class:`scoutplan.verdict.FollowerSide`); c_min mode re-plans at every changing
+        frame (with ``replan="hold"``, at every frame where the held path stops being a
+        witness, which keeps its verdicts exact to the frame).
     replan : {"auto", "hold", "frame", "step"}
         When the follower re-plans. "frame": at every camera frame whose revealed cells
         change the optimistic path. "hold": likewise, except that a path still valid and
         cheaper than the feasible one is kept until the scout's next planning step (see
         ``hold`` in :class:`scoutplan.verdict.FollowerSide`): with an exactly optimal
-        follower every switch and verdict comes at the same frame as with "frame", for
-        far fewer re-plans; the recorded lower bound between two re-plans is the last
-        one planned. "step": at the scout's planning steps (once per flight segment;
-        the paths at hand are still checked at every frame, see ``lazy`` there).
+        follower, for the same flight, every verdict comes at the frame it does with
+        "frame" (and the switch, exactly so without ``defer_c_max``), for about half the
+        re-plans; the recorded lower bound between two re-plans is the last one
+        planned. "step": at the scout's planning steps (once per flight segment; the
+        paths at hand are still checked at every frame, see ``lazy`` there).
         "auto" (default): "hold" for exactly optimal followers (grid A*), "step" for
         sampling followers (RRT*, PRM*), whose calls are dear. Verdicts stay sound
         either way; "step" can only make ``tau_*`` later.
