@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import atomic_output, load_runs
+from scoutplan.results_io import load_runs, write_text_atomic
 
 # The fields that tell two episodes apart without per-run arrays (the thinned history is
 # no use: it keeps an entry where the lower bound changed, and "hold" records fewer).
@@ -102,8 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(lines) <= 4:
         print(f"error: {folder} holds no hold/frame pairs", file=sys.stderr)
         return 2
-    with atomic_output(folder / "summary.md") as tmp:
-        Path(tmp).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text_atomic(folder / "summary.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

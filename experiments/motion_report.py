@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import atomic_output, load_runs
+from scoutplan.results_io import load_runs, write_text_atomic
 
 KEYS = [("tau_first", "τ1 [s]"), ("tau_opt", "τ* [s]"), ("tau_term", "τ∞ [s]"),
         ("coverage", "coverage")]
@@ -87,8 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(lines) <= 5:
         print(f"error: {folder} holds no finished path_aware/lawnmower pairs", file=sys.stderr)
         return 2
-    with atomic_output(folder / "summary.md") as tmp:
-        Path(tmp).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text_atomic(folder / "summary.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import atomic_output
+from scoutplan.results_io import atomic_output, write_text_atomic
 from scoutplan.sweep import load_runs
 
 Run = dict[str, Any]
@@ -429,8 +429,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = {"table1": cmd_table1, "claims": cmd_claims, "scenes": cmd_scenes,
             "heldout": cmd_heldout}[a.what](runs)
     if a.out:
-        with atomic_output(a.out) as tmp:
-            Path(tmp).write_text(text + "\n", encoding="utf-8")
+        write_text_atomic(a.out, text + "\n")
     print(text)
     return 0
 

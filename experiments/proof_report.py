@@ -35,7 +35,7 @@ import numpy as np
 import scoutplan as sp
 from scoutplan.episode import make_config
 from scoutplan.knowledge import PartialMap
-from scoutplan.results_io import PACKED, atomic_output, load_runs
+from scoutplan.results_io import PACKED, atomic_output, load_runs, write_text_atomic
 from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
 
 HERE = Path(__file__).resolve().parent
@@ -280,8 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     for s in scenes:
         ps = {k: v for k, v in pairs.items() if k[0] == s}
         lines += [f"### {s} ({len(ps)} seeds)", ""] + table(ps, methods) + [""]
-    with atomic_output(folder / "summary.md") as tmp:
-        Path(tmp).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text_atomic(folder / "summary.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

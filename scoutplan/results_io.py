@@ -40,6 +40,7 @@ __all__ = [
     "run_records",
     "to_jsonable",
     "write_json_atomic",
+    "write_text_atomic",
 ]
 
 
@@ -109,6 +110,14 @@ def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
         f.write("\n")
         f.flush()
         os.fsync(f.fileno())
+    return Path(path)
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` so that no partial file ever exists there (see
+    :func:`atomic_output`): the reports' summaries and tables."""
+    with atomic_output(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
     return Path(path)
 
 

@@ -100,3 +100,40 @@ def test_motion_report_pairs_and_ratios():
     # tau_inf: path_aware (300 + 500) / 2 = 400, lawnmower 150, ratio 0.375 -> 0.38.
     assert "| τ∞ [s] | 400 | 150 | 0.38× |" in rows
     assert "| coverage | 0.60 | 0.90 | 1.50× |" in rows
+
+
+hr = _load("hold_report")
+
+
+def test_hold_report_counts_the_same_episodes_and_sums_the_replans(tmp_path, capsys):
+    def rec(method, seed, tau_term, plans, follower_s):
+        return {"scene": "mars:1", "seed": seed, "method": method, "status": "OPTIMAL",
+                "tau_first": 80.0, "tau_opt": 200.0, "tau_term": tau_term,
+                "sim_time_s": tau_term, "coverage": 0.5, "follower_cost": 10.0,
+                "timings": {"optimistic_plans": plans, "follower_s": follower_s}}
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    rows = [rec("path_aware_frame", 0, 300.0, 100.0, 4.0), rec("path_aware", 0, 300.0, 40.0, 3.0),
+            rec("path_aware_frame", 1, 400.0, 100.0, 6.0), rec("path_aware", 1, 410.0, 60.0, 3.0),
+            rec("path_aware", 2, 500.0, 10.0, 1.0)]  # no frame run: no pair
+    for k, r in enumerate(rows):
+        (runs / f"r{k}.json").write_text(json.dumps(r))
+    assert hr.main([str(tmp_path)]) == 0
+    text = (tmp_path / "summary.md").read_text(encoding="utf-8")
+    assert "2 (scene, seed) pairs; **1 the same episode** under both." in text
+    assert "| τ∞ [s] | 350.0 | 355.0 | 1.014× |" in text
+    assert "| optimistic re-plans, total | 200 | 100 | 0.500× |" in text
+    assert "| follower time [s], total | 10 | 6 | 0.600× |" in text
+    assert "- mars:1 seed 1: τ* 200.0 → 200.0 s, τ∞ 400.0 → 410.0 s" in text
+    capsys.readouterr()
+    lone = tmp_path / "lone"  # runs, but no pair of them
+    (lone / "runs").mkdir(parents=True)
+    (lone / "runs" / "r.json").write_text(json.dumps(rows[-1]))
+    empty = tmp_path / "empty"
+    (empty / "runs").mkdir(parents=True)
+    for folder, message in ((lone, "holds no hold/frame pairs"),
+                            (empty, "holds no run results")):
+        assert hr.main([str(folder)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err
+        assert not (folder / "summary.md").exists()
