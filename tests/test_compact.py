@@ -106,10 +106,12 @@ def test_thin_history_reads_the_same(steps):
         assert 0 <= e["coverage"] - _at(thin, e["t"], "coverage") < COVERAGE_STEP
 
 
-@pytest.fixture(scope="module")
-def episode():
+@pytest.fixture(scope="module", params=["frame", "auto"])
+def episode(request):
+    """One episode re-planning at every changing frame, and one with the default, which
+    holds witnesses (its recorded optimistic cost is the one of the last re-plan)."""
     scene = sp.load_scene("mars:4?size=160x120")
-    return scene, sp.scout(scene, seed=0)
+    return scene, sp.scout(scene, seed=0, replan=request.param)
 
 
 def test_snapshots_follow_the_episode(episode):
@@ -151,7 +153,11 @@ def test_snapshots_follow_the_episode(episode):
                                                                       True),
                           resolution=grid.resolution, origin=grid.origin)
         live = [p for t, p in opt if t <= e["t"]][-1]
-        assert math.isclose(path_cost(view, live), e["optimistic_cost"], rel_tol=1e-9)
+        now = path_cost(view, live)
+        if rec["config"]["replan"] == "frame":
+            assert math.isclose(now, e["optimistic_cost"], rel_tol=1e-9)
+        elif e["mode"] == "c_min":  # held: planned earlier, and costs only rise since
+            assert e["optimistic_cost"] <= now * (1 + 1e-9)
         checked += 1
     assert checked > len(opt)
 
