@@ -14,10 +14,12 @@ from scoutplan.maps import GridMap, Lineage, differing_cells
 
 from ._grid_search import (
     NO_FIELD,
+    astar,
     decreased_cells,
     dominates,
     flood_from,
     new_repair_workspace,
+    new_workspace,
     padded_cost_to_go,
     repair_decrease,
     update_padded,
@@ -286,6 +288,49 @@ class GridAStar(FollowerPlanner):
                 (flat, a[:, 0] * w + b[:, 1], b[:, 0] * w + a[:, 1])
             )
         return np.unique(flat)
+
+    _DETOUR_MARGIN = 8  # cells of the path kept clear of the cut, and around the window
+
+    def repair_path(self, grid: GridMap, path: np.ndarray) -> np.ndarray | None:
+        """``path`` with its invalid stretch (the steps whose cells, or for a diagonal
+        without corner cutting the two cells beside it, are blocked on ``grid``) replaced
+        by the cheapest detour inside a window around it; None if there is none there.
+        Valid on the 8-connected grid with this follower's corner rule, not optimal."""
+        cells = grid.world_to_cells(path)
+        if len(cells) < 2:
+            return None
+        trav = grid.traversable
+        ok = trav[cells[:, 0], cells[:, 1]]
+        bad = ~ok
+        a, b = cells[:-1], cells[1:]
+        diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+        if not self.options.corner_cutting:
+            side = ~(trav[a[:, 0], b[:, 1]] & trav[b[:, 0], a[:, 1]]) & diag
+            bad[1:] |= side
+        where = np.flatnonzero(bad)
+        if where.size == 0:
+            return path
+        k = self._DETOUR_MARGIN
+        lo, hi = max(int(where[0]) - k, 0), min(int(where[-1]) + k, len(cells) - 1)
+        if not (ok[lo] and ok[hi]):
+            return None
+        seg = cells[lo : hi + 1]
+        h, w = grid.shape
+        i0, j0 = max(int(seg[:, 0].min()) - k, 0), max(int(seg[:, 1].min()) - k, 0)
+        i1, j1 = min(int(seg[:, 0].max()) + k + 1, h), min(int(seg[:, 1].max()) + k + 1, w)
+        box = np.ascontiguousarray(grid.cost[i0:i1, j0:j1])
+        finite = box[np.isfinite(box)]
+        if finite.size == 0:
+            return None
+        total, local, _ = astar(box, int(cells[lo, 0]) - i0, int(cells[lo, 1]) - j0,
+                                int(cells[hi, 0]) - i0, int(cells[hi, 1]) - j0,
+                                self.options.corner_cutting, grid.resolution,
+                                float(finite.min()), NO_FIELD, new_workspace(i1 - i0, j1 - j0))
+        if not np.isfinite(total):
+            return None
+        local = local + (i0, j0)
+        repaired = np.concatenate((cells[:lo], local, cells[hi + 1 :]))
+        return grid.cells_to_world(repaired)
 
     def _plan(
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]

@@ -607,7 +607,8 @@ class _Episode:
                    "optimistic_plans": float(side.n_optimistic_plans),
                    "feasible_plans": float(side.n_feasible_plans),
                    "lower_bound_hints": float(side.n_hints),
-                   "held_paths": float(side.n_held)}
+                   "held_paths": float(side.n_held),
+                   "repaired_paths": float(side.n_repaired)}
         fields = getattr(self.planner.gain, "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds

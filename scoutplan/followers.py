@@ -160,6 +160,14 @@ class FollowerPlanner(abc.ABC):
         """
         return path_cells(grid, path)
 
+    def repair_path(self, grid: GridMap, path: np.ndarray) -> np.ndarray | None:
+        """Optional: a path of this follower's motion model on ``grid`` that keeps
+        ``path`` where it is still valid and goes around where it is not, or None. The
+        scout uses it to keep a cheap witness (see ``hold`` in
+        :class:`scoutplan.verdict.FollowerSide`) instead of re-planning; it need not be
+        optimal, only valid. The default repairs nothing."""
+        return None
+
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Optional speed hint: later query maps will likely have costs elementwise >=
         ``grid``'s (same geometry, same goal). A follower may precompute from it (grid A*

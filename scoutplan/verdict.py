@@ -128,6 +128,7 @@ class FollowerSide:
     n_feasible_plans: int = 0
     n_hints: int = 0
     n_held: int = 0
+    n_repaired: int = 0
     plan_time: float = 0.0
     _hinted_mode: Mode | None = field(default=None, init=False, repr=False)
     _stale: bool = field(default=False, init=False, repr=False)
@@ -299,8 +300,28 @@ class FollowerSide:
             return False  # implied by the cost test below, up to rounding
         grid = self.partial.optimistic(self.c)
         if not np.isfinite(grid.cost.reshape(-1)[cells]).all():
-            return False
+            return self._repair_witness(grid)
         return path_cost(grid, opt.path) < self.upper_bound * (1 - _WITNESS_MARGIN)
+
+    def _repair_witness(self, grid: GridMap) -> bool:
+        """The held path is cut: take the follower's repair of it (a detour around the
+        cut, :meth:`FollowerPlanner.repair_path`) as the path at hand if that is a
+        witness. The path keeps the cost and facts of its last plan: that cost is the
+        lower bound, which a detour does not change."""
+        opt = self.optimistic
+        path = self.follower.repair_path(grid, opt.path)
+        if path is None:
+            return False
+        cells = self.follower.support_cells(self.partial.truth, path)
+        if (not np.isfinite(grid.cost.reshape(-1)[cells]).all()
+                or self.partial.explored.reshape(-1)[cells].all()
+                or not path_cost(grid, path) < self.upper_bound * (1 - _WITNESS_MARGIN)):
+            return False
+        self.optimistic = PlanResult(opt.status, opt.cost, path, 0.0,
+                                     {**opt.info, "repaired": True})
+        self._set_optimistic_cells(cells)
+        self.n_repaired += 1
+        return True
 
     def _check_c_min(self, new_cells: np.ndarray) -> None:
         """Raise if a revealed cell is cheaper than ``c_min``: the lower bound (and with it

@@ -140,7 +140,37 @@ def test_a_held_path_is_replanned_at_refresh_and_when_it_is_blocked():
     fresh = sp.make_follower("grid_astar").plan(partial.optimistic(3.0), start, goal)
     assert side.optimistic.cost == pytest.approx(fresh.cost, rel=1e-12)
     assert side.optimistic.cost == pytest.approx(29.5)  # cols 4-5 now cost 2
-    # Revealing the blocked cell on the path makes it no witness: re-planned at once.
+    # Revealing the blocked cell cuts the path: grid A* repairs it with a detour around
+    # the cell, which is still a witness, so it is held (no re-plan) with the lower bound
+    # of its last plan.
+    lower = side.optimistic.cost
     side.update(partial.reveal(0, 5, 8, 9))
+    assert (side.n_optimistic_plans, side.n_repaired) == (plans + 1, 1)
+    path = side.optimistic.path
+    assert (2, 8) not in {truth.cell_of(*p) for p in path}
+    assert side.optimistic.cost == lower < sp.path_cost(partial.optimistic(3.0), path)
+    assert np.isfinite(sp.path_cost(partial.optimistic(3.0), path))
+    side.refresh()
     assert side.n_optimistic_plans == plans + 2
-    assert (2, 8) not in {truth.cell_of(*p) for p in side.optimistic.path}
+
+
+def test_grid_astar_repairs_a_cut_path_around_the_cut_and_keeps_the_rest():
+    # 7 x 20 cells at 1 m, cost 1; cells (3, 9) and (3, 10) blocked on the straight row 3.
+    free = np.ones((7, 20), dtype=bool)
+    free[3, 9:11] = False
+    grid = sp.GridMap(np.ones((7, 20)), traversable=free, resolution=1.0)
+    straight = grid.cells_to_world(np.array([[3, j] for j in range(20)]))
+    follower = sp.make_follower("grid_astar")
+    repaired = follower.repair_path(grid, straight)
+    cells = [tuple(c) for c in grid.world_to_cells(repaired)]
+    assert cells[0] == (3, 0) and cells[-1] == (3, 19)
+    assert (3, 9) not in cells and (3, 10) not in cells
+    assert cells[:2] == [(3, 0), (3, 1)] and cells[-2:] == [(3, 18), (3, 19)]  # kept
+    # The detour: one diagonal up (or down), two straight steps past the cut, one
+    # diagonal back: 2 sqrt(2) + 2 instead of 4, so 2 sqrt(2) - 2 dearer than straight.
+    assert sp.path_cost(grid, repaired) == pytest.approx(19 + 2 * np.sqrt(2) - 2)
+    # Nothing to repair: the same path; a wall across the map: no detour.
+    assert follower.repair_path(grid, repaired) is repaired
+    free[:, 9] = False
+    wall = sp.GridMap(np.ones((7, 20)), traversable=free, resolution=1.0)
+    assert follower.repair_path(wall, straight) is None
