@@ -70,10 +70,11 @@ class FollowerSide:
         *witness* (valid on the map of now, cheaper than the feasible path, not all
         explored), re-checked at every frame, and re-plan at :meth:`refresh` or as soon
         as it is no witness (a cut path is first repaired by the follower,
-        :meth:`FollowerPlanner.repair_path`, and kept if the repair is a witness). For the same flight, every verdict and switch comes at the
-        frame it would with a re-plan at every frame (the switch exactly so without
-        ``defer_c_max``; see Notes); the optimistic path and the lower bound between two
-        re-plans are the last ones planned (the bound stays a lower bound).
+        :meth:`FollowerPlanner.repair_path`, and kept if the repair is a witness). For
+        the same flight, every verdict and switch comes at the frame it would with a
+        re-plan at every frame (the switch exactly so without ``defer_c_max``; see
+        Notes); the lower bound between two re-plans is the last one planned (it stays a
+        lower bound), and the path at hand is the last one planned or its repair.
 
     Notes
     -----
