@@ -290,6 +290,7 @@ class GridAStar(FollowerPlanner):
         return np.unique(flat)
 
     _DETOUR_MARGIN = 8  # cells of the path kept clear of the cut, and around the window
+    _DETOUR_MAX_CELLS = 4096  # a larger window than this and 1/16 of the map: no repair
 
     def repair_path(self, grid: GridMap, path: np.ndarray) -> np.ndarray | None:
         """``path`` with its invalid stretch (the steps whose cells, or for a diagonal
@@ -318,6 +319,8 @@ class GridAStar(FollowerPlanner):
         h, w = grid.shape
         i0, j0 = max(int(seg[:, 0].min()) - k, 0), max(int(seg[:, 1].min()) - k, 0)
         i1, j1 = min(int(seg[:, 0].max()) + k + 1, h), min(int(seg[:, 1].max()) + k + 1, w)
+        if (i1 - i0) * (j1 - j0) > max(grid.cost.size // 16, self._DETOUR_MAX_CELLS):
+            return None  # cuts far apart along the path: a re-plan costs less
         box = np.ascontiguousarray(grid.cost[i0:i1, j0:j1])
         finite = box[np.isfinite(box)]
         if finite.size == 0:

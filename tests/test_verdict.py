@@ -174,3 +174,13 @@ def test_grid_astar_repairs_a_cut_path_around_the_cut_and_keeps_the_rest():
     free[:, 9] = False
     wall = sp.GridMap(np.ones((7, 20)), traversable=free, resolution=1.0)
     assert follower.repair_path(wall, straight) is None
+    # Two cuts far apart on a long path would need one window of 17 x 277 cells, more
+    # than 4096 cells and 1/16 of the map: no repair (the re-plan costs less).
+    free = np.ones((40, 300), dtype=bool)
+    free[20, 20] = free[20, 280] = False
+    long_map = sp.GridMap(np.ones((40, 300)), traversable=free, resolution=1.0)
+    row = long_map.cells_to_world(np.array([[20, j] for j in range(300)]))
+    assert follower.repair_path(long_map, row) is None
+    free[20, 280] = True  # one cut: repaired
+    one_cut = sp.GridMap(np.ones((40, 300)), traversable=free, resolution=1.0)
+    assert follower.repair_path(one_cut, row) is not None
