@@ -115,7 +115,7 @@ def test_hold_switches_and_decides_at_the_same_frames_as_replanning_every_frame(
         assert hold.feasible.cost == pytest.approx(frame.feasible.cost, rel=1e-12)
 
 
-def test_a_held_path_is_replanned_at_refresh_and_when_it_is_blocked():
+def test_a_held_path_is_replanned_at_refresh_and_repaired_when_cut():
     # 5 x 12 cells at 1 m, cost 2, one blocked cell on the straight row 2; unknown cells
     # cost c_max = 3, so the optimistic path runs straight along row 2.
     free = np.ones((5, 12), dtype=bool)
