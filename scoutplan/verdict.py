@@ -291,19 +291,24 @@ class FollowerSide:
         return self._check()
 
     def _is_witness(self) -> bool:
-        """True if the optimistic path at hand is valid on the optimistic map of now (its
-        support cells traversable), costs less there than the feasible path, and has a
-        cell unexplored (see ``hold`` in the class notes)."""
+        """True if the optimistic path at hand, or the follower's repair of it where a
+        revealed cell cut it, is a witness on the optimistic map of now (see ``hold`` in
+        the class notes)."""
         opt = self.optimistic
         cells = self.optimistic_cells
         if opt is None or not opt.found or cells.size == 0:
             return False
+        grid = self.partial.optimistic(self.c)
+        if np.isfinite(grid.cost.reshape(-1)[cells]).all():
+            return self._undercuts(grid, opt.path, cells)
+        return self._repair_witness(grid)
+
+    def _undercuts(self, grid: GridMap, path: np.ndarray, cells: np.ndarray) -> bool:
+        """True if ``path`` (valid on ``grid``, depending on ``cells``) has a cell
+        unexplored and costs less on ``grid`` than the feasible path."""
         if self.partial.explored.reshape(-1)[cells].all():
             return False  # implied by the cost test below, up to rounding
-        grid = self.partial.optimistic(self.c)
-        if not np.isfinite(grid.cost.reshape(-1)[cells]).all():
-            return self._repair_witness(grid)
-        return path_cost(grid, opt.path) < self.upper_bound * (1 - _WITNESS_MARGIN)
+        return path_cost(grid, path) < self.upper_bound * (1 - _WITNESS_MARGIN)
 
     def _repair_witness(self, grid: GridMap) -> bool:
         """The held path is cut: take the follower's repair of it (a detour around the
@@ -315,9 +320,8 @@ class FollowerSide:
         if path is None:
             return False
         cells = self.follower.support_cells(self.partial.truth, path)
-        if (not np.isfinite(grid.cost.reshape(-1)[cells]).all()
-                or self.partial.explored.reshape(-1)[cells].all()
-                or not path_cost(grid, path) < self.upper_bound * (1 - _WITNESS_MARGIN)):
+        if not (np.isfinite(grid.cost.reshape(-1)[cells]).all()
+                and self._undercuts(grid, path, cells)):
             return False
         self.optimistic = PlanResult(opt.status, opt.cost, path, 0.0,
                                      {**opt.info, "repaired": True})
