@@ -12,6 +12,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps import GridMap, Lineage, differing_cells
 
+from ._field_repair import flood_with_tree, pad_cost, repair_field
 from ._grid_search import (
     NO_FIELD,
     astar,
@@ -137,9 +138,11 @@ class GridAStar(FollowerPlanner):
         # so equal cost arrays at another resolution must not share them.
         # Maps are remembered as (cost array, its map's lineage): the lineage, when two
         # maps share one, names the few cells a comparison has to look at.
-        # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field), the
-        # field flat on the padded index astar reads, None until a query needs it.
-        self._fields: list[tuple[_Base, _Key, np.ndarray | None]] = []
+        # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field, tree),
+        # the field flat on the padded index astar reads, None until a query needs it;
+        # its shortest-path tree (planners/_field_repair.py) or None, for repairing it
+        # into the field of the next hinted map.
+        self._fields: list[tuple[_Base, _Key, np.ndarray | None, np.ndarray | None]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
@@ -167,6 +170,8 @@ class GridAStar(FollowerPlanner):
         self._start_of: tuple | None = None
         # The LPA* direction decided for a hinted map: (its cost array, backward?).
         self._direction: tuple | None = None
+        #: How many hint fields were repaired from the last one instead of flooded.
+        self.field_repairs = 0
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -176,22 +181,74 @@ class GridAStar(FollowerPlanner):
         heuristic that is exact on ``grid``: far fewer expansions than the octile one
         when costs vary. The scout hints the map with every unknown cell at c_min, which
         bounds all its later optimistic and feasible maps from below.
+
+        The field is computed when a query first needs it, by a whole-map flood or, when
+        ``grid`` differs from the last hinted map only where cells were revealed (the
+        scout's c_min hints), by repairing the last field where the revealed cells can
+        change it (``planners/_field_repair.py``): the same field to the last bit.
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
         # The field is computed when a query first needs it: LPA* queries do not.
-        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), None))
+        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), None, None))
         del self._fields[self._MAX_FIELDS :]
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
-        for k, (base, cell, field) in enumerate(self._fields):
+        for k, (base, cell, field, _) in enumerate(self._fields):
             if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
                 if field is None:
-                    field = padded_cost_to_go(
-                        base[0], *goal_cell, self.options.corner_cutting, grid.resolution
-                    )
-                    self._fields[k] = (base, cell, field)
+                    field, tree = self._field_of(base, cell)
+                    self._fields[k] = (base, cell, field, tree)
                 return field
         return NO_FIELD
+
+    # Repair a field only while it touches at most this fraction of the cells: measured
+    # on the scout's hints (a procedural 1280 x 960 scene, experiments/bench_flood.py),
+    # a repair costs about 0.15 + 1.3 p floods when a fraction p of the field changes,
+    # so it pays up to p = 0.6; a repair that gives up early costs little.
+    _MAX_REPAIR = 0.4
+
+    def _field_of(self, base: _Base, key: _Key) -> tuple[np.ndarray, np.ndarray | None]:
+        """The exact cost-to-goal field of the hinted map ``base`` and its tree: repaired
+        from another kept field where the lineages name the few cells the two maps
+        differ on and little of the field changes, else a fresh flood. Either way the
+        field is the flood's bit for bit (see planners/_field_repair.py).
+
+        Only maps that are pure views of their lineage (no ``extra`` cells: the
+        scout's c_min hints, which change only where cells were revealed) keep a tree.
+        The c_max hints lower a window that moves with every segment, which changes
+        most of the field (measured: often above half of it), so they are flooded as
+        before, without the cost of recording a tree.
+        """
+        (gi, gj), r = key
+        cost = base[0]
+        cc = self.options.corner_cutting
+        if base[1] is None or base[1].extra.size:
+            return padded_cost_to_go(cost, gi, gj, cc, r), None
+        for other, okey, ofield, otree in self._fields:
+            if okey != key or ofield is None or otree is None:
+                continue
+            cells = differing_cells(base[1], other[1])
+            if cells is None or other[0].shape != cost.shape:
+                continue
+            flat_now, flat_then = cost.reshape(-1), other[0].reshape(-1)
+            # Repeats are harmless to the repair (a cell is checked twice), and removing
+            # them would cost more than the repair saves on small changes.
+            cells = cells[flat_now[cells] != flat_then[cells]]
+            w = cost.shape[1]
+            i, j = np.divmod(cells, w)
+            padded = (i + 1) * (w + 2) + j + 1
+            if padded.size and (gi + 1) * (w + 2) + gj + 1 in padded:
+                break  # the goal's own cost changed: flood
+            field, tree = ofield.copy(), otree.copy()
+            if repair_field(pad_cost(cost), field, tree, padded, (gi + 1) * (w + 2) + gj + 1,
+                            w, cc, r, int(self._MAX_REPAIR * cost.size)):
+                self.field_repairs += 1
+                return field, tree
+            break
+        field, tree = flood_with_tree(cost, gi, gj, cc, r)
+        if field.size:
+            return field, tree
+        return padded_cost_to_go(cost, gi, gj, cc, r), None
 
     _MAX_CHANGED = 0.1  # a "small change": at most this fraction of cells fell
 
@@ -493,7 +550,7 @@ class GridAStar(FollowerPlanner):
 
     def _hint_for(self, grid: GridMap, goal_cell) -> _Base | None:
         """The newest hinted map ``grid`` dominates, for this goal (as :meth:`_heuristic`)."""
-        for base, cell, _ in self._fields:
+        for base, cell, _, _ in self._fields:
             if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
                 return base
         return None

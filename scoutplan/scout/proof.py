@@ -27,6 +27,7 @@ import math
 import time
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 
 from scoutplan.planners._grid_search import (
@@ -97,13 +98,27 @@ class BoundFields:
         if k == 1:
             return (cost_to_go(cost, si, sj, False, r) + cost_to_go(cost, gi, gj, False, r))
         h, w = cost.shape
-        hb, wb = -(-h // k), -(-w // k)
-        padded = np.full((hb * k, wb * k), np.inf)
-        padded[:h, :w] = cost
-        coarse = padded.reshape(hb, k, wb, k).min(axis=(1, 3))
+        coarse = _block_min(cost, k)
         b = (cost_to_go(coarse, si // k, sj // k, False, k * r)
              + cost_to_go(coarse, gi // k, gj // k, False, k * r))
         return np.repeat(np.repeat(b, k, axis=0), k, axis=1)[:h, :w]
+
+
+@numba.njit(cache=True)
+def _block_min(cost: np.ndarray, k: int) -> np.ndarray:
+    """The smallest cost of each ``k x k`` block (the last row and column of blocks may
+    be cut short by the map's edge), inf where all are blocked. One pass: NumPy's
+    blockwise ``min`` over a reshaped array cost ten times more here."""
+    h, w = cost.shape
+    hb, wb = -(-h // k), -(-w // k)
+    out = np.full((hb, wb), np.inf)
+    for i in range(h):
+        bi = i // k
+        for j in range(w):
+            c = cost[i, j]
+            if c < out[bi, j // k]:
+                out[bi, j // k] = c
+    return out
 
 
 def threat_set(bound: np.ndarray, explored: np.ndarray, upper_bound: float) -> np.ndarray:

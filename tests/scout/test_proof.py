@@ -238,3 +238,20 @@ def test_time_lower_bound():
 def test_registered(method):
     assert method in sp.list_methods()
     assert make_gain(method).name == method
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.integers(1, 6), st.integers(0, 2**31 - 1))
+def test_block_min_is_numpys_blockwise_min(h, w, k, seed):
+    """The coarse map of the bound fields: each k x k block's cheapest cell (blocks cut
+    short at the edges), inf where all are blocked; the reference pads with inf and
+    takes NumPy's min over the reshaped blocks."""
+    from scoutplan.scout.proof import _block_min
+
+    rng = np.random.default_rng(seed)
+    cost = rng.uniform(1.0, 5.0, (h, w))
+    cost[rng.random((h, w)) < 0.3] = np.inf
+    hb, wb = -(-h // k), -(-w // k)
+    padded = np.full((hb * k, wb * k), np.inf)
+    padded[:h, :w] = cost
+    assert np.array_equal(_block_min(cost, k), padded.reshape(hb, k, wb, k).min(axis=(1, 3)))

@@ -1,0 +1,124 @@
+"""Speed of repairing the grid A* hint field instead of flooding it afresh (issue 13).
+
+Runs a path-aware episode on a procedural scene, keeps every c_min map the scout hints
+the follower (a pure view of the revealed cells: the repairable kind), and then, for
+each hint after the first, times in the same process and round:
+
+- ``flood``: the exact cost-to-goal flood of the new hint map with its tree
+  (:func:`planners._field_repair.flood_with_tree`);
+- ``repair``: the last hint's field and tree repaired into the new one
+  (:func:`planners._field_repair.repair_field`, on copies, padded cost included), with
+  no cap on the cells it may touch.
+
+Each repaired field is checked against the flood bit for bit before it is timed. It
+prints per hint the fraction of the field that changed, both times and their ratio,
+and a least-squares line ``ratio = a + b * changed`` (the rule the grid follower's
+``_MAX_REPAIR`` cap comes from). Procedural scenes only: the shared maps are for
+testing.
+
+    python experiments/bench_field_repair.py --size 1280x960 --seeds 0 1 \\
+        --out results/scale/field_repair.txt
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+import scoutplan as sp
+from scoutplan.planners import _field_repair as fr
+from scoutplan.planners import grid_astar
+
+
+def _hints(size: str, seed: int) -> list[tuple[np.ndarray, tuple[int, int], float]]:
+    """The c_min hint maps of one episode, in order."""
+    kept: list[tuple[np.ndarray, tuple[int, int], float]] = []
+    original = grid_astar.GridAStar.hint_lower_bound
+
+    def record(self, grid, goal):
+        lineage = grid.lineage
+        if lineage is not None and lineage.extra.size == 0:
+            kept.append((grid.cost.copy(), grid.free_cell_of(*goal, "goal"), grid.resolution))
+        return original(self, grid, goal)
+
+    grid_astar.GridAStar.hint_lower_bound = record
+    try:
+        sp.scout(sp.load_scene(f"mars:1?size={size}"), method="path_aware", seed=seed)
+    finally:
+        grid_astar.GridAStar.hint_lower_bound = original
+    return kept
+
+
+def _best(fn, reps: int) -> float:
+    best = np.inf
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", default="1280x960")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--reps", type=int, default=3, help="timed runs per hint (best kept)")
+    ap.add_argument("--out", help="also write the printed table to this file")
+    a = ap.parse_args(argv)
+    lines: list[str] = []
+
+    def emit(line: str) -> None:
+        lines.append(line)
+        print(line, flush=True)
+
+    emit(f"# python experiments/bench_field_repair.py {' '.join(argv or sys.argv[1:])}")
+    emit("# per c_min hint: fraction of the field that changed, best of --reps wall "
+         "times (ms), repair / flood")
+    emit(f"{'seed':>4} {'hint':>4} {'changed':>8} {'flood':>8} {'repair':>8} {'ratio':>6}")
+    xs, ys = [], []
+    for seed in a.seeds:
+        hints = _hints(a.size, seed)
+        last = None
+        for k, (cost, (gi, gj), r) in enumerate(hints):
+            field, tree = fr.flood_with_tree(cost, gi, gj, False, r)
+            if last is not None and field.size and last[1].size:
+                w = cost.shape[1]
+                i, j = np.nonzero(cost != last[0])
+                changed = ((i + 1) * (w + 2) + j + 1).astype(np.int64)
+                goal = (gi + 1) * (w + 2) + gj + 1
+
+                def repair(last=last, cost=cost, changed=changed, goal=goal, w=w, r=r):
+                    d, t = last[1].copy(), last[2].copy()
+                    ok = fr.repair_field(fr.pad_cost(cost), d, t, changed, goal, w, False,
+                                         r, d.size)
+                    return ok, d
+
+                ok, d = repair()
+                if not ok or not np.array_equal(d, field):
+                    print(f"bench_field_repair: hint {k} of seed {seed}: the repair "
+                          "differs from the flood", file=sys.stderr)
+                    return 1
+                t_flood = _best(lambda cost=cost, gi=gi, gj=gj, r=r: fr.flood_with_tree(
+                    cost, gi, gj, False, r), a.reps)
+                t_repair = _best(repair, a.reps)
+                frac = float((d != last[1]).mean())
+                xs.append(frac)
+                ys.append(t_repair / t_flood)
+                emit(f"{seed:>4} {k:>4} {frac:>8.3f} {t_flood * 1e3:>8.1f} "
+                     f"{t_repair * 1e3:>8.1f} {t_repair / t_flood:>6.2f}")
+            last = (cost, field, tree)
+    if len(xs) >= 2:
+        b, c = np.polyfit(xs, ys, 1)
+        emit(f"# {len(xs)} hints: ratio = {c:.2f} + {b:.2f} * changed; repairs pay "
+             f"while changed < {(1 - c) / b:.2f}; mean ratio {np.mean(ys):.2f}")
+    if a.out:
+        with open(a.out, "w") as fh:
+            fh.write("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

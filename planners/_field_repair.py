@@ -1,0 +1,180 @@
+"""Exact repair of a cost-to-go field after some cell costs changed.
+
+The grid A* follower keeps the cost from every cell to the goal on a hinted map (see
+:func:`._grid_search.padded_cost_to_go`) as its heuristic. The scout hints a new map at
+each flight segment; in c_min mode that map is the last one with the cells revealed
+since raised to their true cost. Instead of a new whole-map flood, :func:`repair_field`
+brings the last field up to the new map, touching only the cells whose distance can
+change (the dynamic shortest-path method of Ramalingam and Reps, 1996):
+
+1. Every cell whose shortest-path tree branch runs through a changed edge loses its
+   distance: the cells in the 3 x 3 block of a changed cell (which holds the ends of
+   every edge whose cost or corner rule it changes) whose parent edge no longer gives
+   their distance, and all their descendants in the tree.
+2. Those cells, and the cells next to a cell that got cheaper, are seeded with their
+   best distance through a neighbour that kept its own, and a bucket-queue Dijkstra
+   (the flood's, see :func:`._grid_search.bucket_flood_into`) settles them.
+
+Why the result is the fresh flood's to the last bit: cells outside step 1 keep a tree
+branch of unchanged edges, so their old distance is still achieved, and (when costs
+only rose) nothing got shorter; step 2 then computes every other distance as the
+minimum over neighbours of ``d[m] + edge`` in the flood's own floating-point
+expressions. With positive edges that fixed point is unique, so it is the flood's field
+whatever order the cells are settled in. The tree's parents may differ from a fresh
+flood's where two neighbours give the same distance; they only steer later repairs.
+
+The repair gives up (returns False, the caller floods instead) when it would touch more
+than ``max_cells`` cells: a change near the goal moves the distance of nearly every
+cell, and then a flood is cheaper.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ._grid_search import _DI, _DJ, SQRT2, _padded_step, bucket_flood_into, bucket_run
+
+
+@numba.njit(cache=True)
+def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
+                    resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`._grid_search.padded_cost_to_go` and its shortest-path tree (see
+    :func:`._grid_search.bucket_flood_into`), or an empty field when the bucket queue
+    cannot take the map's cost range (the caller then floods without a tree)."""
+    h, w = cost.shape
+    n = (h + 2) * (w + 2)
+    par = np.full(n, -1, dtype=np.int8)
+    capacity = 8 * n if n <= 1 << 16 else n // 2
+    d = bucket_flood_into(cost, gi, gj, corner_cutting, resolution, 128, capacity, par)
+    return d, par
+
+
+@numba.njit(cache=True)
+def pad_cost(cost: np.ndarray) -> np.ndarray:
+    """``cost`` on the padded index, inf on the one-cell border."""
+    h, w = cost.shape
+    W = w + 2
+    pc = np.full((h + 2) * W, np.inf)
+    for i in range(h):
+        for j in range(w):
+            pc[(i + 1) * W + j + 1] = cost[i, j]
+    return pc
+
+
+@numba.njit(cache=True)
+def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.ndarray,
+                 goal: int, w: int, corner_cutting: bool, resolution: float,
+                 max_cells: int) -> bool:
+    """Bring the field ``d`` and its tree ``par`` (padded, as from
+    :func:`flood_with_tree` on the old map) up to the padded cost ``pc`` of the new map,
+    in place. ``changed``: padded indices of every cell whose cost differs between the
+    two maps (others may be included). Returns False, leaving ``d`` and ``par`` in an
+    undefined state, if more than ``max_cells`` cells would be touched or the cost range
+    does not suit the bucket queue; True when ``d`` is the new map's field bit for bit.
+    """
+    W = w + 2
+    n = d.size
+    half_r = 0.5 * resolution
+    diag_r = half_r * SQRT2
+    cc = corner_cutting
+    off = np.empty(8, dtype=np.int64)
+    for q in range(8):
+        off[q] = _DI[q] * W + _DJ[q]
+
+    # 1. The cells that lose their distance: roots in the changed cells' 3 x 3 blocks,
+    # then their descendants in the tree.
+    lost = np.zeros(n, dtype=np.bool_)
+    order = np.empty(min(max_cells, n) + 1, dtype=np.int32)
+    n_lost = 0
+    for t in range(changed.size):
+        x = changed[t]
+        for q in range(9):
+            u = x if q == 8 else x + off[q]
+            if lost[u] or u == goal or d[u] == np.inf:
+                continue
+            pq = par[u]
+            p = u - off[pq]
+            if d[p] + _padded_step(pc, p, u, pq, W, cc, half_r, diag_r) == d[u]:
+                continue  # its branch still gives its distance (unless p loses its own)
+            if n_lost == max_cells:
+                return False
+            lost[u] = True
+            order[n_lost] = u
+            n_lost += 1
+    head = 0
+    while head < n_lost:
+        x = order[head]
+        head += 1
+        for q in range(8):
+            y = x + off[q]
+            if par[y] == q and not lost[y] and d[y] != np.inf:
+                if n_lost == max_cells:
+                    return False
+                lost[y] = True
+                order[n_lost] = y
+                n_lost += 1
+    for t in range(n_lost):
+        d[order[t]] = np.inf
+        par[order[t]] = -1
+
+    # 2. Sources: the cells that kept their distance beside a lost cell (the lost cells
+    # are reached from them) or in a changed cell's 3 x 3 block (they hold one end of
+    # every edge a change made cheaper), each queued once, at its own distance.
+    src = np.empty(8 * n_lost + 9 * changed.size, dtype=np.int32)
+    queued = np.zeros(n, dtype=np.bool_)
+    n_src = 0
+    for t in range(n_lost):
+        x = order[t]
+        for q in range(8):
+            y = x + off[q]
+            if not lost[y] and not queued[y] and d[y] != np.inf:
+                queued[y] = True
+                src[n_src] = y
+                n_src += 1
+    for t in range(changed.size):
+        x = changed[t]
+        for q in range(9):
+            u = x if q == 8 else x + off[q]
+            if not lost[u] and not queued[u] and d[u] != np.inf:
+                queued[u] = True
+                src[n_src] = u
+                n_src += 1
+    if n_src == 0:
+        return True  # nothing can be reached again, nothing got cheaper
+
+    # 3. The flood's bucket queue from those sources, on its interleaved layout.
+    lo = np.inf
+    hi = 0.0
+    for y in range(n):
+        c = pc[y]
+        if c != np.inf:
+            lo = min(lo, c)
+            hi = max(hi, c)
+    inv = 1.0 / (0.5 * resolution * lo)  # bucket_run's bucket width
+    first = np.int64(1) << 62
+    last = np.int64(-1)
+    for t in range(n_src):
+        sb = int(d[src[t]] * inv)
+        first = min(first, sb)
+        last = max(last, sb)
+    src_head = np.full(last - first + 1, -1, dtype=np.int32)
+    src_next = np.empty(n_src, dtype=np.int32)
+    for t in range(n_src):
+        sb = int(d[src[t]] * inv) - first
+        src_next[t] = src_head[sb]
+        src_head[sb] = t
+    pd = np.empty(2 * n)
+    for y in range(n):
+        pd[2 * y] = pc[y]
+        pd[2 * y + 1] = d[y]
+    # The pool holds the queue's live entries (chunks return to it as they are emptied),
+    # about a frontier's worth: as in the flood, half the cells is plenty.
+    capacity = min(n // 2, 2 * (n_lost + n_src)) + (1 << 12)
+    status = bucket_run(pd, W, cc, resolution, lo, hi, 128, capacity, par, src[:n_src],
+                        src_next, src_head, first, max_cells + n_src)
+    if status != 1:
+        return False
+    for y in range(n):
+        d[y] = pd[2 * y + 1]
+    return True
