@@ -7,8 +7,8 @@ each hint after the first, times in the same process and round:
 - ``flood``: the exact cost-to-goal flood of the new hint map with its tree
   (:func:`planners._field_repair.flood_with_tree`);
 - ``repair``: the last hint's field and tree repaired into the new one
-  (:func:`planners._field_repair.repair_field`, on copies, padded cost included), with
-  no cap on the cells it may touch.
+  (:func:`planners._field_repair.repair_field`, the tree copied first), with no cap on
+  the cells it may touch.
 
 Each repaired field is checked against the flood bit for bit before it is timed. It
 prints per hint the fraction of the field that changed, both times and their ratio,
@@ -90,14 +90,12 @@ def main(argv: list[str] | None = None) -> int:
                 changed = ((i + 1) * (w + 2) + j + 1).astype(np.int64)
                 goal = (gi + 1) * (w + 2) + gj + 1
 
-                def repair(last=last, cost=cost, changed=changed, goal=goal, w=w, r=r):
-                    d, t = last[1].copy(), last[2].copy()
-                    ok = fr.repair_field(fr.pad_cost(cost), d, t, changed, goal, w, False,
-                                         r, d.size)
-                    return ok, d
+                def repair(last=last, cost=cost, changed=changed, goal=goal, r=r):
+                    return fr.repair_field(cost, last[1], last[2].copy(), changed, goal,
+                                           False, r, last[1].size)
 
-                ok, d = repair()
-                if not ok or not np.array_equal(d, field):
+                d = repair()
+                if not np.array_equal(d, field):
                     print(f"bench_field_repair: hint {k} of seed {seed}: the repair "
                           "differs from the flood", file=sys.stderr)
                     return 1

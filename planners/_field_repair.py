@@ -33,7 +33,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._grid_search import _DI, _DJ, SQRT2, _padded_step, bucket_flood_into, bucket_run
+from ._grid_search import _DI, _DJ, SQRT2, bucket_flood_into, bucket_run
 
 
 @numba.njit(cache=True)
@@ -50,37 +50,56 @@ def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
     return d, par
 
 
+@numba.njit(cache=True, inline="always")
+def _step(pd, x, y, q, W, cc, half_r, diag_r):
+    """The edge x -> y = x + off[q] on the interleaved layout (``pd[2y]`` cost), in
+    :func:`._grid_search.bucket_run`'s expressions; inf past a blocked corner."""
+    if q < 4:
+        return half_r * (pd[2 * x] + pd[2 * y])
+    if not cc and (pd[2 * (y - _DI[q] * W)] == np.inf or pd[2 * (x + _DI[q] * W)] == np.inf):
+        return np.inf
+    return diag_r * (pd[2 * x] + pd[2 * y])
+
+
 @numba.njit(cache=True)
-def pad_cost(cost: np.ndarray) -> np.ndarray:
-    """``cost`` on the padded index, inf on the one-cell border."""
+def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np.ndarray,
+                 goal: int, corner_cutting: bool, resolution: float,
+                 max_cells: int) -> np.ndarray:
+    """The field of the map ``cost`` (H, W), repaired from ``old`` and its tree ``par``
+    (padded, as from :func:`flood_with_tree` on the old map). ``changed``: padded
+    indices of every cell whose cost differs between the two maps (others, and repeats,
+    may be included); ``goal``: the goal's padded index, whose cost must not change.
+
+    Returns the new field (padded, ``old`` is left as it was) and brings ``par`` up to
+    it in place; or an empty array, with ``par`` left undefined, when more than
+    ``max_cells`` cells would be touched or the bucket queue cannot take the map.
+    """
     h, w = cost.shape
     W = w + 2
-    pc = np.full((h + 2) * W, np.inf)
-    for i in range(h):
-        for j in range(w):
-            pc[(i + 1) * W + j + 1] = cost[i, j]
-    return pc
-
-
-@numba.njit(cache=True)
-def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.ndarray,
-                 goal: int, w: int, corner_cutting: bool, resolution: float,
-                 max_cells: int) -> bool:
-    """Bring the field ``d`` and its tree ``par`` (padded, as from
-    :func:`flood_with_tree` on the old map) up to the padded cost ``pc`` of the new map,
-    in place. ``changed``: padded indices of every cell whose cost differs between the
-    two maps (others may be included). Returns False, leaving ``d`` and ``par`` in an
-    undefined state, if more than ``max_cells`` cells would be touched or the cost range
-    does not suit the bucket queue; True when ``d`` is the new map's field bit for bit.
-    """
-    W = w + 2
-    n = d.size
+    n = (h + 2) * W
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     cc = corner_cutting
     off = np.empty(8, dtype=np.int64)
     for q in range(8):
         off[q] = _DI[q] * W + _DJ[q]
+    # The flood's layout: pd[2y] the new cost (inf on the border), pd[2y + 1] the old
+    # distance; and the new map's cost range, for the bucket width.
+    pd = np.empty(2 * n)
+    for y in range(n):
+        pd[2 * y] = np.inf
+        pd[2 * y + 1] = old[y]
+    lo = np.inf
+    hi = 0.0
+    for i in range(h):
+        for j in range(w):
+            c = cost[i, j]
+            pd[2 * ((i + 1) * W + j + 1)] = c
+            if c != np.inf:
+                lo = min(lo, c)
+                hi = max(hi, c)
+    if lo == np.inf:
+        return np.empty(0)
 
     # 1. The cells that lose their distance: roots in the changed cells' 3 x 3 blocks,
     # then their descendants in the tree.
@@ -91,14 +110,15 @@ def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.nda
         x = changed[t]
         for q in range(9):
             u = x if q == 8 else x + off[q]
-            if lost[u] or u == goal or d[u] == np.inf:
+            du = pd[2 * u + 1]
+            if lost[u] or u == goal or du == np.inf:
                 continue
             pq = par[u]
             p = u - off[pq]
-            if d[p] + _padded_step(pc, p, u, pq, W, cc, half_r, diag_r) == d[u]:
+            if pd[2 * p + 1] + _step(pd, p, u, pq, W, cc, half_r, diag_r) == du:
                 continue  # its branch still gives its distance (unless p loses its own)
             if n_lost == max_cells:
-                return False
+                return np.empty(0)
             lost[u] = True
             order[n_lost] = u
             n_lost += 1
@@ -108,14 +128,14 @@ def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.nda
         head += 1
         for q in range(8):
             y = x + off[q]
-            if par[y] == q and not lost[y] and d[y] != np.inf:
+            if par[y] == q and not lost[y] and pd[2 * y + 1] != np.inf:
                 if n_lost == max_cells:
-                    return False
+                    return np.empty(0)
                 lost[y] = True
                 order[n_lost] = y
                 n_lost += 1
     for t in range(n_lost):
-        d[order[t]] = np.inf
+        pd[2 * order[t] + 1] = np.inf
         par[order[t]] = -1
 
     # 2. Sources: the cells that kept their distance beside a lost cell (the lost cells
@@ -128,7 +148,7 @@ def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.nda
         x = order[t]
         for q in range(8):
             y = x + off[q]
-            if not lost[y] and not queued[y] and d[y] != np.inf:
+            if not lost[y] and not queued[y] and pd[2 * y + 1] != np.inf:
                 queued[y] = True
                 src[n_src] = y
                 n_src += 1
@@ -136,45 +156,34 @@ def repair_field(pc: np.ndarray, d: np.ndarray, par: np.ndarray, changed: np.nda
         x = changed[t]
         for q in range(9):
             u = x if q == 8 else x + off[q]
-            if not lost[u] and not queued[u] and d[u] != np.inf:
+            if not lost[u] and not queued[u] and pd[2 * u + 1] != np.inf:
                 queued[u] = True
                 src[n_src] = u
                 n_src += 1
-    if n_src == 0:
-        return True  # nothing can be reached again, nothing got cheaper
 
-    # 3. The flood's bucket queue from those sources, on its interleaved layout.
-    lo = np.inf
-    hi = 0.0
-    for y in range(n):
-        c = pc[y]
-        if c != np.inf:
-            lo = min(lo, c)
-            hi = max(hi, c)
-    inv = 1.0 / (0.5 * resolution * lo)  # bucket_run's bucket width
-    first = np.int64(1) << 62
-    last = np.int64(-1)
-    for t in range(n_src):
-        sb = int(d[src[t]] * inv)
-        first = min(first, sb)
-        last = max(last, sb)
-    src_head = np.full(last - first + 1, -1, dtype=np.int32)
-    src_next = np.empty(n_src, dtype=np.int32)
-    for t in range(n_src):
-        sb = int(d[src[t]] * inv) - first
-        src_next[t] = src_head[sb]
-        src_head[sb] = t
-    pd = np.empty(2 * n)
-    for y in range(n):
-        pd[2 * y] = pc[y]
-        pd[2 * y + 1] = d[y]
-    # The pool holds the queue's live entries (chunks return to it as they are emptied),
-    # about a frontier's worth: as in the flood, half the cells is plenty.
-    capacity = min(n // 2, 2 * (n_lost + n_src)) + (1 << 12)
-    status = bucket_run(pd, W, cc, resolution, lo, hi, 128, capacity, par, src[:n_src],
-                        src_next, src_head, first, max_cells + n_src)
-    if status != 1:
-        return False
+    # 3. The flood's bucket queue from those sources.
+    if n_src:
+        inv = 1.0 / (0.5 * resolution * lo)  # bucket_run's bucket width
+        first = np.int64(1) << 62
+        last = np.int64(-1)
+        for t in range(n_src):
+            sb = int(pd[2 * src[t] + 1] * inv)
+            first = min(first, sb)
+            last = max(last, sb)
+        src_head = np.full(last - first + 1, -1, dtype=np.int32)
+        src_next = np.empty(n_src, dtype=np.int32)
+        for t in range(n_src):
+            sb = int(pd[2 * src[t] + 1] * inv) - first
+            src_next[t] = src_head[sb]
+            src_head[sb] = t
+        # The pool holds the queue's live entries (chunks return to it as they are
+        # emptied), about a frontier's worth: as in the flood, half the cells is plenty.
+        capacity = min(n // 2, 2 * (n_lost + n_src)) + (1 << 12)
+        status = bucket_run(pd, W, cc, resolution, lo, hi, 128, capacity, par,
+                            src[:n_src], src_next, src_head, first, max_cells + n_src)
+        if status != 1:
+            return np.empty(0)
+    d = np.empty(n)
     for y in range(n):
         d[y] = pd[2 * y + 1]
-    return True
+    return d

@@ -12,7 +12,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps import GridMap, Lineage, differing_cells
 
-from ._field_repair import flood_with_tree, pad_cost, repair_field
+from ._field_repair import flood_with_tree, repair_field
 from ._grid_search import (
     NO_FIELD,
     astar,
@@ -239,11 +239,14 @@ class GridAStar(FollowerPlanner):
             padded = (i + 1) * (w + 2) + j + 1
             if padded.size and (gi + 1) * (w + 2) + gj + 1 in padded:
                 break  # the goal's own cost changed: flood
-            field, tree = ofield.copy(), otree.copy()
-            if repair_field(pad_cost(cost), field, tree, padded, (gi + 1) * (w + 2) + gj + 1,
-                            w, cc, r, int(self._MAX_REPAIR * cost.size)):
+            # The old tree is only ever a source for the next hint's field: it is
+            # brought forward in place (the old field stays as it was).
+            self._fields = [e if e[3] is not otree else e[:3] + (None,) for e in self._fields]
+            field = repair_field(cost, ofield, otree, padded, (gi + 1) * (w + 2) + gj + 1,
+                                 cc, r, int(self._MAX_REPAIR * cost.size))
+            if field.size:
                 self.field_repairs += 1
-                return field, tree
+                return field, otree
             break
         field, tree = flood_with_tree(cost, gi, gj, cc, r)
         if field.size:

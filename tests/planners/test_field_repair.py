@@ -50,17 +50,20 @@ def test_repaired_field_equals_a_fresh_flood_bit_for_bit(case, kind, fraction, s
     new = _change(np.random.default_rng(seed), cost, gi, gj, kind, fraction)
     changed = _padded_cells(np.flatnonzero(new != cost), w)
     goal = (gi + 1) * (w + 2) + gj + 1
-    ok = fr.repair_field(fr.pad_cost(new), d, tree, changed, goal, w, cc, r, d.size)
+    old = d.copy()
+    repaired = fr.repair_field(new, d, tree, changed, goal, cc, r, d.size)
+    assert np.array_equal(d, old)  # the old field is left as it was
     want = gs.padded_cost_to_go(new, gi, gj, cc, r)
-    if not ok:  # only when the new cost range does not suit the bucket queue
+    if repaired.size == 0:  # only when the new cost range does not suit the bucket queue
         assert fr.flood_with_tree(new, gi, gj, cc, r)[0].size == 0
         return
-    assert np.array_equal(d, want)
+    assert np.array_equal(repaired, want)
+    d = repaired
     # The tree stays a shortest-path tree of the new field, so a later repair may
     # start from it: every reached cell but the goal is reached through its parent.
     W = w + 2
     off = gs._DI * W + gs._DJ
-    pc = fr.pad_cost(new)
+    pc = np.pad(new, 1, constant_values=np.inf).ravel()
     for y in np.flatnonzero(np.isfinite(d)):
         if y == goal:
             continue
@@ -80,10 +83,9 @@ def test_a_repair_that_would_touch_too_many_cells_gives_up():
     new[0, 0] = 2.0
     changed = _padded_cells(np.flatnonzero(new != cost), 40)
     goal = 1 * 42 + 1
-    assert not fr.repair_field(fr.pad_cost(new), d.copy(), tree.copy(), changed, goal, 40,
-                               False, 0.5, 100)
-    assert fr.repair_field(fr.pad_cost(new), d, tree, changed, goal, 40, False, 0.5, d.size)
-    assert np.array_equal(d, gs.padded_cost_to_go(new, 0, 0, False, 0.5))
+    assert fr.repair_field(new, d, tree.copy(), changed, goal, False, 0.5, 100).size == 0
+    repaired = fr.repair_field(new, d, tree, changed, goal, False, 0.5, d.size)
+    assert np.array_equal(repaired, gs.padded_cost_to_go(new, 0, 0, False, 0.5))
 
 
 @pytest.mark.parametrize("corner_cutting", [False, True])
