@@ -33,7 +33,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._grid_search import _DI, _DJ, SQRT2, bucket_flood_into, bucket_run
+from ._grid_search import _DI, _DJ, SQRT2, bucket_flood_into, bucket_run, distances
 
 
 @numba.njit(cache=True)
@@ -180,10 +180,7 @@ def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np
         # emptied), about a frontier's worth: as in the flood, half the cells is plenty.
         capacity = min(n // 2, 2 * (n_lost + n_src)) + (1 << 12)
         status = bucket_run(pd, W, cc, resolution, lo, hi, 128, capacity, par,
-                            src[:n_src], src_next, src_head, first, max_cells + n_src)
+                            src[:n_src], src_next, src_head, first)
         if status != 1:
             return np.empty(0)
-    d = np.empty(n)
-    for y in range(n):
-        d[y] = pd[2 * y + 1]
-    return d
+    return distances(pd)

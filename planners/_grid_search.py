@@ -383,18 +383,7 @@ _CHUNK = 128  # queue entries per chunk of a bucket
 @numba.njit(cache=True)
 def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capacity=-1):
     """Dijkstra distances from (gi, gj), flat on the padded index, with a bucket queue
-    (Dial); see :func:`bucket_flood_into`."""
-    return bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
-                             np.empty(0, np.int8))
-
-
-@numba.njit(cache=True)
-def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity, par):
-    """Dijkstra distances from (gi, gj), flat on the padded index, with a bucket queue
-    (Dial). With a non-empty ``par`` (int8, one per padded cell, filled with -1), also
-    the shortest-path tree: ``par[y] = q`` when ``y`` was last improved from
-    ``y - off[q]`` (``off[q] = _DI[q] * (W + 2) + _DJ[q]``), -1 for the root and the
-    cells never reached (see :mod:`._field_repair`, which repairs the field with it).
+    (Dial).
 
     Buckets are ``width`` = half the smallest edge cost wide, so a node in the lowest
     non-empty bucket can be improved by no other unsettled node (that would add an
@@ -430,6 +419,124 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
             if c != np.inf:
                 lo = min(lo, c)
                 hi = max(hi, c)
+    half_r = 0.5 * resolution
+    diag_r = half_r * SQRT2
+    width = 0.5 * resolution * lo  # the smallest edge, r * (c + c) / 2, is 2 widths
+    span = int(diag_r * 2.0 * hi / width) + 3  # buckets an edge can span, plus slack
+    if span > _MAX_BUCKETS:
+        return np.empty(0)
+    k = 1
+    while k < span:
+        k *= 2
+    mask = k - 1
+    inv = 1.0 / width  # bucket = int(d * inv): monotone in d, so the invariant holds
+    # pd[2y] is cell y's cost, pd[2y + 1] its distance.
+    pd = np.full(2 * n, np.inf)
+    for i in range(h):
+        for j in range(w):
+            pd[2 * ((i + 1) * W + j + 1)] = cost[i, j]
+    off = np.empty(8, dtype=np.int64)
+    for q in range(8):
+        off[q] = _DI[q] * W + _DJ[q]
+    if capacity < 0:  # each cell is queued at most once per neighbour
+        capacity = 8 * n if n <= 1 << 16 else n // 2
+    n_chunks = capacity // chunk + min(k, capacity) + 1  # + one partial chunk per bucket
+    entry = np.empty(n_chunks * chunk, dtype=np.int32)
+    chain = np.empty(n_chunks, dtype=np.int32)  # next chunk of a bucket, or of the free list
+    fill = np.zeros(n_chunks, dtype=np.int32)
+    for c in range(n_chunks - 1):
+        chain[c] = c + 1
+    chain[n_chunks - 1] = -1
+    head = np.full(k, -1, dtype=np.int32)  # each bucket's newest chunk
+    src = (gi + 1) * W + gj + 1
+    pd[2 * src + 1] = 0.0
+    head[0] = 0
+    free = chain[0]
+    chain[0] = -1
+    fill[0] = 1
+    entry[0] = src
+    n_buckets = 1  # non-empty buckets
+    b = 0  # absolute index of the bucket being emptied
+    while n_buckets > 0:
+        c = head[b & mask]
+        if c < 0:
+            b += 1
+            continue
+        head[b & mask] = -1  # relaxations land two buckets up or more: it stays empty
+        n_buckets -= 1
+        while c >= 0:
+            base = c * chunk
+            for e in range(fill[c]):
+                x = entry[base + e]
+                gx = pd[2 * x + 1]
+                if int(gx * inv) != b:
+                    continue  # stale: x was taken from a lower bucket
+                cx = pd[2 * x]
+                for q in range(8):
+                    y = x + off[q]
+                    cy = pd[2 * y]
+                    if cy == np.inf:
+                        continue
+                    if q < 4:  # the expressions of _padded_step, on this layout
+                        step = half_r * (cx + cy)
+                    else:
+                        if not corner_cutting and (pd[2 * (y - _DI[q] * W)] == np.inf
+                                                   or pd[2 * (x + _DI[q] * W)] == np.inf):
+                            continue
+                        step = diag_r * (cx + cy)
+                    ng = gx + step
+                    if ng < pd[2 * y + 1]:  # never true for a settled y
+                        pd[2 * y + 1] = ng
+                        s = int(ng * inv) & mask
+                        t = head[s]
+                        if t < 0 or fill[t] == chunk:
+                            if free < 0:
+                                return np.empty(0)  # the pool is used up
+                            nc = free
+                            free = chain[nc]
+                            chain[nc] = t
+                            fill[nc] = 0
+                            if t < 0:
+                                n_buckets += 1
+                            head[s] = nc
+                            t = nc
+                        entry[t * chunk + fill[t]] = y
+                        fill[t] += 1
+            nxt = chain[c]
+            chain[c] = free  # the chunk is done: back to the pool
+            free = c
+            c = nxt
+        b += 1
+    d = np.empty(n)
+    for y in range(n):
+        d[y] = pd[2 * y + 1]
+    return d
+
+
+@numba.njit(cache=True)
+def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity, par):
+    """:func:`_bucket_flood`'s field (see there why it is exact) and, with a non-empty
+    ``par`` (int8, one per padded cell, filled with -1), its shortest-path tree:
+    ``par[y] = q`` when ``y`` was last improved from ``y - off[q]`` (``off[q] =
+    _DI[q] * (W + 2) + _DJ[q]``), -1 for the root and the cells never reached (see
+    :mod:`._field_repair`, which repairs the field with it). It runs on
+    :func:`bucket_run`'s queue, which the repair shares; :func:`_bucket_flood` keeps a
+    loop of its own because, without the tree's writes and the sources' feed, it measured
+    about 14 % faster on the scout's hint maps (``experiments/bench_flood.py``, five
+    alternating rounds at 640 x 480 and 1280 x 960). Returns an empty array when the
+    bucket queue cannot take the map (as :func:`_bucket_flood`).
+    """
+    h, w = cost.shape
+    W = w + 2
+    n = (h + 2) * W
+    lo = np.inf
+    hi = 0.0
+    for i in range(h):
+        for j in range(w):
+            c = cost[i, j]
+            if c != np.inf:
+                lo = min(lo, c)
+                hi = max(hi, c)
     # pd[2y] is cell y's cost, pd[2y + 1] its distance.
     pd = np.full(2 * n, np.inf)
     for i in range(h):
@@ -442,9 +549,17 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
     one = np.zeros(1, dtype=np.int32)
     status = bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
                         np.full(1, src, dtype=np.int32), np.full(1, -1, dtype=np.int32),
-                        one, 0, np.int64(1) << 62)
+                        one, 0)
     if status != 1:
         return np.empty(0)
+    return distances(pd)
+
+
+@numba.njit(cache=True)
+def distances(pd: np.ndarray) -> np.ndarray:
+    """The distances of the interleaved layout of :func:`bucket_run`, flat on the padded
+    index."""
+    n = pd.size // 2
     d = np.empty(n)
     for y in range(n):
         d[y] = pd[2 * y + 1]
@@ -453,7 +568,7 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
 
 @numba.njit(cache=True)
 def bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
-               src_node, src_next, src_head, src_first, max_settled):
+               src_node, src_next, src_head, src_first):
     """The bucket-queue Dijkstra of :func:`bucket_flood_into` on the interleaved layout
     ``pd`` (``pd[2y]`` cost, ``pd[2y + 1]`` distance, padded index, row width ``W``),
     from sources whose distances ``pd`` already holds: those of absolute bucket
@@ -464,9 +579,7 @@ def bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
     tree as :func:`bucket_flood_into` says.
 
     Returns 1 when done, 0 when the pool of about ``capacity`` entries ran out or the
-    cost range needs more than ``_MAX_BUCKETS`` buckets, -1 when more than
-    ``max_settled`` queue entries were taken (a cell taken twice from one bucket counts
-    twice).
+    cost range needs more than ``_MAX_BUCKETS`` buckets.
     """
     record = par.size > 0
     half_r = 0.5 * resolution
@@ -494,7 +607,6 @@ def bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
     head = np.full(k, -1, dtype=np.int32)  # each bucket's newest chunk
     n_buckets = 0  # non-empty buckets
     n_src = src_head.size
-    settled = 0
     b = src_first  # absolute index of the bucket being emptied
     while True:
         sb = b - src_first
@@ -539,9 +651,6 @@ def bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
                 gx = pd[2 * x + 1]
                 if int(gx * inv) != b:
                     continue  # stale: x was taken from a lower bucket
-                settled += 1
-                if settled > max_settled:
-                    return -1
                 cx = pd[2 * x]
                 for q in range(8):
                     y = x + off[q]
