@@ -11,21 +11,22 @@ change (the dynamic shortest-path method of Ramalingam and Reps, 1996):
    distance: the cells in the 3 x 3 block of a changed cell (which holds the ends of
    every edge whose cost or corner rule it changes) whose parent edge no longer gives
    their distance, and all their descendants in the tree.
-2. Those cells, and the cells next to a cell that got cheaper, are seeded with their
-   best distance through a neighbour that kept its own, and a bucket-queue Dijkstra
-   (the flood's, see :func:`._grid_search.bucket_flood_into`) settles them.
+2. The cells that kept their distance beside a lost cell, or in a changed cell's 3 x 3
+   block (one end of every edge a change made cheaper), are the sources of the flood's
+   bucket queue (:func:`._grid_search.bucket_run`), which settles the lost cells again
+   and lowers any cell a cheaper edge improves.
 
-Why the result is the fresh flood's to the last bit: cells outside step 1 keep a tree
-branch of unchanged edges, so their old distance is still achieved, and (when costs
-only rose) nothing got shorter; step 2 then computes every other distance as the
-minimum over neighbours of ``d[m] + edge`` in the flood's own floating-point
-expressions. With positive edges that fixed point is unique, so it is the flood's field
-whatever order the cells are settled in. The tree's parents may differ from a fresh
-flood's where two neighbours give the same distance; they only steer later repairs.
+Why the result is the fresh flood's to the last bit: the kept cells keep a tree branch
+of unchanged edges, so their old distance is still achieved (and, when costs only
+rose, nothing got shorter); the queue then makes every other distance the minimum over
+neighbours of ``d[m] + edge`` in the flood's own floating-point expressions. With
+positive edges that fixed point is unique, so it is the flood's field whatever order
+the cells are settled in. The tree's parents may differ from a fresh flood's where two
+neighbours give the same distance; they only steer later repairs.
 
-The repair gives up (returns False, the caller floods instead) when it would touch more
-than ``max_cells`` cells: a change near the goal moves the distance of nearly every
-cell, and then a flood is cheaper.
+The repair gives up (returns an empty array, and the caller floods instead) when more
+than ``max_cells`` cells would lose their distance: a change near the goal moves the
+distance of nearly every cell, and then a flood is cheaper.
 """
 
 from __future__ import annotations

@@ -201,10 +201,11 @@ class GridAStar(FollowerPlanner):
                 return field
         return NO_FIELD
 
-    # Repair a field only while it touches at most this fraction of the cells: measured
-    # on the scout's hints (a procedural 1280 x 960 scene, experiments/bench_flood.py),
-    # a repair costs about 0.15 + 1.3 p floods when a fraction p of the field changes,
-    # so it pays up to p = 0.6; a repair that gives up early costs little.
+    # Repair a field only while it touches at most this fraction of the cells. Measured
+    # on the scout's c_min hints (procedural 1280 x 960 scenes, seeds 2 and 3, held out
+    # from the choice; experiments/bench_field_repair.py), a repair costs about
+    # 0.14 + 1.5 p floods when a fraction p of the field changes, so it pays up to
+    # p = 0.57; one that gives up does so within its first pass over the lost cells.
     _MAX_REPAIR = 0.4
 
     def _field_of(self, base: _Base, key: _Key) -> tuple[np.ndarray, np.ndarray | None]:
