@@ -73,7 +73,9 @@ def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np
 
     Returns the new field (padded, ``old`` is left as it was) and brings ``par`` up to
     it in place; or an empty array, with ``par`` left undefined, when more than
-    ``max_cells`` cells would be touched or the bucket queue cannot take the map.
+    ``max_cells`` cells would lose their distance or the bucket queue cannot take the
+    map. (Where costs only rose, as on the scout's c_min hints, the queue then settles
+    no other cells; where some fell, it also lowers the cells they improve, uncapped.)
     """
     h, w = cost.shape
     W = w + 2
