@@ -34,7 +34,16 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._grid_search import _DI, _DJ, SQRT2, bucket_flood_into, bucket_run, distances
+from ._grid_search import (
+    _CHUNK,
+    _DI,
+    _DJ,
+    SQRT2,
+    bucket_flood_into,
+    bucket_run,
+    distances,
+    interleaved,
+)
 
 
 @numba.njit(cache=True)
@@ -44,10 +53,8 @@ def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
     :func:`._grid_search.bucket_flood_into`), or an empty field when the bucket queue
     cannot take the map's cost range (the caller then floods without a tree)."""
     h, w = cost.shape
-    n = (h + 2) * (w + 2)
-    par = np.full(n, -1, dtype=np.int8)
-    capacity = 8 * n if n <= 1 << 16 else n // 2
-    d = bucket_flood_into(cost, gi, gj, corner_cutting, resolution, 128, capacity, par)
+    par = np.full((h + 2) * (w + 2), -1, dtype=np.int8)
+    d = bucket_flood_into(cost, gi, gj, corner_cutting, resolution, _CHUNK, -1, par)
     return d, par
 
 
@@ -86,21 +93,11 @@ def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np
     off = np.empty(8, dtype=np.int64)
     for q in range(8):
         off[q] = _DI[q] * W + _DJ[q]
-    # The flood's layout: pd[2y] the new cost (inf on the border), pd[2y + 1] the old
-    # distance; and the new map's cost range, for the bucket width.
-    pd = np.empty(2 * n)
+    # The flood's layout of the new map, with the old distances; its cost range sets
+    # the bucket width.
+    pd, lo, hi = interleaved(cost)
     for y in range(n):
-        pd[2 * y] = np.inf
         pd[2 * y + 1] = old[y]
-    lo = np.inf
-    hi = 0.0
-    for i in range(h):
-        for j in range(w):
-            c = cost[i, j]
-            pd[2 * ((i + 1) * W + j + 1)] = c
-            if c != np.inf:
-                lo = min(lo, c)
-                hi = max(hi, c)
     if lo == np.inf:
         return np.empty(0)
 

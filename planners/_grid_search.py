@@ -529,19 +529,7 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
     h, w = cost.shape
     W = w + 2
     n = (h + 2) * W
-    lo = np.inf
-    hi = 0.0
-    for i in range(h):
-        for j in range(w):
-            c = cost[i, j]
-            if c != np.inf:
-                lo = min(lo, c)
-                hi = max(hi, c)
-    # pd[2y] is cell y's cost, pd[2y + 1] its distance.
-    pd = np.full(2 * n, np.inf)
-    for i in range(h):
-        for j in range(w):
-            pd[2 * ((i + 1) * W + j + 1)] = cost[i, j]
+    pd, lo, hi = interleaved(cost)
     src = (gi + 1) * W + gj + 1
     pd[2 * src + 1] = 0.0
     if capacity < 0:  # each cell is queued at most once per neighbour
@@ -553,6 +541,26 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
     if status != 1:
         return np.empty(0)
     return distances(pd)
+
+
+@numba.njit(cache=True)
+def interleaved(cost: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """:func:`bucket_run`'s layout of ``cost`` (H, W): ``pd[2y]`` cell ``y``'s cost on
+    the padded index (inf on the one-cell border), ``pd[2y + 1]`` its distance (inf);
+    and the smallest and largest finite cost."""
+    h, w = cost.shape
+    W = w + 2
+    pd = np.full(2 * (h + 2) * W, np.inf)
+    lo = np.inf
+    hi = 0.0
+    for i in range(h):
+        for j in range(w):
+            c = cost[i, j]
+            pd[2 * ((i + 1) * W + j + 1)] = c
+            if c != np.inf:
+                lo = min(lo, c)
+                hi = max(hi, c)
+    return pd, lo, hi
 
 
 @numba.njit(cache=True)

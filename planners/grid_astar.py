@@ -225,6 +225,8 @@ class GridAStar(FollowerPlanner):
         cc = self.options.corner_cutting
         if base[1] is None or base[1].extra.size:
             return padded_cost_to_go(cost, gi, gj, cc, r), None
+        w = cost.shape[1]
+        goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index
         for other, okey, ofield, otree in self._fields:
             if okey != key or ofield is None or otree is None:
                 continue
@@ -235,16 +237,15 @@ class GridAStar(FollowerPlanner):
             # Repeats are harmless to the repair (a cell is checked twice), and removing
             # them would cost more than the repair saves on small changes.
             cells = cells[flat_now[cells] != flat_then[cells]]
-            w = cost.shape[1]
             i, j = np.divmod(cells, w)
             padded = (i + 1) * (w + 2) + j + 1
-            if padded.size and (gi + 1) * (w + 2) + gj + 1 in padded:
+            if padded.size and goal in padded:
                 break  # the goal's own cost changed: flood
             # The old tree is only ever a source for the next hint's field: it is
             # brought forward in place (the old field stays as it was).
             self._fields = [e if e[3] is not otree else e[:3] + (None,) for e in self._fields]
-            field = repair_field(cost, ofield, otree, padded, (gi + 1) * (w + 2) + gj + 1,
-                                 cc, r, int(self._MAX_REPAIR * cost.size))
+            field = repair_field(cost, ofield, otree, padded, goal, cc, r,
+                                 int(self._MAX_REPAIR * cost.size))
             if field.size:
                 self.field_repairs += 1
                 return field, otree
