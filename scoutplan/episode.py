@@ -18,7 +18,7 @@ from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
 from .scenes import Scene
-from .scout.gains import GainConfig, GainStrategy, make_gain
+from .scout.gains import GainConfig, GainStrategy, make_gain, method_scout_options
 from .scout.motion import MotionModel
 from .scout.planner import SegmentPlanner
 from .scout.presets import apply_preset, list_presets
@@ -404,6 +404,10 @@ def scout(
         whole map is seen without one, or to MAX_TIME_REACHED at ``max_time``).
     config : ScoutConfig, optional
         Scout settings; or give them flat as ``**options`` (``v_max=8``, ``a_max=2``...).
+        Flat options start from the method's own defaults where it names some
+        (``proof_aware``: ``route="legs"``, ``reveal_penalty=8``; see
+        :attr:`~scoutplan.scout.gains.GainStrategy.scout_defaults`); a ``config`` is
+        taken as it is.
     progress : callable, optional
         ``progress(sim_time, coverage, mode)`` called after each flight segment (the CLI
         prints from it; the algorithm itself never prints).
@@ -419,7 +423,7 @@ def scout(
     """
     wall0 = time.perf_counter()
     if config is None:
-        config = make_config(**options)
+        config = make_config(**method_scout_options(method, options))
     elif options:
         raise PlanningError("give scout options either as config= or as keywords, not both")
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:

@@ -165,6 +165,7 @@ def small_scenes(draw):
 @given(small_scenes(), st.sampled_from([
     ("path_aware", {}),
     ("path_aware", {"route": "lanes"}),
+    ("path_aware", {"route": "legs"}),
     ("exploration", {"route": "lanes"}),
     ("path_aware_eq7", {"route": "tree", "reveal_penalty": 0.0}),
     ("path_aware", {"sample_space": "observed"}),
@@ -174,6 +175,7 @@ def small_scenes(draw):
     ("proof_aware", {}),
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
     ("proof_aware", {"route": "lanes"}),
+    ("proof_aware", {"route": "direct", "reveal_penalty": 2.0}),
     ("oracle", {}),
 ]))
 def test_random_scenes_terminate_right(case, variant):

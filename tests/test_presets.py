@@ -221,3 +221,31 @@ def test_tau_within_tolerance_matches_the_history():
             first = next(h["t"] for h in res.history
                          if h["ub"] is not None and h["ub"] <= res.optimal_cost * (1 + tol))
             assert getattr(res, key) == first
+
+
+# -- a method's own scout defaults ------------------------------------------------------
+def test_proof_aware_flies_its_own_defaults_below_the_callers_options():
+    from scoutplan.scout.gains import method_scout_options
+
+    assert method_scout_options("proof_aware", {}) == {"route": "legs", "reveal_penalty": 8.0}
+    assert method_scout_options("proof_aware", {"route": "direct", "v_max": 8}) == {
+        "route": "direct", "reveal_penalty": 8.0, "v_max": 8}
+    # Another preset is a whole planner: the method's defaults do not leak into it.
+    assert method_scout_options("proof_aware", {"preset": "paper"}) == {"preset": "paper"}
+    assert method_scout_options("path_aware", {"horizon": 20.0}) == {"horizon": 20.0}
+    assert method_scout_options("oracle", {}) == {}  # the reference keeps direct flights
+    with pytest.raises(sp.UnknownNameError, match="proof_awar"):
+        method_scout_options("proof_awar", {})
+
+
+def test_the_episode_records_the_route_it_flew():
+    scene = sp.load_scene(TINY)
+    own = sp.scout(scene, "proof_aware", seed=0).config["tree"]
+    assert (own["route"], own["reveal_penalty"]) == ("legs", 8.0)
+    given = sp.scout(scene, "proof_aware", seed=0, route="direct").config["tree"]
+    assert (given["route"], given["reveal_penalty"]) == ("direct", 8.0)
+    paper = sp.scout(scene, "proof_aware", seed=0, preset="paper").config["tree"]
+    assert (paper["route"], paper["reveal_penalty"]) == ("tree", 0.0)
+    # A whole configuration is flown as given.
+    cfg = sp.scout(scene, "proof_aware", seed=0, config=make_config()).config["tree"]
+    assert (cfg["route"], cfg["reveal_penalty"]) == ("direct", 2.0)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import abc
 import inspect
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -190,10 +190,17 @@ class GainStrategy(abc.ABC):
     A method that is a flight pattern as much as a gain (the lawnmower) names its route
     in ``route`` (a :class:`~scoutplan.scout.tree.TreeConfig` route); it then replaces
     the scout's ``route`` option. None (the default): the option decides.
+
+    A method that flies best with other scout options than the toolkit's defaults names
+    them in ``scout_defaults`` (flat scout options, e.g. ``{"route": "legs"}``):
+    :func:`scoutplan.scout` takes them under the default preset, below every option the
+    caller gives (``preset="paper"`` or an explicit option wins; a whole ``config=`` is
+    taken as it is). The episode's recorded configuration shows the values flown.
     """
 
     name: ClassVar[str]
     route: ClassVar[str | None] = None
+    scout_defaults: ClassVar[Mapping[str, Any]] = {}
 
     @abc.abstractmethod
     def prepare(self, ctx: GainContext) -> Scorer:
@@ -475,6 +482,21 @@ def _factory(name: str) -> Callable[..., GainStrategy]:
             f"(known: {', '.join(list_methods())})"
         )
     return _METHODS[name]
+
+
+def method_scout_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Flat scout ``options`` with method ``name``'s :attr:`GainStrategy.scout_defaults`
+    beneath them, unless they name a preset other than ``"default"``.
+
+    Raises
+    ------
+    UnknownNameError
+        For an unknown method name.
+    """
+    defaults = getattr(make_gain(name), "scout_defaults", {})
+    if not defaults or options.get("preset", "default") != "default":
+        return dict(options)
+    return {**defaults, **options}
 
 
 def make_gain(name: str, **params: Any) -> GainStrategy:

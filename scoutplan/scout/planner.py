@@ -24,10 +24,10 @@ class SegmentPlanner:
     the next flight.
 
     The flight goes straight to the node of best gain per flight second (with the reveal
-    penalty, ``TreeConfig.route == "direct"``), to Schmid et al.'s best root child
-    (``"tree"``), or along the next lane of a sweep (``"lanes"``, :class:`Lanes`: no
-    tree is grown); when nothing is seen that way, a lattice fallback keeps the scout
-    complete.
+    penalty, ``TreeConfig.route == "direct"``; ``"legs"`` counts the gain seen along the
+    whole flight), to Schmid et al.'s best root child (``"tree"``), or along the next lane
+    of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown); when nothing is seen that
+    way, a lattice fallback keeps the scout complete.
 
     Parameters
     ----------
@@ -98,8 +98,8 @@ class SegmentPlanner:
             target = self._lane(score, unexplored)  # no tree is grown
         else:
             self._grow(score, unexplored)
-            if self.route == "direct":
-                target = self._direct(unexplored)
+            if self.route in ("direct", "legs"):
+                target = self._direct(unexplored, score if self.route == "legs" else None)
             else:
                 target = self._tree_child()
         if target is None:
@@ -159,18 +159,28 @@ class SegmentPlanner:
         ties = children[scores[children] == best]
         return int(ties[self.rng.integers(len(ties))])
 
-    def _direct(self, unexplored_table: np.ndarray) -> int | None:
+    def _direct(self, unexplored_table: np.ndarray, score: Scorer | None = None
+                ) -> int | None:
         """The node of best gain / cost over a straight flight from the root, hung below
-        the root; None when no node has gain. See :class:`TreeConfig` ``route``."""
+        the root; None when no node has gain. With ``score`` (route "legs") the gain is
+        that of the footprints along the flight, else the node's own. See
+        :class:`TreeConfig` ``route``."""
         tree = self.tree
         n = tree.n
         root = tree.pos[tree.root]
         d = np.hypot(*(tree.pos[:n] - root).T)
         cost = tree.flight_time(np.maximum(d, 1e-9))
         if tree.config.reveal_penalty > 0:
-            swept = self._swept_unexplored(root, tree.pos[:n], d, unexplored_table)
+            swept = self._swept(root, tree.pos[:n], d,
+                                lambda w: window_sums(unexplored_table, w))
             cost = cost + tree.config.reveal_penalty * swept / self._sweep_rate
-        value = tree.gain[:n] / cost
+        if score is None:
+            gain = tree.gain[:n]
+        else:
+            # A node whose own view holds nothing new is no target (as for "direct"): a
+            # leg ends where there is something to see.
+            gain = np.where(tree.closed[:n], 0.0, self._swept(root, tree.pos[:n], d, score))
+        value = gain / cost
         value[tree.root] = 0.0
         v = int(np.argmax(value))
         if value[v] <= 0.0:
@@ -178,11 +188,12 @@ class SegmentPlanner:
         tree.attach_to_root(v)
         return v
 
-    def _swept_unexplored(self, a: np.ndarray, targets: np.ndarray, d: np.ndarray,
-                          unexplored_table: np.ndarray) -> np.ndarray:
-        """About how many unexplored cells the camera sees on each straight flight
-        a -> target: footprints one footprint-width apart along it (they tile the sweep
-        without overlap), the target's own included."""
+    def _swept(self, a: np.ndarray, targets: np.ndarray, d: np.ndarray,
+               sums: Scorer) -> np.ndarray:
+        """``sums`` over the camera's sweep of each straight flight a -> target, about:
+        footprints one footprint-width apart along it (they tile the sweep without
+        overlap), the target's own included. ``sums`` maps windows to per-window sums
+        (the unexplored cells, or a method's gain)."""
         width = self.camera.footprint
         m = np.maximum(np.ceil(d / width).astype(np.int64), 1)
         total = np.zeros(len(targets))
@@ -190,7 +201,7 @@ class SegmentPlanner:
             live = k <= m
             frac = k / m[live]
             pts = a + (targets[live] - a) * frac[:, None]
-            total[live] += window_sums(unexplored_table, self.windows(pts))
+            total[live] += sums(self.windows(pts))
         return total
 
     def _fallback(self, score: Scorer, unexplored_table: np.ndarray) -> int:

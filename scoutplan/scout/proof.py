@@ -161,6 +161,12 @@ class ProofAware(PathAware):
     """
 
     name = "proof_aware"
+    # Flown on legs (the gain seen along each straight flight, so few long flights) with
+    # a stiffer reveal penalty than our default 2. Chosen on the tuning scenes mars:21-26
+    # (seeds 0-2; experiments/proof_tune.py, results/proof/tuning.txt), held out from the
+    # study: tau_inf / path_aware's 0.86x on direct routes, 0.72x on legs at penalty 2 or
+    # 8, coverage 0.81 at 2 and 0.76 at 8 (16: 0.79x, 0.73).
+    scout_defaults = {"route": "legs", "reveal_penalty": 8.0}
 
     def __init__(self, threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
@@ -418,6 +424,9 @@ class Oracle(ProofAware):
     """
 
     name = "oracle"
+    # The route the reference was built and measured with (the default direct flights),
+    # not proof_aware's legs.
+    scout_defaults = {}
 
     def __init__(self, **options: float) -> None:
         super().__init__(**options)

@@ -49,7 +49,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree", "lanes"}
+    route : {"direct", "tree", "lanes", "legs"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -65,8 +65,13 @@ class TreeConfig:
         exploration gain it is the lawnmower baseline; with any gain it flies few, long
         flights, so little time goes into the ramps of rest-to-rest flights. The
         ``lawnmower`` method flies lanes whatever this option says.
+        "legs": like "direct", but a flight's gain is what the camera sees along the whole
+        straight leg (the method's gain over footprints tiled along it), not only at its
+        end; one long leg over weighted ground then beats many short hops, each of which
+        pays a ramp up and a stop (3.3 s at our v_max and a_max). ``proof_aware`` flies
+        legs by default (see :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float
-        "direct" only: a flight costs its flight time plus this times the time the camera
+        "direct" and "legs": a flight costs its flight time plus this times the time the camera
         would need, at full speed, to sweep the unexplored cells under it (a flight over
         unexplored ground that sees little of the optimistic path costs more). 0 gives
         pure flight time. Trades a little time for less coverage (measured in
@@ -88,9 +93,9 @@ class TreeConfig:
             raise PlanningError(
                 f"sample_space must be 'map' or 'observed', got {self.sample_space!r}"
             )
-        if self.route not in ("direct", "tree", "lanes"):
+        if self.route not in ("direct", "tree", "lanes", "legs"):
             raise PlanningError(
-                f"route must be 'direct', 'tree' or 'lanes', got {self.route!r}")
+                f"route must be 'direct', 'tree', 'lanes' or 'legs', got {self.route!r}")
         if not (math.isfinite(self.reveal_penalty) and self.reveal_penalty >= 0):
             raise PlanningError(
                 f"reveal_penalty must be a finite number >= 0, got {self.reveal_penalty!r}"

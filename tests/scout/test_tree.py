@@ -159,3 +159,50 @@ def test_reveal_penalty_prefers_the_flight_over_seen_ground():
     tree0.add((20.0, 10.0), tree0.root, 10.0)
     assert planner0._direct(summed_area((~partial0.explored).astype(np.float64))) == n0
     assert north != south
+
+
+def _path_scorer(planner, row: int, j0: int, j1: int):
+    """A scorer whose weight is 1 on the cells (row, j0..j1-1) and 0 elsewhere."""
+    from scoutplan.scout.gains import summed_area, window_sums
+
+    weight = np.zeros(planner.partial.truth.shape)
+    weight[row, j0:j1] = 1.0
+    table = summed_area(weight)
+    return lambda windows: window_sums(table, windows)
+
+
+def test_legs_route_values_what_the_whole_flight_sees():
+    from scoutplan.scout.gains import summed_area
+
+    # A weighted line east of the scout (y = 50 m, x = 20..200 m) and two nodes on it:
+    # 40 m away (its view holds 40 weighted cells) and 160 m away (so does its view, and
+    # so do the three footprints flown over on the way: 160 cells in all).
+    planner, tree, partial, motion = _planner("legs", 0.0)
+    score = _path_scorer(planner, 50, 20, 200)
+    near = tree.add((60.0, 50.0), tree.root, float(score(planner.windows(np.array([[60.0, 50.0]])))[0]))
+    far = tree.add((180.0, 50.0), tree.root, float(score(planner.windows(np.array([[180.0, 50.0]])))[0]))
+    assert tree.gain[near] == tree.gain[far] == 40.0
+    table = summed_area((~partial.explored).astype(np.float64))
+    # By hand: direct values each node's own view per flight second, legs the sweep.
+    assert 40.0 / motion.flight_time(40.0) > 40.0 / motion.flight_time(160.0)
+    assert 160.0 / motion.flight_time(160.0) > 40.0 / motion.flight_time(40.0)
+    swept = planner._swept(tree.pos[tree.root], tree.pos[[near, far]],
+                           np.array([40.0, 160.0]), score)
+    assert swept.tolist() == [40.0, 160.0]
+    assert planner._direct(table, score) == far
+    assert tree.parent[far] == tree.root
+    planner_d, tree_d, partial_d, _ = _planner("direct", 0.0)
+    near_d = tree_d.add((60.0, 50.0), tree_d.root, 40.0)
+    tree_d.add((180.0, 50.0), tree_d.root, 40.0)
+    assert planner_d._direct(summed_area((~partial_d.explored).astype(np.float64))) == near_d
+
+
+def test_legs_route_skips_a_node_with_nothing_left_in_view():
+    from scoutplan.scout.gains import summed_area
+
+    planner, tree, partial, _ = _planner("legs", 0.0)
+    score = _path_scorer(planner, 50, 20, 200)
+    far = tree.add((180.0, 50.0), tree.root, 40.0)
+    near = tree.add((60.0, 50.0), tree.root, 40.0)
+    tree.closed[far] = True  # its own view is all seen: a leg ends where there is news
+    assert planner._direct(summed_area((~partial.explored).astype(np.float64)), score) == near
