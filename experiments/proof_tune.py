@@ -1,8 +1,12 @@
 """Issue 10's tuning trials: proof_aware variants against path_aware on tuning scenes.
 
-The variants: proof_aware's weights (``pa`` is its defaults), and the ``lanes`` route
-(a boustrophedon sweep) under the path-aware gain, the proof-aware gain and the
-exploration gain (``mower``: the lawnmower).
+The variants: proof_aware's route and reveal penalty (``pa`` is its defaults: the
+``legs`` route at penalty 8; ``pa_direct`` the direct route at our default penalty 2,
+proof_aware's defaults before; ``legsP`` the legs route at penalty P), its threat
+weight on its default route (``twX``), the legs route under the path-aware gain
+(``path_legs``), the clairvoyant ``oracle`` on its direct flights and on legs at
+penalty 8 (``oracle_legs``), and the ``lanes`` route (a boustrophedon sweep) under the path-aware
+gain, the proof-aware gain and the exploration gain (``mower``: the lawnmower).
 
 The tuning scenes (``mars:21``-``mars:26``, seeds 0-2) are not in
 ``experiments/configs/proof.yaml``, whose procedural scenes stay held out. ``run`` appends
@@ -11,7 +15,7 @@ file are skipped); ``summary`` prints each variant's mean tau_inf and tau* as mu
 of path_aware's over the (scene, seed) pairs both finished, and its coverage.
 
     python experiments/proof_tune.py run --out results/proof/tuning.jsonl
-    python experiments/proof_tune.py summary results/proof/tuning.jsonl --common pa tw01 p6
+    python experiments/proof_tune.py summary results/proof/tuning.jsonl
 """
 
 from __future__ import annotations
@@ -25,42 +29,36 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 
 import scoutplan as sp
-from scoutplan.scout.gains import Exploration, GainContext, GainStrategy, PathAware, register_method
-from scoutplan.scout.proof import ProofAware
+from scoutplan.scout.gains import Exploration, GainStrategy, PathAware, register_method
+from scoutplan.scout.proof import Oracle, ProofAware
 
-
-class NearExplored(ProofAware):
-    """The threat part only on threat cells within ``reach`` cells of explored ground
-    (where a reveal is most likely to raise a bound)."""
-
-    def __init__(self, reach: float = 20.0, **options: float) -> None:
-        super().__init__(**options)
-        self.reach = float(reach)
-
-    def threat_weights(self, ctx: GainContext, among: np.ndarray | None = None
-                       ) -> np.ndarray | None:
-        near = ndimage.distance_transform_edt(~ctx.partial.explored) <= self.reach
-        return super().threat_weights(ctx, near if among is None else near & among)
-
-
-# The variants tried (ProofAware's defaults: threat_weight 0.05, power 2).
+# The variants tried (ProofAware's defaults: threat_weight 0.05, power 2; flown on
+# route "legs" at reveal penalty 8, its scout defaults).
 VARIANTS: dict[str, Callable[..., GainStrategy]] = {
-    "pa": lambda: ProofAware(threat_weight=0.05, power=2.0),
-    "tw01": lambda: ProofAware(threat_weight=0.01, power=2.0),
-    "p6": lambda: ProofAware(threat_weight=0.05, power=6.0),
-    "fr20": lambda: NearExplored(reach=20.0, threat_weight=0.05, power=2.0),
+    "pa": ProofAware,
+    "pa_direct": ProofAware,
+    **{f"legs{p:g}": ProofAware for p in (0.0, 2.0, 4.0, 16.0, 32.0)},
+    **{f"tw{w:g}": (lambda w=w: ProofAware(threat_weight=w)) for w in (0.01, 0.02, 0.2)},
+    "path_legs": PathAware,
+    # The clairvoyant reference on its direct flights, and on proof_aware's legs.
+    "oracle": Oracle,
+    "oracle_legs": Oracle,
     # The sweep route (TreeConfig route="lanes") under three gains; the exploration
     # gain makes it the lawnmower baseline. The classes take the scout's gain options.
     "path_lanes": PathAware,
     "proof_lanes": ProofAware,
     "mower": Exploration,
 }
-# Scout options of a variant besides its gain (default: none).
-OPTIONS: dict[str, dict[str, str]] = {k: {"route": "lanes"}
-                                      for k in ("path_lanes", "proof_lanes", "mower")}
+# Scout options of a variant besides its gain (default: none beyond the method's own).
+OPTIONS: dict[str, dict[str, object]] = {
+    "pa_direct": {"route": "direct", "reveal_penalty": 2.0},
+    **{f"legs{p:g}": {"reveal_penalty": p} for p in (0.0, 2.0, 4.0, 16.0, 32.0)},
+    "path_legs": {"route": "legs"},
+    "oracle_legs": {"route": "legs", "reveal_penalty": 8.0},
+    **{k: {"route": "lanes"} for k in ("path_lanes", "proof_lanes", "mower")},
+}
 SCENES = [f"mars:{k}" for k in range(21, 27)]
 
 

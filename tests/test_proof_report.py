@@ -69,17 +69,19 @@ def test_tuning_summary_ratios(tmp_path):
                 "coverage": coverage, "cpu_s": 1.0}
     rows = [rec("s1", "path_aware", 100, 200, 0.5), rec("s1", "pa", 50, 100, 0.7),
             rec("s2", "path_aware", 100, 200, 0.5), rec("s2", "pa", 150, 200, 0.9),
-            rec("s2", "p6", 100, 300, 0.6)]
+            rec("s2", "tw0.2", 100, 300, 0.6)]
     path = tmp_path / "t.jsonl"
     path.write_text("".join(json.dumps(r) + "\n" for r in rows))
-    out = pt.summary(path, ["pa", "p6"])
+    out = pt.summary(path, ["pa", "tw0.2"])
     # pa over s1, s2: tau_inf (100 + 200) / (200 + 200) = 0.75, tau* 200 / 200 = 1.
     assert "pa              2   0.750x  1.000x 0.800 vs 0.500" in out
-    # like for like (only s2 has both): pa 200 / 200, p6 300 / 200.
+    # like for like (only s2 has both): pa 200 / 200, tw0.2 300 / 200.
     i = next(k for k, line in enumerate(out) if "like for like" in line)
     assert out[i + 2] == "pa              1   1.000x  1.500x 0.900 vs 0.500"
-    assert out[i + 3] == "p6              1   1.500x  1.000x 0.600 vs 0.500"
-    assert "s1 seed 0: path_aware=200.0 pa=100.0 p6=–"  # the variants that ran in out
+    assert out[i + 3] == "tw0.2           1   1.500x  1.000x 0.600 vs 0.500"
+    # The per-pair lines name every variant that ran, a dash where it did not.
+    assert "s1 seed 0: path_aware=200.0 pa=100.0 tw0.2=–" in out
+    assert "s2 seed 0: path_aware=200.0 pa=200.0 tw0.2=300.0" in out
 
 
 def test_motion_report_pairs_and_ratios():
