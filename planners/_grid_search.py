@@ -329,7 +329,7 @@ def new_workspace(h: int, w: int) -> tuple:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)  # nogil: grid A* floods hints in a worker thread
 def padded_cost_to_go(
     cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float
 ) -> np.ndarray:

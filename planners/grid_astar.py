@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -61,6 +63,26 @@ def _dominates(grid: GridMap, base: _Base) -> bool:
     if cells is None:
         return bool(dominates(cost, old))
     return bool((cost.reshape(-1)[cells] >= old.reshape(-1)[cells]).all())
+
+
+def _floods_plainly(base: _Base) -> bool:
+    """True for a hinted map whose field is a plain flood, never a repair: one that is
+    not a pure view of its lineage (the scout's c_max hints lower a moving window)."""
+    return base[1] is None or bool(base[1].extra.size)
+
+
+# One worker thread per process floods the c_max hints' fields in the background (the
+# flood releases the GIL): the scout hints before a flight segment and the field is
+# needed at the segment's first re-plan, usually several frames later, so the flood runs
+# beside the frames' work on the other core. Same inputs, same kernel: the same field.
+_pool: tuple[int, ThreadPoolExecutor] | None = None
+
+
+def _background() -> ThreadPoolExecutor:
+    global _pool
+    if _pool is None or _pool[0] != os.getpid():  # a forked child has no worker thread
+        _pool = (os.getpid(), ThreadPoolExecutor(1, thread_name_prefix="grid-astar-hint"))
+    return _pool[1]
 
 
 @dataclass(frozen=True)
@@ -142,7 +164,9 @@ class GridAStar(FollowerPlanner):
         # the field flat on the padded index astar reads, None until a query needs it;
         # its shortest-path tree (planners/_field_repair.py) or None, for repairing it
         # into the field of the next hinted map.
-        self._fields: list[tuple[_Base, _Key, np.ndarray | None, np.ndarray | None]] = []
+        # A plain flood's field is a Future while it runs in the background.
+        self._fields: list[tuple[_Base, _Key, np.ndarray | Future | None,
+                                 np.ndarray | None]] = []
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
@@ -188,9 +212,23 @@ class GridAStar(FollowerPlanner):
         change it (``planners/_field_repair.py``): the same field to the last bit.
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
-        # The field is computed when a query first needs it: LPA* queries do not.
-        self._fields.insert(0, (_base(grid), ((gi, gj), grid.resolution), None, None))
+        base = _base(grid)
+        # The field is computed when a query first needs it (LPA* queries do not); a
+        # plain flood starts now, in the background.
+        field: Future | None = None
+        if _floods_plainly(base) and not self.options.incremental:
+            field = _background().submit(padded_cost_to_go, grid.cost, gi, gj,
+                                         self.options.corner_cutting, grid.resolution)
+        self._fields.insert(0, (base, ((gi, gj), grid.resolution), field, None))
         del self._fields[self._MAX_FIELDS :]
+
+    def __getstate__(self) -> dict[str, Any]:
+        # A copy (the scout deep-copies a given instance, sweeps pickle them) holds the
+        # background floods' fields, not their futures.
+        state = self.__dict__.copy()
+        state["_fields"] = [(b, k, f.result() if isinstance(f, Future) else f, t)
+                            for b, k, f, t in self._fields]
+        return state
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
         for k, (base, cell, field, _) in enumerate(self._fields):
@@ -198,6 +236,9 @@ class GridAStar(FollowerPlanner):
                 if field is None:
                     field, tree = self._field_of(base, cell)
                     self._fields[k] = (base, cell, field, tree)
+                elif isinstance(field, Future):
+                    field = field.result()
+                    self._fields[k] = (base, cell, field, None)
                 return field
         return NO_FIELD
 
@@ -223,7 +264,7 @@ class GridAStar(FollowerPlanner):
         (gi, gj), r = key
         cost = base[0]
         cc = self.options.corner_cutting
-        if base[1] is None or base[1].extra.size:
+        if _floods_plainly(base):
             return padded_cost_to_go(cost, gi, gj, cc, r), None
         w = cost.shape[1]
         goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index

@@ -312,3 +312,55 @@ def test_bad_option_value():
     with pytest.raises(PlanningError, match="corner_cutting must be True or False, got 'yes'"):
         GridAStar(corner_cutting="yes")
     assert repr(GridAStar(corner_cutting=True)) == "GridAStar(corner_cutting=True)"
+
+
+def test_a_window_hint_is_flooded_in_the_background_to_the_same_field():
+    """A c_max-style hint (a window lowered below the view) starts its flood in a worker
+    thread; the field a query then reads is the flood's bit for bit, the answers are a
+    planner's that floods it itself, and copies of the planner hold the field."""
+    import copy
+    import pickle
+    from concurrent.futures import Future
+
+    from scoutplan.knowledge import PartialMap
+    from scoutplan.maps import GridMap
+    from scoutplan.planners import _grid_search as gs
+    from scoutplan.planners import grid_astar as ga
+
+    rng = np.random.default_rng(3)
+    truth_cost = rng.uniform(1.0, 4.0, (50, 70))
+    truth_cost[rng.random((50, 70)) < 0.15] = np.inf
+    truth_cost[0, 0] = truth_cost[49, 69] = 1.0
+    truth = GridMap(truth_cost, traversable=np.isfinite(truth_cost), resolution=0.5)
+    partial = PartialMap(truth)
+    partial.reveal(0, 12, 0, 12)
+    start, goal = truth.cell_center(0, 0), truth.cell_center(49, 69)
+    hinted = partial.optimistic_bound(4.0, (5, 30, 5, 40), 1.0)
+    planner = GridAStar()
+    planner.hint_lower_bound(hinted, goal)
+    assert isinstance(planner._fields[0][2], Future)
+    copied = copy.deepcopy(planner)
+    pickled = pickle.loads(pickle.dumps(planner))
+    partial.reveal(10, 20, 10, 25)  # part of the window: the hint still bounds the map
+    query = partial.optimistic(4.0)
+    res = planner.plan(query, start, goal)
+    flood = gs.padded_cost_to_go(hinted.cost, 49, 69, False, 0.5)
+    for p in (planner, copied, pickled):
+        assert np.array_equal(p._fields[0][2], flood)
+    own = GridAStar()
+    own._fields = [(ga._base(hinted), ((49, 69), 0.5), None, None)]  # floods on demand
+    ref = own.plan(query, start, goal)
+    assert res.cost == ref.cost and np.array_equal(res.path, ref.path)
+    assert res.cost == copied.plan(query, start, goal).cost
+
+
+def test_the_background_pool_is_new_in_a_forked_child(monkeypatch):
+    """A forked process has no worker thread: it must not reuse its parent's pool."""
+    from scoutplan.planners import grid_astar as ga
+
+    pool = ga._background()
+    assert ga._background() is pool
+    monkeypatch.setattr(ga.os, "getpid", lambda: -1)
+    child = ga._background()
+    assert child is not pool
+    assert child.submit(lambda: 7).result(timeout=10) == 7

@@ -179,8 +179,11 @@ def test_legs_route_values_what_the_whole_flight_sees():
     # so do the three footprints flown over on the way: 160 cells in all).
     planner, tree, partial, motion = _planner("legs", 0.0)
     score = _path_scorer(planner, 50, 20, 200)
-    near = tree.add((60.0, 50.0), tree.root, float(score(planner.windows(np.array([[60.0, 50.0]])))[0]))
-    far = tree.add((180.0, 50.0), tree.root, float(score(planner.windows(np.array([[180.0, 50.0]])))[0]))
+    def own(p):  # the gain of the node's own view
+        return float(score(planner.windows(np.array([p])))[0])
+
+    near = tree.add((60.0, 50.0), tree.root, own((60.0, 50.0)))
+    far = tree.add((180.0, 50.0), tree.root, own((180.0, 50.0)))
     assert tree.gain[near] == tree.gain[far] == 40.0
     table = summed_area((~partial.explored).astype(np.float64))
     # By hand: direct values each node's own view per flight second, legs the sweep.
