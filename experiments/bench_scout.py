@@ -3,7 +3,9 @@
 Runs path-aware episodes with the grid A* follower on the authors' maps and prints, per
 run, the sim/wall ratio and the split of wall time between follower planning (including
 the lower-bound fields it is hinted), gain updates, tree growth, sensing and the rest
-(the loop, history, the full-map reference plan). Issue 4 asks for >= 20x on map_112.
+(the loop, history, the full-map reference plan), and the CPU time of all the process's
+threads (grid A* floods the c_max hints' fields in a worker thread, beside the frames'
+work: sim/wall can exceed sim/cpu). Issue 4 asks for >= 20x on map_112.
 
     python experiments/bench_scout.py --maps-dir ../shared/data/scouting-ipp-maps \
         --out results/bench_scout.txt
@@ -53,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
         sp.scout(warm, method=m, seed=0)
     say("# fields% = the proof-aware bound fields (part of gains%)")
     hdr = (f"{'scene':8} {'method':12} {'seed':>4} {'status':10} {'sim_s':>7} "
-           f"{'wall_s':>7} {'ratio':>6} "
+           f"{'wall_s':>7} {'ratio':>6} {'cpu_s':>6} {'sim/cpu':>7} "
            f"{'follow%':>7} {'gains%':>6} {'tree%':>6} {'sense%':>6} {'other%':>6} "
            f"{'fields%':>7} {'plans':>6} {'ms/plan':>7}")
     say(hdr)
@@ -61,9 +63,10 @@ def main(argv: list[str] | None = None) -> int:
     for name in a.maps:
         scene = sp.load_scene(f"paper:{name}", maps_dir=a.maps_dir)
         for seed, method in ((s, m) for s in range(a.seeds) for m in a.method):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = sp.scout(scene, method=method, follower="grid_astar", seed=seed)
             wall = time.perf_counter() - t0
+            cpu = time.process_time() - c0  # every thread's: the background hint floods too
             tm = r.timings
             parts = {k: tm[k] for k in ("follower_s", "gains_s", "tree_s", "sensing_s")}
             other = wall - sum(parts.values())
@@ -73,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
             pct = [100 * v / wall for v in parts.values()]
             fields = 100 * tm.get("fields_s", 0.0) / wall
             say(f"{name:8} {method:12} {seed:4d} {r.status.name:10} {r.sim_time_s:7.1f} "
-                f"{wall:7.2f} {ratio:6.1f} {pct[0]:7.1f} {pct[1]:6.1f} {pct[2]:6.1f} "
+                f"{wall:7.2f} {ratio:6.1f} {cpu:6.2f} {r.sim_time_s / cpu:7.1f} "
+                f"{pct[0]:7.1f} {pct[1]:6.1f} {pct[2]:6.1f} "
                 f"{pct[3]:6.1f} {100 * other / wall:6.1f} {fields:7.1f} {plans:6d} "
                 f"{1000 * tm['follower_s'] / plans:7.2f}")
     say()
