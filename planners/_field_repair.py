@@ -46,7 +46,7 @@ from ._grid_search import (
 )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)  # nogil: grid A* computes hint fields in a thread
 def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
                     resolution: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`._grid_search.padded_cost_to_go` and its shortest-path tree (see
@@ -69,7 +69,7 @@ def _step(pd, x, y, q, W, cc, half_r, diag_r):
     return diag_r * (pd[2 * x] + pd[2 * y])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)  # likewise
 def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np.ndarray,
                  goal: int, corner_cutting: bool, resolution: float,
                  max_cells: int) -> np.ndarray:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
-from concurrent.futures import Future, ThreadPoolExecutor
+from collections.abc import Callable, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -71,10 +72,9 @@ def _floods_plainly(base: _Base) -> bool:
     return base[1] is None or bool(base[1].extra.size)
 
 
-# One worker thread per process floods the c_max hints' fields in the background (the
-# flood releases the GIL): the scout hints before a flight segment and the field is
-# needed at the segment's first re-plan, usually several frames later, so the flood runs
-# beside the frames' work on the other core. Same inputs, same kernel: the same field.
+# One worker thread per process computes the hints' fields (the kernels release the
+# GIL), in the order of the hints: see GridAStar.hint_lower_bound. Same inputs, same
+# kernels: the same fields.
 _pool: tuple[int, ThreadPoolExecutor] | None = None
 
 
@@ -160,13 +160,17 @@ class GridAStar(FollowerPlanner):
         # so equal cost arrays at another resolution must not share them.
         # Maps are remembered as (cost array, its map's lineage): the lineage, when two
         # maps share one, names the few cells a comparison has to look at.
-        # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field, tree),
-        # the field flat on the padded index astar reads, None until a query needs it;
-        # its shortest-path tree (planners/_field_repair.py) or None, for repairing it
-        # into the field of the next hinted map.
-        # A plain flood's field is a Future while it runs in the background.
+        # Cost-to-goal fields from hint_lower_bound: (base, (goal cell, r), field, job),
+        # the field flat on the padded index astar reads: a Future while the job that
+        # computes it runs in the background, None (LPA* planners) until a query needs
+        # it; the job, until the field is known.
         self._fields: list[tuple[_Base, _Key, np.ndarray | Future | None,
-                                 np.ndarray | None]] = []
+                                 Callable[[], np.ndarray] | None]] = []
+        # The last repairable hint's field and its shortest-path tree (planners/
+        # _field_repair.py): (base, key, field, tree), the source of the next repair.
+        # Only the hint jobs touch it, one at a time, in the order of the hints.
+        self._tree_source: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
+        self._pending: Future | None = None  # the last job submitted
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
@@ -206,39 +210,47 @@ class GridAStar(FollowerPlanner):
         when costs vary. The scout hints the map with every unknown cell at c_min, which
         bounds all its later optimistic and feasible maps from below.
 
-        The field is computed when a query first needs it, by a whole-map flood or, when
-        ``grid`` differs from the last hinted map only where cells were revealed (the
-        scout's c_min hints), by repairing the last field where the revealed cells can
-        change it (``planners/_field_repair.py``): the same field to the last bit.
+        The field is computed by a whole-map flood or, when ``grid`` differs from the
+        last hinted map only where cells were revealed (the scout's c_min hints), by
+        repairing the last field where the revealed cells can change it
+        (``planners/_field_repair.py``): the same field to the last bit. That starts
+        now, in a worker thread (the kernels release the GIL), and a query that needs
+        the field waits for it: the scout hints before a flight segment and re-plans
+        some frames later, so the work runs beside the frames' on the other core. (With
+        ``incremental``, whose LPA* queries need no field, it waits for a query that
+        does.)
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
-        base = _base(grid)
-        # The field is computed when a query first needs it (LPA* queries do not); a
-        # plain flood starts now, in the background.
-        field: Future | None = None
-        if _floods_plainly(base) and not self.options.incremental:
-            field = _background().submit(padded_cost_to_go, grid.cost, gi, gj,
-                                         self.options.corner_cutting, grid.resolution)
-        self._fields.insert(0, (base, ((gi, gj), grid.resolution), field, None))
+        base, key = _base(grid), ((gi, gj), grid.resolution)
+        job = self._field_job(base, key)
+        field = None
+        if not self.options.incremental:
+            field = self._pending = _background().submit(job)
+        self._fields.insert(0, (base, key, field, job))
         del self._fields[self._MAX_FIELDS :]
 
     def __getstate__(self) -> dict[str, Any]:
         # A copy (the scout deep-copies a given instance, sweeps pickle them) holds the
-        # background floods' fields, not their futures.
+        # fields, not futures; once the last job is done (they run in order), none of
+        # this planner's is running.
+        if self._pending is not None:
+            wait([self._pending])
+        fields = [(b, k, f.result(), None) if isinstance(f, Future) else (b, k, f, j)
+                  for b, k, f, j in self._fields]
         state = self.__dict__.copy()
-        state["_fields"] = [(b, k, f.result() if isinstance(f, Future) else f, t)
-                            for b, k, f, t in self._fields]
+        state["_fields"], state["_pending"] = fields, None
         return state
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
-        for k, (base, cell, field, _) in enumerate(self._fields):
+        for k, (base, cell, field, job) in enumerate(self._fields):
             if cell == (goal_cell, grid.resolution) and _dominates(grid, base):
                 if field is None:
-                    field, tree = self._field_of(base, cell)
-                    self._fields[k] = (base, cell, field, tree)
+                    field = job()
                 elif isinstance(field, Future):
                     field = field.result()
-                    self._fields[k] = (base, cell, field, None)
+                else:
+                    return field
+                self._fields[k] = (base, cell, field, None)
                 return field
         return NO_FIELD
 
@@ -249,52 +261,61 @@ class GridAStar(FollowerPlanner):
     # p = 0.57; one that gives up does so within its first pass over the lost cells.
     _MAX_REPAIR = 0.4
 
-    def _field_of(self, base: _Base, key: _Key) -> tuple[np.ndarray, np.ndarray | None]:
-        """The exact cost-to-goal field of the hinted map ``base`` and its tree: repaired
-        from another kept field where the lineages name the few cells the two maps
-        differ on and little of the field changes, else a fresh flood. Either way the
-        field is the flood's bit for bit (see planners/_field_repair.py).
+    def _field_job(self, base: _Base, key: _Key) -> Callable[[], np.ndarray]:
+        """The computation of the exact cost-to-goal field of the hinted map ``base``
+        (:meth:`_field_of`), to run later. The jobs run in the order of the hints, on
+        one worker thread (or, for LPA* planners, when a query first needs the field),
+        so each sees the tree the one before it left (``_tree_source``)."""
+        return partial(self._field_of, base, key)
 
-        Only maps that are pure views of their lineage (no ``extra`` cells: the
-        scout's c_min hints, which change only where cells were revealed) keep a tree.
-        The c_max hints lower a window that moves with every segment, which changes
-        most of the field (measured: often above half of it), so they are flooded as
-        before, without the cost of recording a tree.
+    def _field_of(self, base: _Base, key: _Key) -> np.ndarray:
+        """The exact cost-to-goal field of the hinted map ``base``.
+
+        Only maps that are pure views of their lineage (no ``extra`` cells: the scout's
+        c_min hints, which change only where cells were revealed) are repaired
+        (:meth:`_repaired_or_flooded`). The c_max hints lower a window that moves with
+        every segment, which changes most of the field (measured: often above half of
+        it), so they are flooded as before, without the cost of recording a tree.
         """
+        (gi, gj), r = key
+        if _floods_plainly(base):
+            return padded_cost_to_go(base[0], gi, gj, self.options.corner_cutting, r)
+        return self._repaired_or_flooded(base, key)
+
+    def _repaired_or_flooded(self, base: _Base, key: _Key) -> np.ndarray:
+        """The field of the pure-view map ``base``: repaired from the last such field
+        where the lineages name the few cells the two maps differ on and little of the
+        field changes, else a fresh flood. Either way the field is the flood's bit for
+        bit (see planners/_field_repair.py). Its tree is kept for the next one."""
         (gi, gj), r = key
         cost = base[0]
         cc = self.options.corner_cutting
-        if _floods_plainly(base):
-            return padded_cost_to_go(cost, gi, gj, cc, r), None
         w = cost.shape[1]
         goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index
-        for other, okey, ofield, otree in self._fields:
-            if okey != key or ofield is None or otree is None:
-                continue
-            cells = differing_cells(base[1], other[1])
-            if cells is None or other[0].shape != cost.shape:
-                continue
-            flat_now, flat_then = cost.reshape(-1), other[0].reshape(-1)
-            # Repeats are harmless to the repair (a cell is checked twice), and removing
-            # them would cost more than the repair saves on small changes.
-            cells = cells[flat_now[cells] != flat_then[cells]]
-            i, j = np.divmod(cells, w)
-            padded = (i + 1) * (w + 2) + j + 1
-            if padded.size and goal in padded:
-                break  # the goal's own cost changed: flood
-            # The old tree is only ever a source for the next hint's field: it is
-            # brought forward in place (the old field stays as it was).
-            self._fields = [e if e[3] is not otree else e[:3] + (None,) for e in self._fields]
-            field = repair_field(cost, ofield, otree, padded, goal, cc, r,
-                                 int(self._MAX_REPAIR * cost.size))
-            if field.size:
-                self.field_repairs += 1
-                return field, otree
-            break
+        source, self._tree_source = self._tree_source, None  # a repair consumes its tree
+        if source is not None and source[1] == key and source[0][0].shape == cost.shape:
+            (old, lineage), _, ofield, otree = source
+            cells = differing_cells(base[1], lineage)
+            if cells is not None:
+                flat_now, flat_then = cost.reshape(-1), old.reshape(-1)
+                # Repeats are harmless to the repair (a cell is checked twice), and
+                # removing them would cost more than the repair saves on small changes.
+                cells = cells[flat_now[cells] != flat_then[cells]]
+                i, j = np.divmod(cells, w)
+                padded = (i + 1) * (w + 2) + j + 1
+                if not (padded.size and goal in padded):  # the goal's cost changed: flood
+                    # The old tree is brought forward in place (the old field stays).
+                    field = repair_field(cost, ofield, otree, padded, goal, cc, r,
+                                         int(self._MAX_REPAIR * cost.size))
+                    if field.size:
+                        self.field_repairs += 1
+                        self._tree_source = (base, key, field, otree)
+                        return field
         field, tree = flood_with_tree(cost, gi, gj, cc, r)
         if field.size:
-            return field, tree
-        return padded_cost_to_go(cost, gi, gj, cc, r), None
+            self._tree_source = (base, key, field, tree)
+            return field
+        return padded_cost_to_go(cost, gi, gj, cc, r)
 
     _MAX_CHANGED = 0.1  # a "small change": at most this fraction of cells fell
 

@@ -317,7 +317,8 @@ def test_bad_option_value():
 def test_a_window_hint_is_flooded_in_the_background_to_the_same_field():
     """A c_max-style hint (a window lowered below the view) starts its flood in a worker
     thread; the field a query then reads is the flood's bit for bit, the answers are a
-    planner's that floods it itself, and copies of the planner hold the field."""
+    planner's that floods it itself, and copies of the planner hold the field. (The
+    c_min hints' repairs run there too: tests/planners/test_field_repair.py.)"""
     import copy
     import pickle
     from concurrent.futures import Future
@@ -347,8 +348,9 @@ def test_a_window_hint_is_flooded_in_the_background_to_the_same_field():
     flood = gs.padded_cost_to_go(hinted.cost, 49, 69, False, 0.5)
     for p in (planner, copied, pickled):
         assert np.array_equal(p._fields[0][2], flood)
-    own = GridAStar()
-    own._fields = [(ga._base(hinted), ((49, 69), 0.5), None, None)]  # floods on demand
+    own = GridAStar()  # floods on demand, on this thread
+    base, key = ga._base(hinted), ((49, 69), 0.5)
+    own._fields = [(base, key, None, own._field_job(base, key))]
     ref = own.plan(query, start, goal)
     assert res.cost == ref.cost and np.array_equal(res.path, ref.path)
     assert res.cost == copied.plan(query, start, goal).cost
