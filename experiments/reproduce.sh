@@ -85,9 +85,8 @@ if [[ $part == all || $part == proof ]]; then
     --out results/proof
   # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.
   $PY experiments/proof_tune.py run --out results/proof/tuning.jsonl
-  $PY experiments/proof_tune.py summary results/proof/tuning.jsonl --common pa tw01 p6 \
-    > results/proof/tuning.txt
-  $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 2 \
+  $PY experiments/proof_tune.py summary results/proof/tuning.jsonl > results/proof/tuning.txt
+  $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 3 \
     --method path_aware proof_aware --out results/bench_scout_proof.txt
 fi
 

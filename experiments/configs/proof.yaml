@@ -1,10 +1,12 @@
 # Issue 10: proof-aware scouting against path-aware (our default), the clairvoyant
 # oracle (a limit, not a method for users) and the lawnmower (a boustrophedon coverage
 # baseline, route "lanes"; it draws no random numbers, so its seeds repeat one
-# episode). The authors' cost-gradient maps and ten procedural scenes. No procedural scene here was used to choose proof_aware's defaults
-# (set by reasoning and one map_112 seed-0 episode when it was built); the tuning
-# trials ran on mars:21-26 (experiments/proof_tune.py, results/proof/tuning.txt) and kept
-# them. No per-run arrays; the committed folder is packed (scoutplan pack).
+# episode). The authors' cost-gradient maps and ten procedural scenes. No procedural
+# scene here was used to choose proof_aware's defaults (its weights were set by reasoning
+# and one map_112 seed-0 episode when it was built; its route, legs at reveal penalty 8,
+# in stop 14): the tuning trials ran on mars:21-26 (experiments/proof_tune.py,
+# results/proof/tuning.txt). No per-run arrays; the committed folder is packed
+# (scoutplan pack).
 # results/sweeps/proof/summary.md says which of these runs were done (not all were).
 scenes:
   - paper:map_102
