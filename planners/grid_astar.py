@@ -108,11 +108,19 @@ class GridAStarOptions:
         make a difference (see ``planners/_resume.py``) instead of starting over. The
         answer is a fresh A*'s to the last bit, path included; False searches afresh
         every time (for comparison).
+    background : bool
+        Default True: compute a hinted map's field in a worker thread from the moment
+        of the hint (see :meth:`GridAStar.hint_lower_bound`), the same field. It uses
+        the second core: 1.12-1.17x less wall time per map_112 episode, 1.02-1.09x on
+        procedural 640 x 480 to 2560 x 1920 scenes, at up to 9 % more CPU time (the two
+        threads share the memory bandwidth; results/scale/background.txt). False
+        where every core is busy anyway, as in a sweep with one worker per core.
     """
 
     corner_cutting: bool = False
     incremental: bool = False
     resume: bool = True
+    background: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.corner_cutting, bool):
@@ -125,6 +133,8 @@ class GridAStarOptions:
             )
         if not isinstance(self.resume, bool):
             raise PlanningError(f"resume must be True or False, got {self.resume!r}")
+        if not isinstance(self.background, bool):
+            raise PlanningError(f"background must be True or False, got {self.background!r}")
 
 
 class GridAStar(FollowerPlanner):
@@ -143,6 +153,8 @@ class GridAStar(FollowerPlanner):
         See :class:`GridAStarOptions`.
     resume : bool
         See :class:`GridAStarOptions`.
+    background : bool
+        See :class:`GridAStarOptions`.
     """
 
     name = "grid_astar"
@@ -153,9 +165,10 @@ class GridAStar(FollowerPlanner):
     _MAX_FIELDS = 2
 
     def __init__(self, corner_cutting: bool = False, incremental: bool = False,
-                 resume: bool = True) -> None:
+                 resume: bool = True, background: bool = True) -> None:
         self.options = GridAStarOptions(corner_cutting=corner_cutting,
-                                        incremental=incremental, resume=resume)
+                                        incremental=incremental, resume=resume,
+                                        background=background)
         # Cached work is keyed by (cell, resolution): distances scale with the resolution,
         # so equal cost arrays at another resolution must not share them.
         # Maps are remembered as (cost array, its map's lineage): the lineage, when two
@@ -217,14 +230,14 @@ class GridAStar(FollowerPlanner):
         now, in a worker thread (the kernels release the GIL), and a query that needs
         the field waits for it: the scout hints before a flight segment and re-plans
         some frames later, so the work runs beside the frames' on the other core. (With
-        ``incremental``, whose LPA* queries need no field, it waits for a query that
-        does.)
+        ``background=False``, or ``incremental``, whose LPA* queries need no field, it
+        waits for a query that does.)
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
         base, key = _base(grid), ((gi, gj), grid.resolution)
         job = self._field_job(base, key)
         field = None
-        if not self.options.incremental:
+        if self.options.background and not self.options.incremental:
             field = self._pending = _background().submit(job)
         self._fields.insert(0, (base, key, field, job))
         del self._fields[self._MAX_FIELDS :]

@@ -90,12 +90,14 @@ def test_a_repair_that_would_touch_too_many_cells_gives_up():
 
 @pytest.mark.parametrize("corner_cutting", [False, True])
 @pytest.mark.parametrize("max_repair", [1.0, 1e-4])
+@pytest.mark.parametrize("background", [True, False])
 def test_grid_astar_repairs_the_hint_field_of_a_map_with_a_few_more_cells_revealed(
-        corner_cutting, max_repair):
+        corner_cutting, max_repair, background):
     """Hinting a map that differs from the last hinted one on a few cells (named by their
     lineages) repairs the last field, unless the repair would touch more than
     ``_MAX_REPAIR`` of the cells (then it floods); either way the field is the fresh
-    flood's, and so are the answers."""
+    flood's, and so are the answers, whether the worker thread computes it from the hint
+    on or the query does."""
     from scoutplan.knowledge import PartialMap
     from scoutplan.maps import GridMap
 
@@ -105,7 +107,7 @@ def test_grid_astar_repairs_the_hint_field_of_a_map_with_a_few_more_cells_reveal
     truth_cost[0, 0] = truth_cost[59, 79] = 1.0
     truth = GridMap(truth_cost, traversable=np.isfinite(truth_cost), resolution=0.5)
     partial = PartialMap(truth)
-    planner = GridAStar(corner_cutting=corner_cutting)
+    planner = GridAStar(corner_cutting=corner_cutting, background=background)
     planner._MAX_REPAIR = max_repair
     start, goal = truth.cell_center(0, 0), truth.cell_center(59, 79)
     partial.reveal(0, 10, 0, 10)
