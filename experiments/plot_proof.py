@@ -1,7 +1,8 @@
 """Why some scouts end the proof sooner: the cells that still undercut the optimum.
 
 Runs one episode per method on a scene (saved as JSON with arrays; by default
-path-aware, proof-aware and the lawnmower), then, from the saved results only, draws for
+path-aware, proof-aware and the lawnmower; ``--reuse`` takes the saved ones instead),
+then, from the saved results only, draws for
 each the explored ground and the threat set (unexplored cells whose bound through them,
 start- and goal-rooted cost-to-go on the c_min optimistic map, is below the optimum) at
 two moments: the method's own tau* (the optimum found), and the moment the first of them
@@ -50,6 +51,9 @@ def main(argv: list[str] | None = None) -> int:
                                               / "scouting-ipp-maps"))
     ap.add_argument("--out", default="results/proof")
     ap.add_argument("--methods", nargs="+", default=list(METHODS))
+    ap.add_argument("--reuse", action="store_true",
+                    help="draw from the episodes already saved in --out instead of running "
+                         "them again (they may come from older code)")
     a = ap.parse_args(argv)
     unknown = sorted(set(a.methods) - set(sp.list_methods()))
     if unknown:
@@ -62,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = {}
     for m in a.methods:
         path = out / f"episode_{m}.json"
-        if not path.is_file():
+        if not (a.reuse and path.is_file()):
             res = sp.scout(scene, method=m, seed=a.seed)
             path.write_text(json.dumps(res.to_dict()))
         runs[m] = json.loads(path.read_text())
