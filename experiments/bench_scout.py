@@ -4,8 +4,8 @@ Runs path-aware episodes with the grid A* follower on the authors' maps and prin
 run, the sim/wall ratio and the split of wall time between follower planning (including
 the lower-bound fields it is hinted), gain updates, tree growth, sensing and the rest
 (the loop, history, the full-map reference plan), and the CPU time of all the process's
-threads (grid A* floods the c_max hints' fields in a worker thread, beside the frames'
-work: sim/wall can exceed sim/cpu). Issue 4 asks for >= 20x on map_112.
+threads (grid A* computes its hints' fields in a worker thread, beside the frames' work:
+sim/wall can exceed sim/cpu). Issue 4 asks for >= 20x on map_112.
 
     python experiments/bench_scout.py --maps-dir ../shared/data/scouting-ipp-maps \
         --out results/bench_scout.txt
@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
             t0, c0 = time.perf_counter(), time.process_time()
             r = sp.scout(scene, method=method, follower="grid_astar", seed=seed)
             wall = time.perf_counter() - t0
-            cpu = time.process_time() - c0  # every thread's: the background hint floods too
+            cpu = time.process_time() - c0  # every thread's: the hint fields' worker too
             tm = r.timings
             parts = {k: tm[k] for k in ("follower_s", "gains_s", "tree_s", "sensing_s")}
             other = wall - sum(parts.values())

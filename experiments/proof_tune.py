@@ -5,8 +5,10 @@ The variants: proof_aware's route and reveal penalty (``pa`` is its defaults: th
 proof_aware's defaults before; ``legsP`` the legs route at penalty P), its threat
 weight on its default route (``twX``), the legs route under the path-aware gain
 (``path_legs``), the clairvoyant ``oracle`` on its direct flights and on legs at
-penalty 8 (``oracle_legs``), and the ``lanes`` route (a boustrophedon sweep) under the path-aware
-gain, the proof-aware gain and the exploration gain (``mower``: the lawnmower).
+penalty 8 (``oracle_legs``), and the ``lanes`` route (a boustrophedon sweep) under the
+path-aware gain, the proof-aware gain and the exploration gain (``mower``: the
+lawnmower). (Stop 10's weight variants on the direct route, ``tw01``, ``p6`` and
+``fr20``, are in this file's history; none beat the defaults.)
 
 The tuning scenes (``mars:21``-``mars:26``, seeds 0-2) are not in
 ``experiments/configs/proof.yaml``, whose procedural scenes stay held out. ``run`` appends
