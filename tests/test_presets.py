@@ -233,7 +233,8 @@ def test_proof_aware_flies_its_own_defaults_below_the_callers_options():
     # Another preset is a whole planner: the method's defaults do not leak into it.
     assert method_scout_options("proof_aware", {"preset": "paper"}) == {"preset": "paper"}
     assert method_scout_options("path_aware", {"horizon": 20.0}) == {"horizon": 20.0}
-    assert method_scout_options("oracle", {}) == {}  # the reference keeps direct flights
+    # The clairvoyant reference flies as proof_aware does.
+    assert method_scout_options("oracle", {}) == {"route": "legs", "reveal_penalty": 8.0}
     with pytest.raises(sp.UnknownNameError, match="proof_awar"):
         method_scout_options("proof_awar", {})
 

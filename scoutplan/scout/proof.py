@@ -418,15 +418,14 @@ class Oracle(ProofAware):
     at every step its target set is the optimal path plus the dearer cells that still
     undercut the optimum (nearly :func:`sufficient_set`, which also adds the blocked
     corner cells an optimistic path cuts: exploring that proves the optimum), and the
-    scout's direct route flies a greedy tour (best set cells per flight second) over
-    them. :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout,
+    scout flies a greedy tour over them (proof_aware's legs: best set cells seen per
+    flight second). :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout,
     this one included, can do.
     """
 
     name = "oracle"
-    # The route the reference was built and measured with (the default direct flights),
-    # not proof_aware's legs.
-    scout_defaults = {}
+    # It flies as proof_aware does (its scout defaults: legs at reveal penalty 8), so
+    # that the two differ only in what they know.
 
     def __init__(self, **options: float) -> None:
         super().__init__(**options)
