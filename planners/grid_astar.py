@@ -235,7 +235,10 @@ class GridAStar(FollowerPlanner):
         """
         gi, gj = grid.free_cell_of(*goal, "goal")
         base, key = _base(grid), ((gi, gj), grid.resolution)
-        job = self._field_job(base, key)
+        # The jobs run in the order of the hints (one worker thread; or, without it,
+        # when a query first needs the field), so each c_min repair starts from the
+        # tree the one before it left (``_tree_source``).
+        job = partial(self._field_of, base, key)
         field = None
         if self.options.background and not self.options.incremental:
             field = self._pending = _background().submit(job)
@@ -273,13 +276,6 @@ class GridAStar(FollowerPlanner):
     # 0.14 + 1.5 p floods when a fraction p of the field changes, so it pays up to
     # p = 0.57; one that gives up does so within its first pass over the lost cells.
     _MAX_REPAIR = 0.4
-
-    def _field_job(self, base: _Base, key: _Key) -> Callable[[], np.ndarray]:
-        """The computation of the exact cost-to-goal field of the hinted map ``base``
-        (:meth:`_field_of`), to run later. The jobs run in the order of the hints, on
-        one worker thread (or, for LPA* planners, when a query first needs the field),
-        so each sees the tree the one before it left (``_tree_source``)."""
-        return partial(self._field_of, base, key)
 
     def _field_of(self, base: _Base, key: _Key) -> np.ndarray:
         """The exact cost-to-goal field of the hinted map ``base``.

@@ -16,6 +16,20 @@ from scoutplan.planners.grid_astar import GridAStar
 from tests.planners.test_grid_kernels import cost_maps
 
 
+def random_partial_map(seed: int, h: int, w: int):
+    """A partially known random map (costs 1-4, 15 % blocked, free opposite corners),
+    nothing explored yet, and the corner cells' centres as start and goal."""
+    from scoutplan.knowledge import PartialMap
+    from scoutplan.maps import GridMap
+
+    rng = np.random.default_rng(seed)
+    truth_cost = rng.uniform(1.0, 4.0, (h, w))
+    truth_cost[rng.random((h, w)) < 0.15] = np.inf
+    truth_cost[0, 0] = truth_cost[h - 1, w - 1] = 1.0
+    truth = GridMap(truth_cost, traversable=np.isfinite(truth_cost), resolution=0.5)
+    return PartialMap(truth), truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1)
+
+
 def _padded_cells(cells: np.ndarray, w: int) -> np.ndarray:
     i, j = np.divmod(cells, w)
     return ((i + 1) * (w + 2) + j + 1).astype(np.int64)
@@ -98,18 +112,9 @@ def test_grid_astar_repairs_the_hint_field_of_a_map_with_a_few_more_cells_reveal
     ``_MAX_REPAIR`` of the cells (then it floods); either way the field is the fresh
     flood's, and so are the answers, whether the worker thread computes it from the hint
     on or the query does."""
-    from scoutplan.knowledge import PartialMap
-    from scoutplan.maps import GridMap
-
-    rng = np.random.default_rng(7)
-    truth_cost = rng.uniform(1.0, 4.0, (60, 80))
-    truth_cost[rng.random((60, 80)) < 0.15] = np.inf
-    truth_cost[0, 0] = truth_cost[59, 79] = 1.0
-    truth = GridMap(truth_cost, traversable=np.isfinite(truth_cost), resolution=0.5)
-    partial = PartialMap(truth)
+    partial, start, goal = random_partial_map(7, 60, 80)
     planner = GridAStar(corner_cutting=corner_cutting, background=background)
     planner._MAX_REPAIR = max_repair
-    start, goal = truth.cell_center(0, 0), truth.cell_center(59, 79)
     partial.reveal(0, 10, 0, 10)
     planner.hint_lower_bound(partial.optimistic(1.0), goal)
     planner.plan(partial.optimistic(1.0), start, goal)  # computes the first field

@@ -322,20 +322,14 @@ def test_a_window_hint_is_flooded_in_the_background_to_the_same_field():
     import copy
     import pickle
     from concurrent.futures import Future
+    from functools import partial as bind
 
-    from scoutplan.knowledge import PartialMap
-    from scoutplan.maps import GridMap
     from scoutplan.planners import _grid_search as gs
     from scoutplan.planners import grid_astar as ga
+    from tests.planners.test_field_repair import random_partial_map
 
-    rng = np.random.default_rng(3)
-    truth_cost = rng.uniform(1.0, 4.0, (50, 70))
-    truth_cost[rng.random((50, 70)) < 0.15] = np.inf
-    truth_cost[0, 0] = truth_cost[49, 69] = 1.0
-    truth = GridMap(truth_cost, traversable=np.isfinite(truth_cost), resolution=0.5)
-    partial = PartialMap(truth)
+    partial, start, goal = random_partial_map(3, 50, 70)
     partial.reveal(0, 12, 0, 12)
-    start, goal = truth.cell_center(0, 0), truth.cell_center(49, 69)
     hinted = partial.optimistic_bound(4.0, (5, 30, 5, 40), 1.0)
     planner = GridAStar()
     planner.hint_lower_bound(hinted, goal)
@@ -350,7 +344,7 @@ def test_a_window_hint_is_flooded_in_the_background_to_the_same_field():
         assert np.array_equal(p._fields[0][2], flood)
     own = GridAStar()  # floods on demand, on this thread
     base, key = ga._base(hinted), ((49, 69), 0.5)
-    own._fields = [(base, key, None, own._field_job(base, key))]
+    own._fields = [(base, key, None, bind(own._field_of, base, key))]
     ref = own.plan(query, start, goal)
     assert res.cost == ref.cost and np.array_equal(res.path, ref.path)
     assert res.cost == copied.plan(query, start, goal).cost
