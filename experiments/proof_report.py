@@ -12,6 +12,9 @@ experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` bes
   used for tuning: held out) and over the authors' maps;
 * each method's tau_inf as a multiple of the oracle's, and the oracle's against a lower
   bound on any scout's tau_inf (:func:`scoutplan.scout.proof.time_lower_bound`);
+* how much of the map a proof needs: the must-see cells and a clairvoyant greedy
+  sufficient set (:func:`scoutplan.scout.proof.sufficient_set`) against each method's
+  coverage at termination;
 * which seeds ran, against the folder's ``config.json`` (a gap is said, not hidden);
 * the Table I layout (maps 102/112/122, and those with the stand-ins ``mars:1``/``mars:2``)
   with proof_aware and the oracle as extra columns, the other methods (our defaults) read
@@ -36,7 +39,12 @@ import scoutplan as sp
 from scoutplan.episode import make_config
 from scoutplan.knowledge import PartialMap
 from scoutplan.results_io import PACKED, atomic_output, load_runs, write_text_atomic
-from scoutplan.scout.proof import proof_lower_bound, time_lower_bound
+from scoutplan.scout.proof import (
+    footprint_proof_set,
+    proof_lower_bound,
+    sufficient_set,
+    time_lower_bound,
+)
 
 HERE = Path(__file__).resolve().parent
 FIELDS = ["scene", "method", "seed", "status", "tau_first", "tau_opt", "tau_term",
@@ -197,8 +205,13 @@ def baselines(folders: list[str], scenes: list[str]) -> dict[str, list[dict]]:
     return {f"{m} ({len(rs)} runs)": rs for m, rs in sorted(extra.items())}
 
 
-def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, float]]:
-    """Scene -> (t_reach, t_sweep): what no scout can beat, from the first frame."""
+def lower_bounds(scenes: list[str], maps_dir: str
+                 ) -> dict[str, tuple[float, float, float, float, float]]:
+    """Scene -> (t_reach, t_sweep, must-see fraction, sufficient fraction, footprint
+    fraction), from the first frame on: what no scout can beat, and how much of the map
+    two clairvoyant greedy proofs see (:func:`sufficient_set`, cells one by one, and
+    :func:`footprint_proof_set`, camera squares along the paths it cuts), with the first
+    frame's cells, as fractions of all the map's cells (as coverage is)."""
     cfg = make_config()
     out = {}
     for spec in scenes:
@@ -207,13 +220,21 @@ def lower_bounds(scenes: list[str], maps_dir: str) -> dict[str, tuple[float, flo
         p = PartialMap(g)
         p.reveal(*cfg.camera.window(*s.start, g.origin, g.resolution, g.shape))
         b = proof_lower_bound(p, s.start, s.goal, g.c_min)
-        out[spec] = time_lower_bound(b, p, s.start, cfg.camera.footprint, cfg.motion.v_max,
-                                     cfg.motion.a_max, cfg.camera.frame_rate)
+        t_reach, t_sweep = time_lower_bound(b, p, s.start, cfg.camera.footprint,
+                                            cfg.motion.v_max, cfg.motion.a_max,
+                                            cfg.camera.frame_rate)
+        enough = sufficient_set(p, b, s.start, s.goal, g.c_min) | p.explored
+        side = int(round(cfg.camera.footprint / g.resolution))
+        flown = footprint_proof_set(p, s.start, s.goal, g.c_min, side)
+        out[spec] = (t_reach, t_sweep, float((b.must_see | p.explored).mean()),
+                     float(enough.mean()), float(flown.mean()))
     return out
 
 
-def oracle_section(pairs: dict, scenes: list[str], maps_dir: str) -> list[str]:
-    """The oracle's tau_inf against the lower bound on any scout's, per scene."""
+def oracle_section(pairs: dict, scenes: list[str], maps_dir: str,
+                   methods: list[str]) -> list[str]:
+    """The oracle's tau_inf against the lower bound on any scout's, and each method's
+    coverage against what a proof needs, per scene."""
     lb = lower_bounds(scenes, maps_dir)
     lines: list[str] = []
     lines += ["## The oracle against the best possible", "",
@@ -226,10 +247,32 @@ def oracle_section(pairs: dict, scenes: list[str], maps_dir: str) -> list[str]:
     for s in scenes:
         ps = [v for k, v in pairs.items() if k[0] == s]
         t = mean([p["oracle"]["tau_term"] for p in ps])
-        bound = max(lb[s])
+        bound = max(lb[s][:2])
         lines.append(f"| {s} | {len(ps)} | {t:.0f} | {lb[s][0]:.0f} | {lb[s][1]:.0f} | "
                      f"{t / bound:.2f}× |" if bound > 0 else f"| {s} | {len(ps)} | {t:.0f} "
                      "| 0 | 0 | – |")
+    lines += ["", "### How much of the map a proof needs", "",
+              "Seen at the end, as a fraction of the map (the first frame included): the "
+              "must-see cells; two proofs chosen greedily from the true map, each of "
+              "which proves the optimum and neither minimal: `sufficient_set` (cells by "
+              "their bound, one by one, no camera geometry) and `footprint_proof_set` "
+              "(camera footprints along each cheaper optimistic path until none is left: "
+              "what a clairvoyant scout cutting paths one by one would see, before any "
+              "tour); and each method's coverage at termination (mean over seeds).", "",
+              "| scene | must-see | sufficient set | footprint proof | "
+              + " | ".join(f"{m} coverage" for m in methods) + " |",
+              "|---|---|---|---|" + "---|" * len(methods)]
+    for s in scenes:
+        ps = [v for k, v in pairs.items() if k[0] == s]
+        cov = [mean([p[m]["coverage"] for p in ps]) for m in methods]
+        lines.append(f"| {s} | {100 * lb[s][2]:.1f} % | {100 * lb[s][3]:.0f} % | "
+                     f"{100 * lb[s][4]:.0f} % | "
+                     + " | ".join(f"{100 * c:.0f} %" for c in cov) + " |")
+    cov = [mean([p[m]["coverage"] for p in pairs.values()]) for m in methods]
+    lines.append(f"| mean over pairs | {100 * mean([lb[k[0]][2] for k in pairs]):.1f} % | "
+                 f"{100 * mean([lb[k[0]][3] for k in pairs]):.0f} % | "
+                 f"{100 * mean([lb[k[0]][4] for k in pairs]):.0f} % | "
+                 + " | ".join(f"{100 * c:.0f} %" for c in cov) + " |")
     lines.append("")
     return lines
 
@@ -262,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
                     methods)
     lines += ratios(paper, "The authors' maps 102/112/122", methods)
     if "oracle" in methods:
-        lines += oracle_section(pairs, scenes, a.maps_dir)
+        lines += oracle_section(pairs, scenes, a.maps_dir, methods)
     # Table I layout, the proof study's own runs plus the other methods' (our defaults).
     for title, which in [("maps 102/112/122", TABLE1_MAPS),
                          ("maps 102/112/122 and the stand-ins mars:1, mars:2", TABLE1_ALL)]:

@@ -139,3 +139,21 @@ def test_hold_report_counts_the_same_episodes_and_sums_the_replans(tmp_path, cap
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and message in err
         assert not (folder / "summary.md").exists()
+
+
+def test_the_oracle_section_sets_coverage_beside_the_proof_sets(tmp_path):
+    """Each method's coverage is its mean over the scene's pairs (by hand: 0.5 and 0.6
+    give 55 %, 0.7 and 0.9 give 80 %); the proof sets are fractions of the map."""
+    scene = "mars:1?size=64x48"
+    pairs = {(scene, 0): {"path_aware": {"tau_term": 100.0, "coverage": 0.5},
+                          "oracle": {"tau_term": 80.0, "coverage": 0.7}},
+             (scene, 1): {"path_aware": {"tau_term": 120.0, "coverage": 0.6},
+                          "oracle": {"tau_term": 90.0, "coverage": 0.9}}}
+    lines = pr.oracle_section(pairs, [scene], str(tmp_path), ["path_aware", "oracle"])
+    head = lines.index("| scene | must-see | sufficient set | footprint proof | "
+                       "path_aware coverage | oracle coverage |")
+    row, pooled = lines[head + 2], lines[head + 3]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[0] == scene and cells[-2:] == ["55 %", "80 %"]
+    assert all(0.0 <= float(c.rstrip(" %")) <= 100.0 for c in cells[1:4])
+    assert pooled.startswith("| mean over pairs |") and pooled.endswith("| 55 % | 80 % |")

@@ -40,8 +40,8 @@ from ..errors import PlanningError
 from ..knowledge import PartialMap
 from .gains import GainContext, PathAware
 
-__all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "proof_lower_bound",
-           "threat_set", "time_lower_bound"]
+__all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
+           "proof_lower_bound", "sufficient_set", "threat_set", "time_lower_bound"]
 
 # Relative tolerance of "b < UB": the fields and the follower's path cost are sums of the
 # same steps in different orders, and a tie (a second path of the optimum's cost through
@@ -405,6 +405,50 @@ def _cut_corners(cost: np.ndarray, true_cost: np.ndarray, known: np.ndarray, si:
                 if not known[i, j] and math.isinf(true_cost[i, j]):
                     out[i, j] = True
     return out
+
+
+def footprint_proof_set(partial: PartialMap, start: tuple[float, float],
+                        goal: tuple[float, float], c_min: float, footprint: int
+                        ) -> np.ndarray:
+    """What a clairvoyant camera sees when it proves the optimum by eliminating paths:
+    cells (bool, H, W), ``partial``'s explored ones included.
+
+    Each round takes the c_min optimistic path on the map "true where seen, c_min
+    elsewhere"; while it undercuts the optimum, it holds unseen cells dearer than c_min
+    (or an unseen blocked corner cell it cuts: see :func:`sufficient_set`), and the
+    round adds ``footprint`` x ``footprint`` cell squares centred on them, one every
+    ``footprint`` cells along the path (squares tile the path, as the camera's views
+    tile a flight). So it sees what a scout that knew the map would fly over to cut
+    every cheaper path, greedily; not minimal, and with no tour behind it. ``footprint``
+    is the camera's side in cells (>= 1).
+    """
+    if not (isinstance(footprint, (int, np.integer)) and footprint >= 1):
+        raise PlanningError(f"footprint must be an integer >= 1, got {footprint!r}")
+    truth = partial.truth
+    r = truth.resolution
+    si, sj = truth.cell_of(*start)
+    gi, gj = truth.cell_of(*goal)
+    true_cost = truth.cost
+    optimum = float(flood_from(true_cost, si, sj, False, r)[0][gi, gj])
+    target = optimum * (1.0 - _TIE_RTOL)  # inf: until no optimistic path is left
+    seen = partial.explored.copy()
+    dearer = ~(true_cost <= c_min)  # blocked cells (inf) included
+    lo, hi = footprint // 2, footprint - footprint // 2
+    h, w = truth.shape
+    while True:
+        cost = np.where(seen, true_cost, c_min)
+        d_s, parent = flood_from(cost, si, sj, False, r)
+        if not d_s[gi, gj] < target:
+            return seen
+        path = walk_parents(parent, si, sj, gi, gj)
+        new = path[~seen[path[:, 0], path[:, 1]] & dearer[path[:, 0], path[:, 1]]]
+        if not new.size:  # only a cut corner makes it cheaper
+            new = np.argwhere(_cut_corners(cost, true_cost, seen, si, sj, gi, gj, r,
+                                           target))
+        if not new.size:  # a real path cheaper than the optimum: cannot be
+            raise AssertionError("an optimistic path undercuts the optimum on seen cells")
+        for i, j in new[::footprint]:
+            seen[max(i - lo, 0):min(i + hi, h), max(j - lo, 0):min(j + hi, w)] = True
 
 
 class Oracle(ProofAware):

@@ -19,6 +19,7 @@ from scoutplan.scout.proof import (
     BoundFields,
     ProofAware,
     proof_lower_bound,
+    footprint_proof_set,
     sufficient_set,
     threat_set,
     time_lower_bound,
@@ -134,6 +135,52 @@ def test_sufficient_set_proves_the_optimum(case):
     else:
         assert lb == pytest.approx(bound.optimum, rel=1e-9)
 
+
+
+@FAST
+@given(maps(), st.integers(1, 4))
+def test_footprint_proof_set_proves_the_optimum(case, footprint):
+    """Seen as the set says, the c_min optimistic map's optimum is the true one (or, if
+    infeasible, no optimistic path is left), by an independent Dijkstra; what was
+    explored stays in it."""
+    grid, explored = case
+    h, w = grid.shape
+    p = partial_of(grid, explored)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
+    known = footprint_proof_set(p, start, goal, 1.0, footprint)
+    assert (known >= explored).all()
+    truth = np.where(grid.traversable, grid.cost, np.inf)
+    optimum = ref_dist(truth, grid.resolution, (0, 0))[h - 1, w - 1]
+    lb = ref_dist(np.where(known, truth, 1.0), grid.resolution, (0, 0))[h - 1, w - 1]
+    if math.isinf(optimum):
+        assert math.isinf(lb)
+    else:
+        assert lb == pytest.approx(optimum, rel=1e-9)
+
+
+def test_footprint_proof_set_sees_squares_along_the_cheaper_path():
+    """By hand, resolution 1, c_min 1, nothing seen, start (0, 0), goal (0, 6)."""
+    # Row 0 at cost 1 (= c_min) under row 1 at 3: the optimum (6, straight along row 0)
+    # is the optimistic one already; nothing needs seeing.
+    grid = sp.GridMap(np.array([[1.0] * 7, [3.0] * 7]), resolution=1.0)
+    p = partial_of(grid, np.zeros(grid.shape, bool))
+    known = footprint_proof_set(p, grid.cell_center(0, 0), grid.cell_center(0, 6), 1.0, 3)
+    assert not known.any()
+    # Row 0 at 3 over rows 1-2 at 1: the optimum dips into row 1 (2.83 + 4 + 2.83 = 9.66
+    # against 18 straight). Round 1's optimistic path is row 0 (6 < 9.66), all dearer:
+    # 3 x 3 squares at its columns 0, 3 and 6 see rows 0-1. Round 2's optimistic path
+    # is the optimum through row 1, so row 2 stays unseen.
+    grid = sp.GridMap(np.array([[3.0] * 7, [1.0] * 7, [1.0] * 7]), resolution=1.0)
+    p = partial_of(grid, np.zeros(grid.shape, bool))
+    known = footprint_proof_set(p, grid.cell_center(0, 0), grid.cell_center(0, 6), 1.0, 3)
+    np.testing.assert_array_equal(known, [[True] * 7, [True] * 7, [False] * 7])
+
+
+def test_footprint_proof_set_rejects_a_bad_footprint():
+    grid = sp.GridMap(np.ones((3, 3)), resolution=1.0)
+    with pytest.raises(sp.PlanningError, match="footprint must be an integer >= 1"):
+        footprint_proof_set(partial_of(grid, np.zeros((3, 3), bool)), grid.cell_center(0, 0),
+                            grid.cell_center(2, 2), 1.0, 0)
 
 # Found by hypothesis (seed 93): the c_min optimistic path left by the bound rule alone
 # steps diagonally past an unseen blocked corner cell whose own bound lies above the
