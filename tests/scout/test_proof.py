@@ -18,8 +18,8 @@ from scoutplan.scout.gains import GainContext, make_gain
 from scoutplan.scout.proof import (
     BoundFields,
     ProofAware,
-    proof_lower_bound,
     footprint_proof_set,
+    proof_lower_bound,
     sufficient_set,
     threat_set,
     time_lower_bound,
