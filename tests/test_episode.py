@@ -175,7 +175,10 @@ def small_scenes(draw):
     ("proof_aware", {}),
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
     ("proof_aware", {"route": "lanes"}),
+    ("proof_aware", {"route": "legs"}),
+    ("proof_aware", {"band": 1.0}),
     ("proof_aware", {"route": "direct", "reveal_penalty": 2.0}),
+    ("path_aware", {"route": "band"}),
     ("oracle", {}),
 ]))
 def test_random_scenes_terminate_right(case, variant):

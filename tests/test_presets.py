@@ -227,13 +227,13 @@ def test_tau_within_tolerance_matches_the_history():
 def test_proof_aware_flies_its_own_defaults_below_the_callers_options():
     from scoutplan.scout.gains import method_scout_options
 
-    assert method_scout_options("proof_aware", {}) == {"route": "legs", "reveal_penalty": 8.0}
+    assert method_scout_options("proof_aware", {}) == {"route": "band", "reveal_penalty": 8.0}
     assert method_scout_options("proof_aware", {"route": "direct", "v_max": 8}) == {
         "route": "direct", "reveal_penalty": 8.0, "v_max": 8}
     # Another preset is a whole planner: the method's defaults do not leak into it.
     assert method_scout_options("proof_aware", {"preset": "paper"}) == {"preset": "paper"}
     assert method_scout_options("path_aware", {"horizon": 20.0}) == {"horizon": 20.0}
-    # The clairvoyant reference flies as proof_aware does.
+    # The clairvoyant reference flies a greedy tour on legs (its own defaults).
     assert method_scout_options("oracle", {}) == {"route": "legs", "reveal_penalty": 8.0}
     with pytest.raises(sp.UnknownNameError, match="proof_awar"):
         method_scout_options("proof_awar", {})
@@ -242,7 +242,7 @@ def test_proof_aware_flies_its_own_defaults_below_the_callers_options():
 def test_the_episode_records_the_route_it_flew():
     scene = sp.load_scene(TINY)
     own = sp.scout(scene, "proof_aware", seed=0).config["tree"]
-    assert (own["route"], own["reveal_penalty"]) == ("legs", 8.0)
+    assert (own["route"], own["reveal_penalty"]) == ("band", 8.0)
     given = sp.scout(scene, "proof_aware", seed=0, route="direct").config["tree"]
     assert (given["route"], given["reveal_penalty"]) == ("direct", 8.0)
     paper = sp.scout(scene, "proof_aware", seed=0, preset="paper").config["tree"]
@@ -250,3 +250,11 @@ def test_the_episode_records_the_route_it_flew():
     # A whole configuration is flown as given.
     cfg = sp.scout(scene, "proof_aware", seed=0, config=make_config()).config["tree"]
     assert (cfg["route"], cfg["reveal_penalty"]) == ("direct", 2.0)
+
+
+def test_a_gain_without_a_band_flies_legs_on_the_band_route():
+    scene = sp.load_scene(TINY)
+    band = sp.scout(scene, "path_aware", seed=3, route="band")
+    legs = sp.scout(scene, "path_aware", seed=3, route="legs")
+    assert band.scout_path == legs.scout_path
+    assert (band.tau_term, band.coverage) == (legs.tau_term, legs.coverage)

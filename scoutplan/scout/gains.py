@@ -206,6 +206,12 @@ class GainStrategy(abc.ABC):
     def prepare(self, ctx: GainContext) -> Scorer:
         """A scorer: ``(N, 4)`` windows ``(i0, i1, j0, j1)`` -> ``(N,)`` gains >= 0."""
 
+    def band_scorer(self, ctx: GainContext) -> Scorer | None:
+        """What route ``"band"`` sweeps first, as a scorer like :meth:`prepare`'s, or
+        None: no band (the route then flies legs). Called once per planning step until
+        the band's sweep is over. The default has no band."""
+        return None
+
 
 class _WeightSum(GainStrategy):
     """A gain that is the sum of a per-cell weight over the footprint."""

@@ -60,6 +60,7 @@ class Lanes:
         self.along_x = along_x
         self.half = half
         self.across = across
+        self._sweep_dir = 0  # sweep_target's direction across the lanes (0: not begun)
         self.points = [
             np.column_stack((along, np.full_like(along, c))) if along_x
             else np.column_stack((np.full_like(along, c), along))
@@ -99,3 +100,53 @@ class Lanes:
                 if best is None or d[near] < best[0]:
                     best = (float(d[near]), ends[near].copy())
         return None if best is None else best[1]
+
+    def sweep_target(self, pos: np.ndarray,
+                     weighs: Callable[[int], np.ndarray]) -> np.ndarray | None:
+        """Where to fly next from ``pos`` in a monotone sweep, or None when no lane has
+        weight left.
+
+        Unlike :meth:`next_target`, the lanes are taken in order across the map: the
+        scout finishes the lane it is on (flying its whole weighted extent, gaps
+        included, to its far end), then moves on to the next lane that holds weight in
+        its direction of travel; only when none is left that way does it turn back.
+        The first lane is the extreme weighted lane nearer the scout, so one pass
+        covers the rest. A lane's weighted extent runs from its first to its last
+        weighted point: flying over a gap at full speed costs less than stopping twice.
+        """
+        axis = 0 if self.along_x else 1
+        along_pos, across_pos = pos[axis], pos[1 - axis]
+        extents: dict[int, np.ndarray] = {}
+        for k, pts in enumerate(self.points):
+            live = np.flatnonzero(weighs(k))
+            if live.size:
+                extents[k] = pts[[live[0], live[-1]]]
+        if not extents:
+            self._sweep_dir = 0
+            return None
+        here = int(np.argmin(np.abs(self.across - across_pos)))
+        on_lane = abs(self.across[here] - across_pos) < 1e-9
+        if on_lane and here in extents:
+            ends = extents[here]
+            if ends[0, axis] - self.half <= along_pos <= ends[1, axis] + self.half:
+                d = np.hypot(*(ends - pos).T)
+                return ends[int(np.argmax(d))].copy()  # finish the lane
+        lanes = np.array(sorted(extents))
+        if self._sweep_dir == 0:  # start at the extreme weighted lane nearer the scout
+            lo, hi = lanes[0], lanes[-1]
+            first_low = abs(self.across[lo] - across_pos) <= abs(self.across[hi] - across_pos)
+            self._sweep_dir = 1 if first_low else -1
+            k = int(lo if first_low else hi)
+        else:
+            # Strictly ahead: what the frames of the lane just flown missed waits for
+            # the way back.
+            ahead = lanes[lanes * self._sweep_dir > here * self._sweep_dir]
+            if not ahead.size:
+                self._sweep_dir = -self._sweep_dir
+                ahead = lanes[lanes * self._sweep_dir >= here * self._sweep_dir]
+                if not ahead.size:
+                    ahead = lanes
+            k = int(ahead[np.argmin(np.abs(ahead - here))])
+        ends = extents[k]
+        d = np.hypot(*(ends - pos).T)
+        return ends[int(np.argmin(d))].copy()

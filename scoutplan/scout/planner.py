@@ -25,8 +25,9 @@ class SegmentPlanner:
 
     The flight goes straight to the node of best gain per flight second (with the reveal
     penalty, ``TreeConfig.route == "direct"``; ``"legs"`` counts the gain seen along the
-    whole flight), to Schmid et al.'s best root child (``"tree"``), or along the next lane
-    of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown); when nothing is seen that
+    whole flight), to Schmid et al.'s best root child (``"tree"``), along the next lane
+    of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown), or first along the lanes
+    of the gain's band in order and then on legs (``"band"``); when nothing is seen that
     way, a lattice fallback keeps the scout complete.
 
     Parameters
@@ -68,7 +69,8 @@ class SegmentPlanner:
         self.route = gain.route or tree.config.route
         self._lanes: Lanes | None = None
         self._lane_windows: list[np.ndarray] = []
-        if self.route == "lanes":
+        self._band_done = False  # route "band": the band's sweep is over
+        if self.route in ("lanes", "band"):
             self._lanes = Lanes(truth.bounds, camera.footprint, truth.resolution)
             self._lane_windows = [self.windows(p) for p in self._lanes.points]
 
@@ -91,15 +93,23 @@ class SegmentPlanner:
         tree.closed[:n] |= window_sums(unexplored, windows) == 0
         tree.gain[:n] = np.where(tree.closed[:n], 0.0, score(windows))
         tree.gain[tree.root] = 0.0
+        band = None
+        if self.route == "band" and not self._band_done:
+            band = self.gain.band_scorer(ctx)
+            self._band_done = band is None
         timings["gains_s"] += time.perf_counter() - tg
 
         tt = time.perf_counter()
-        if self._lanes is not None:
+        target = None
+        if self.route == "lanes":
             target = self._lane(score, unexplored)  # no tree is grown
-        else:
+        elif band is not None:
+            target = self._lane(band, unexplored, sweep=True)  # nor during the band
+            self._band_done = target is None  # for good: legs from now on
+        if target is None and self.route != "lanes":
             self._grow(score, unexplored)
-            if self.route in ("direct", "legs"):
-                target = self._direct(unexplored, score if self.route == "legs" else None)
+            if self.route in ("direct", "legs", "band"):
+                target = self._direct(unexplored, None if self.route == "direct" else score)
             else:
                 target = self._tree_child()
         if target is None:
@@ -128,9 +138,12 @@ class SegmentPlanner:
             v = tree.add(p, tree.best_parent(p, g, near), g)
             tree.rewire_through(v)
 
-    def _lane(self, score: Scorer, unexplored_table: np.ndarray) -> int | None:
+    def _lane(self, score: Scorer, unexplored_table: np.ndarray, sweep: bool = False
+              ) -> int | None:
         """The next lane flight as a new node below the root; None when no lane view
-        holds anything the method weighs."""
+        holds anything ``score`` weighs. ``sweep``: the lanes in order across the map
+        (:meth:`Lanes.sweep_target`), else the nearest stretch (:meth:`Lanes.next_target`).
+        """
         assert self._lanes is not None
         tree = self.tree
 
@@ -141,7 +154,8 @@ class SegmentPlanner:
                 live[live] = score(w[live]) > 0.0
             return live
 
-        target = self._lanes.next_target(tree.pos[tree.root], weighs)
+        choose = self._lanes.sweep_target if sweep else self._lanes.next_target
+        target = choose(tree.pos[tree.root], weighs)
         if target is None:
             return None
         return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))

@@ -38,7 +38,7 @@ from scoutplan.planners._grid_search import (
 
 from ..errors import PlanningError
 from ..knowledge import PartialMap
-from .gains import GainContext, PathAware
+from .gains import GainContext, PathAware, Scorer, summed_area, window_sums
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
            "proof_lower_bound", "sufficient_set", "threat_set", "time_lower_bound"]
@@ -150,6 +150,10 @@ class ProofAware(PathAware):
         gap`` (LB the c_min optimistic path's cost). Far apart, the feasible path is
         most likely not the optimum yet and the optimistic path is the best lead; ``inf``
         (default) always.
+    band : float
+        The band that route ``"band"`` (proof_aware's default) sweeps first: the
+        unexplored cells whose bound is below ``band`` times LB, on the map as it is at
+        each step (>= 1; ``inf``: every unexplored cell a path can reach).
 
     Notes
     -----
@@ -161,21 +165,26 @@ class ProofAware(PathAware):
     """
 
     name = "proof_aware"
-    # Flown on legs (the gain seen along each straight flight, so few long flights) with
-    # a stiffer reveal penalty than our default 2. Chosen on the tuning scenes mars:21-26
+    # Flown on route "band": first a sweep of the lanes over the band (cells whose bound
+    # is within 10 % of LB), then legs (the gain seen along each straight flight) at a
+    # stiffer reveal penalty than our default 2. Chosen on the tuning scenes mars:21-26
     # (seeds 0-2; experiments/proof_tune.py, results/proof/tuning.txt), held out from the
-    # study: tau_inf / path_aware's 0.86x on direct routes, 0.72x on legs at penalty 2 or
-    # 8, coverage 0.81 at 2 and 0.76 at 8 (16: 0.79x, 0.73).
-    scout_defaults = {"route": "legs", "reveal_penalty": 8.0}
+    # study: tau_inf / path_aware's 0.86x on direct routes, 0.72x on legs at penalty 8
+    # (coverage 0.76), 0.445x with the band 1.1 first (coverage 0.83; band 1.05: 0.50x,
+    # 1.2: 0.47x; the lawnmower 0.48x, 0.91).
+    scout_defaults = {"route": "band", "reveal_penalty": 8.0}
 
     def __init__(self, threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
-                 gap: float = math.inf) -> None:
+                 gap: float = math.inf, band: float = 1.1) -> None:
         super().__init__(horizon, far_weight)
         self.block = int(block)
         if not gap > 0:
             raise PlanningError(f"gap must be > 0, got {gap!r}")
         self.gap = float(gap)
+        if not band >= 1.0:
+            raise PlanningError(f"band must be >= 1, got {band!r}")
+        self.band = float(band)
         if not (math.isfinite(threat_weight) and threat_weight > 0):
             raise PlanningError(f"threat_weight must be > 0, got {threat_weight!r}")
         if not (math.isfinite(power) and power >= 0):
@@ -214,6 +223,20 @@ class ProofAware(PathAware):
         w = super().weight(ctx)
         extra = self.threat_weights(ctx)
         return w if extra is None else w + extra
+
+    def band_scorer(self, ctx: GainContext) -> Scorer | None:
+        """The unexplored cells whose bound is below ``band`` times LB, counted.
+
+        Why: the cheapest paths the scout cannot yet rule out run there, and on maps
+        where the proof needs most of the map seen (``results/sweeps/proof/summary.md``)
+        a sweep sees it at full speed with few stops; the threat-weighted legs then
+        finish what the band left. None without a start (no bound)."""
+        if ctx.start is None:
+            return None
+        b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
+        limit = self.band * float(b.min())
+        table = summed_area(~ctx.partial.explored & (b < limit))
+        return lambda windows: window_sums(table, windows)
 
 
 # -- the clairvoyant reference ---------------------------------------------------------
@@ -462,14 +485,17 @@ class Oracle(ProofAware):
     at every step its target set is the optimal path plus the dearer cells that still
     undercut the optimum (nearly :func:`sufficient_set`, which also adds the blocked
     corner cells an optimistic path cuts: exploring that proves the optimum), and the
-    scout flies a greedy tour over them (proof_aware's legs: best set cells seen per
-    flight second). :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout,
-    this one included, can do.
+    scout flies a greedy tour over them (legs: best set cells seen per
+    flight second). :func:`proof_lower_bound` and :func:`time_lower_bound` bound what
+    any scout, this one included, can do.
     """
 
     name = "oracle"
-    # It flies as proof_aware does (its scout defaults: legs at reveal penalty 8), so
-    # that the two differ only in what they know.
+    # A greedy clairvoyant tour: legs at reveal penalty 8 (proof_aware's route before it
+    # swept its band first). Sweeping the oracle's own proof (footprint_proof_set) lane
+    # by lane instead was no faster on the tuning scenes (mars:21, 22 seed 0: 192.5 s
+    # and 219.5 s, the lawnmower's 209 s and 219.5 s): its lanes' extents span the map.
+    scout_defaults = {"route": "legs", "reveal_penalty": 8.0}
 
     def __init__(self, **options: float) -> None:
         super().__init__(**options)

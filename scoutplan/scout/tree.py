@@ -18,7 +18,10 @@ import numpy as np
 
 from ..errors import PlanningError
 
-__all__ = ["TreeConfig", "ViewpointTree"]
+__all__ = ["ROUTES", "TreeConfig", "ViewpointTree"]
+
+#: The scout's routes (see :class:`TreeConfig` ``route``).
+ROUTES = ("direct", "tree", "lanes", "legs", "band")
 
 _VALUE_EPS = 1e-12  # values closer than this count as equal
 
@@ -49,7 +52,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree", "lanes", "legs"}
+    route : {"direct", "tree", "lanes", "legs", "band"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -68,11 +71,19 @@ class TreeConfig:
         "legs": like "direct", but a flight's gain is what the camera sees along the whole
         straight leg (the method's gain over footprints tiled along it), not only at its
         end; one long leg over weighted ground then beats many short hops, each of which
-        pays a ramp up and a stop (3.3 s at our v_max and a_max). ``proof_aware`` flies
-        legs by default (see :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
+        pays a ramp up and a stop (3.3 s at our v_max and a_max).
+        "band": first a sweep of the lanes, taken in order across the map, over what the
+        gain's band weighs (:meth:`scoutplan.scout.gains.GainStrategy.band_scorer`;
+        ``proof_aware``'s: the unexplored cells through which a path could cost little
+        more than the lower bound), each lane flown over its whole weighted extent (see
+        :meth:`scoutplan.scout.lanes.Lanes.sweep_target`); once no lane holds any of it,
+        "legs" for good. A gain without a band flies legs from the start.
+        ``proof_aware`` flies the band by default (see
+        :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float
-        "direct" and "legs": a flight costs its flight time plus this times the time the camera
-        would need, at full speed, to sweep the unexplored cells under it (a flight over
+        "direct", "legs" (and the legs of "band"): a flight costs its flight time plus
+        this times the time the camera would need, at full speed, to sweep the
+        unexplored cells under it (a flight over
         unexplored ground that sees little of the optimistic path costs more). 0 gives
         pure flight time. Trades a little time for less coverage (measured in
         ``results/README.md``).
@@ -93,9 +104,9 @@ class TreeConfig:
             raise PlanningError(
                 f"sample_space must be 'map' or 'observed', got {self.sample_space!r}"
             )
-        if self.route not in ("direct", "tree", "lanes", "legs"):
+        if self.route not in ROUTES:
             raise PlanningError(
-                f"route must be 'direct', 'tree', 'lanes' or 'legs', got {self.route!r}")
+                f"route must be one of {', '.join(map(repr, ROUTES))}, got {self.route!r}")
         if not (math.isfinite(self.reveal_penalty) and self.reveal_penalty >= 0):
             raise PlanningError(
                 f"reveal_penalty must be a finite number >= 0, got {self.reveal_penalty!r}"

@@ -110,3 +110,30 @@ def test_an_episode_flies_the_lanes_in_boustrophedon_order(method, options):
     # then 1 s of braking (8.5 m), so the last frame (x = 20, y = 91.83) sees rows up to
     # 111.83 m: lanes 0 and 1 (160 rows x 640) and 64 rows x 80 columns above them.
     assert res.coverage == pytest.approx((160 * 640 + 64 * 80) / (480 * 640), abs=1e-12)
+
+
+def test_sweep_target_takes_the_lanes_in_order_across_the_map():
+    """Lanes 1, 3 and 4 hold weight; the scout starts off every lane nearer lane 4's
+    side. By hand: the extreme weighted lane nearer it first (lane 4, its nearer end),
+    finish it over its whole extent (gaps included), then the next lane ahead (3, then
+    1), the nearer end each time; with none left ahead it turns back."""
+    lanes = Lanes((0.0, 0.0, 320.0, 240.0), 40.0, 0.5)
+    n = len(lanes.points[0])  # x from 20 to 300 in 0.5 m steps
+    live = {k: np.zeros(n, dtype=bool) for k in range(6)}
+    live[1][200:300] = True  # x 120 to 169.5
+    live[3][:] = True
+    live[4][:10] = live[4][-10:] = True  # two stretches 260 m apart: one extent
+    pick = lambda pos: lanes.sweep_target(np.array(pos), lambda k: live[k])  # noqa: E731
+    assert pick([310.0, 235.0]).tolist() == [300.0, 180.0]  # lane 4 (y 180), right end
+    assert pick([300.0, 180.0]).tolist() == [20.0, 180.0]  # across the gap, not 4.5 m
+    live[4][:] = False
+    assert pick([20.0, 180.0]).tolist() == [20.0, 140.0]  # lane 3, its nearer end
+    assert pick([20.0, 140.0]).tolist() == [300.0, 140.0]
+    live[3][:] = False
+    # What lane 3's frames missed, 280 m behind, waits for the way back: lane 1 is ahead.
+    live[3][:4] = True  # x 20 to 21.5
+    assert pick([300.0, 140.0]).tolist() == [169.5, 60.0]
+    live[1][:] = False
+    assert pick([169.5, 60.0]).tolist() == [21.5, 140.0]  # none ahead: turn back
+    live[3][:] = False
+    assert pick([21.5, 140.0]) is None

@@ -302,3 +302,23 @@ def test_block_min_is_numpys_blockwise_min(h, w, k, seed):
     padded = np.full((hb * k, wb * k), np.inf)
     padded[:h, :w] = cost
     assert np.array_equal(_block_min(cost, k), padded.reshape(hb, k, wb, k).min(axis=(1, 3)))
+
+
+@pytest.mark.parametrize("band, count", [(1.0, 0), (1.1, 4), (1.25, 7)])
+def test_the_band_is_the_unexplored_cells_below_band_times_lb(band, count):
+    """By hand on a free 3 x 5 map at cost 1 (c_min), start (0, 0), goal (0, 4), cell
+    (0, 2) explored: LB = 4 (row 0); row 1's cells 1-3 have bound 2 sqrt(2) + 2 = 4.83,
+    its ends 1 + sqrt(2) + 3 = 5.41, row 2's more. Band 1.1 (limit 4.4): row 0 but the
+    explored cell; 1.25 (limit 5): and row 1's middle three; 1: none (strictly below)."""
+    grid = sp.GridMap(np.ones((3, 5)), resolution=1.0)
+    explored = np.zeros((3, 5), bool)
+    explored[0, 2] = True
+    p = partial_of(grid, explored)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(0, 4)
+    cells = np.array([[0, j] for j in range(5)])
+    ctx = GainContext(p, cells, goal, None, start, math.inf, 1.0)
+    scorer = ProofAware(block=1, band=band).band_scorer(ctx)
+    assert scorer(np.array([[0, 3, 0, 5]]))[0] == count
+    assert ProofAware().band_scorer(GainContext(p, cells, goal, None, None)) is None
+    with pytest.raises(sp.PlanningError, match="band must be >= 1"):
+        ProofAware(band=0.9)
