@@ -40,6 +40,8 @@ from scoutplan.scout.proof import Oracle, ProofAware
 # route "legs" at reveal penalty 8, its scout defaults).
 VARIANTS: dict[str, Callable[..., GainStrategy]] = {
     "pa": ProofAware,
+    **{f"band{b:g}": (lambda b=b: ProofAware(band=b)) for b in (1.02, 1.05, 1.2)},
+    "pa_legs": ProofAware,
     "pa_direct": ProofAware,
     **{f"legs{p:g}": ProofAware for p in (0.0, 2.0, 4.0, 16.0, 32.0)},
     **{f"tw{w:g}": (lambda w=w: ProofAware(threat_weight=w)) for w in (0.01, 0.02, 0.2)},
@@ -55,8 +57,13 @@ VARIANTS: dict[str, Callable[..., GainStrategy]] = {
 }
 # Scout options of a variant besides its gain (default: none beyond the method's own).
 OPTIONS: dict[str, dict[str, object]] = {
+    "pa_legs": {"route": "legs"},
+    # Flown on proof_aware's defaults of their time (legs at 8) and the oracle's then
+    # (direct at 2).
+    **{f"tw{w:g}": {"route": "legs"} for w in (0.01, 0.02, 0.2)},
+    "oracle": {"route": "direct", "reveal_penalty": 2.0},
     "pa_direct": {"route": "direct", "reveal_penalty": 2.0},
-    **{f"legs{p:g}": {"reveal_penalty": p} for p in (0.0, 2.0, 4.0, 16.0, 32.0)},
+    **{f"legs{p:g}": {"route": "legs", "reveal_penalty": p} for p in (0.0, 2.0, 4.0, 16.0, 32.0)},
     "path_legs": {"route": "legs"},
     "oracle_legs": {"route": "legs", "reveal_penalty": 8.0},
     **{k: {"route": "lanes"} for k in ("path_lanes", "proof_lanes", "mower")},

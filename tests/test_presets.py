@@ -256,5 +256,5 @@ def test_a_gain_without_a_band_flies_legs_on_the_band_route():
     scene = sp.load_scene(TINY)
     band = sp.scout(scene, "path_aware", seed=3, route="band")
     legs = sp.scout(scene, "path_aware", seed=3, route="legs")
-    assert band.scout_path == legs.scout_path
+    np.testing.assert_array_equal(band.scout_path, legs.scout_path)
     assert (band.tau_term, band.coverage) == (legs.tau_term, legs.coverage)
