@@ -1,9 +1,10 @@
 """Issue 10's tuning trials: proof_aware variants against path_aware on tuning scenes.
 
 The variants: proof_aware's route and reveal penalty (``pa`` is its defaults: the
-``legs`` route at penalty 8; ``pa_direct`` the direct route at our default penalty 2,
-proof_aware's defaults before; ``legsP`` the legs route at penalty P), its threat
-weight on its default route (``twX``), the legs route under the path-aware gain
+``band`` route, its band at 1.1, legs at penalty 8 after it; ``bandB`` the band at B;
+``pa_legs`` the legs route alone at penalty 8, its defaults of stop 14; ``pa_direct``
+the direct route at our default penalty 2, its defaults before; ``legsP`` the legs route
+at penalty P), its threat weight on legs at 8 (``twX``), the legs route under the path-aware gain
 (``path_legs``), the clairvoyant ``oracle`` on its direct flights and on legs at
 penalty 8 (``oracle_legs``), and the ``lanes`` route (a boustrophedon sweep) under the
 path-aware gain, the proof-aware gain and the exploration gain (``mower``: the

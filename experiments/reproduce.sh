@@ -81,9 +81,9 @@ if [[ $part == all || $part == proof ]]; then
     --jobs 2
   $SP pack results/sweeps/lawnmower_motion
   $PY experiments/motion_report.py results/sweeps/lawnmower_motion
-  # Seed 2: its proof_aware / path_aware tau_inf ratio (0.745) is the nearest to map_102's
-  # mean (0.747) in the proof study.
-  $PY experiments/plot_proof.py --scene paper:map_102 --seed 2 --maps-dir $MAPS \
+  # Seed 4: its proof_aware / path_aware tau_inf ratio (0.489) is the nearest to map_102's
+  # mean (0.489) in the proof study.
+  $PY experiments/plot_proof.py --scene paper:map_102 --seed 4 --maps-dir $MAPS \
     --out results/proof
   # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.
   $PY experiments/proof_tune.py run --out results/proof/tuning.jsonl

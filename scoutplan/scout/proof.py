@@ -153,7 +153,8 @@ class ProofAware(PathAware):
     band : float
         The band that route ``"band"`` (proof_aware's default) sweeps first: the
         unexplored cells whose bound is below ``band`` times LB, on the map as it is at
-        each step (>= 1; ``inf``: every unexplored cell a path can reach).
+        each step (>= 1; 1: none, legs from the start; ``inf``: every unexplored cell a
+        path can reach).
 
     Notes
     -----
@@ -161,7 +162,12 @@ class ProofAware(PathAware):
     The path-aware gain sees only the current optimistic path, which after each reveal
     jumps to another homotopy class, often far away; the scout flies back and forth. The
     threat set holds all of them at once, so the scout sweeps what is near and never
-    flies to ground that can no longer matter (the threat set only shrinks).
+    flies to ground that can no longer matter (the threat set only shrinks). On the
+    study's maps a proof needs most of the map seen all the same, so by default the scout
+    first sweeps the band (:meth:`band_scorer`, route ``"band"``) lane by lane, which sees
+    it at full speed with few stops, and the weight above steers the legs that finish
+    the proof (on the study's maps it mostly ends within the band: a proof phase of
+    about 2 s).
     """
 
     name = "proof_aware"
