@@ -30,20 +30,23 @@ class Lanes:
     spacing : float
         Distance between the sample points along a lane, metres (the map's resolution:
         a lane's stretch then ends within a cell of the last weighted view).
+    along_x : bool, optional
+        Lanes along x (True) or y (False); default: along the longer side.
 
     Notes
     -----
-    Lanes run along the longer side, their centres ``F/2, 3F/2, ...`` from the lower
+    Lanes run along the longer side (or as ``along_x`` says), their centres ``F/2, 3F/2, ...`` from the lower
     edge and the last one at ``F/2`` from the upper edge, so that the camera, which sees
     every cell whose centre lies within ``F/2`` of it, covers the whole map. A side
     shorter than ``F`` gets one lane (or one point) in its middle.
     """
 
     def __init__(self, bounds: tuple[float, float, float, float], footprint: float,
-                 spacing: float) -> None:
+                 spacing: float, along_x: bool | None = None) -> None:
         xmin, ymin, xmax, ymax = bounds
         half = 0.5 * footprint
-        along_x = xmax - xmin >= ymax - ymin
+        if along_x is None:
+            along_x = xmax - xmin >= ymax - ymin
         a0, a1 = (xmin, xmax) if along_x else (ymin, ymax)  # along the lanes
         c0, c1 = (ymin, ymax) if along_x else (xmin, xmax)  # across them
         if c1 - c0 <= footprint:

@@ -71,7 +71,12 @@ class SegmentPlanner:
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # route "band": the band's sweep is over
         if self.route in ("lanes", "band"):
-            self._lanes = Lanes(truth.bounds, camera.footprint, truth.resolution)
+            # The band lies around the line from start to goal: its lanes run along the
+            # axis nearer that line, so that a few long lanes cover it.
+            along_x = None
+            if self.route == "band" and start is not None:
+                along_x = abs(goal[0] - start[0]) >= abs(goal[1] - start[1])
+            self._lanes = Lanes(truth.bounds, camera.footprint, truth.resolution, along_x)
             self._lane_windows = [self.windows(p) for p in self._lanes.points]
 
     def windows(self, points: np.ndarray) -> np.ndarray:

@@ -137,3 +137,36 @@ def test_sweep_target_takes_the_lanes_in_order_across_the_map():
     assert pick([169.5, 60.0]).tolist() == [21.5, 140.0]  # none ahead: turn back
     live[3][:] = False
     assert pick([21.5, 140.0]) is None
+
+
+def test_lanes_can_be_told_their_axis():
+    lanes = Lanes((0.0, 0.0, 320.0, 240.0), 40.0, 0.5, along_x=False)
+    assert not lanes.along_x
+    assert lanes.across.tolist() == [20.0, 60.0, 100.0, 140.0, 180.0, 220.0, 260.0, 300.0]
+    assert lanes.points[0][0].tolist() == [20.0, 20.0]
+    assert lanes.points[0][-1].tolist() == [20.0, 220.0]
+
+
+@pytest.mark.parametrize("start, goal, along_x", [
+    ((4.0, 4.0), (316.0, 236.0), True),  # the study's corner to corner: the longer side
+    ((160.0, 4.0), (160.0, 236.0), False),  # across the longer side: lanes along y
+    ((4.0, 120.0), (316.0, 120.0), True),
+])
+def test_the_band_route_lays_its_lanes_along_the_start_goal_axis(start, goal, along_x):
+    """The band lies around the line from start to goal; the lawnmower's lanes stay
+    along the longer side whatever the placement."""
+    from scoutplan.knowledge import PartialMap
+    from scoutplan.scout.gains import make_gain
+    from scoutplan.scout.motion import MotionModel
+    from scoutplan.scout.planner import SegmentPlanner
+    from scoutplan.scout.tree import TreeConfig, ViewpointTree
+
+    motion = MotionModel()
+    partial = PartialMap(sp.GridMap(np.ones((480, 640)), resolution=0.5))
+    for method, route, want in [("proof_aware", "band", along_x), ("lawnmower", "lanes", True)]:
+        tree = ViewpointTree(start, (0, 0, 320, 240), motion.flight_time,
+                             TreeConfig(route=route))
+        planner = SegmentPlanner(tree, make_gain(method), partial, Camera(), motion, goal,
+                                 np.random.default_rng(0), {"gains_s": 0.0, "tree_s": 0.0},
+                                 start=start, c_min=1.0)
+        assert planner._lanes is not None and planner._lanes.along_x is want
