@@ -76,8 +76,10 @@ class TreeConfig:
         gain's band weighs (:meth:`scoutplan.scout.gains.GainStrategy.band_scorer`;
         ``proof_aware``'s: the unexplored cells through which a path could cost little
         more than the lower bound), each lane flown over its whole weighted extent (see
-        :meth:`scoutplan.scout.lanes.Lanes.sweep_target`); once no lane holds any of it,
-        "legs" for good. A gain without a band flies legs from the start.
+        :meth:`scoutplan.scout.lanes.Lanes.sweep_target`; the lanes run along the axis
+        nearer the line from start to goal, around which the band lies); once no lane
+        holds any of it, "legs" for good. A gain without a band flies legs from the
+        start.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float
