@@ -88,6 +88,10 @@ if [[ $part == all || $part == proof ]]; then
   # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.
   $PY experiments/proof_tune.py run --out results/proof/tuning.jsonl
   $PY experiments/proof_tune.py summary results/proof/tuning.jsonl > results/proof/tuning.txt
+  # The same terrains with other start and goal placements (no default tuned on them).
+  $PY experiments/proof_placements.py run --out results/proof/placements.jsonl
+  $PY experiments/proof_placements.py summary results/proof/placements.jsonl \
+    > results/proof/placements.txt
   $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 3 \
     --method path_aware proof_aware --out results/bench_scout_proof.txt
 fi
