@@ -35,9 +35,10 @@ class Lanes:
 
     Notes
     -----
-    Lanes run along the longer side (or as ``along_x`` says), their centres ``F/2, 3F/2, ...`` from the lower
-    edge and the last one at ``F/2`` from the upper edge, so that the camera, which sees
-    every cell whose centre lies within ``F/2`` of it, covers the whole map. A side
+    Lanes run along the longer side (or as ``along_x`` says), their centres ``F/2, 3F/2,
+    ...`` from the lower edge and the last one at ``F/2`` from the upper edge, so that the
+    camera, which sees every cell whose centre lies within ``F/2`` of it, covers the
+    whole map. A side
     shorter than ``F`` gets one lane (or one point) in its middle.
     """
 
