@@ -38,8 +38,7 @@ class Lanes:
     Lanes run along the longer side (or as ``along_x`` says), their centres ``F/2, 3F/2,
     ...`` from the lower edge and the last one at ``F/2`` from the upper edge, so that the
     camera, which sees every cell whose centre lies within ``F/2`` of it, covers the
-    whole map. A side
-    shorter than ``F`` gets one lane (or one point) in its middle.
+    whole map. A side shorter than ``F`` gets one lane (or one point) in its middle.
     """
 
     def __init__(self, bounds: tuple[float, float, float, float], footprint: float,
@@ -145,11 +144,9 @@ class Lanes:
             # Strictly ahead: what the frames of the lane just flown missed waits for
             # the way back.
             ahead = lanes[lanes * self._sweep_dir > here * self._sweep_dir]
-            if not ahead.size:
+            if not ahead.size:  # turn back: every lane left lies behind (or is here)
                 self._sweep_dir = -self._sweep_dir
                 ahead = lanes[lanes * self._sweep_dir >= here * self._sweep_dir]
-                if not ahead.size:
-                    ahead = lanes
             k = int(ahead[np.argmin(np.abs(ahead - here))])
         ends = extents[k]
         d = np.hypot(*(ends - pos).T)

@@ -491,9 +491,9 @@ class Oracle(ProofAware):
     at every step its target set is the optimal path plus the dearer cells that still
     undercut the optimum (nearly :func:`sufficient_set`, which also adds the blocked
     corner cells an optimistic path cuts: exploring that proves the optimum), and the
-    scout flies a greedy tour over them (legs: best set cells seen per
-    flight second). :func:`proof_lower_bound` and :func:`time_lower_bound` bound what
-    any scout, this one included, can do.
+    scout flies a greedy tour over them (legs: best set cells seen per flight second).
+    :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout, this
+    one included, can do.
     """
 
     name = "oracle"
