@@ -12,9 +12,10 @@ experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` bes
   used for tuning: held out) and over the authors' maps;
 * each method's tau_inf as a multiple of the oracle's, and the oracle's against a lower
   bound on any scout's tau_inf (:func:`scoutplan.scout.proof.time_lower_bound`);
-* how much of the map a proof needs: the must-see cells and a clairvoyant greedy
-  sufficient set (:func:`scoutplan.scout.proof.sufficient_set`) against each method's
-  coverage at termination;
+* how much of the map a proof needs: the must-see cells and two clairvoyant greedy
+  proofs (:func:`scoutplan.scout.proof.sufficient_set`,
+  :func:`scoutplan.scout.proof.footprint_proof_set`) against each method's coverage at
+  termination;
 * which seeds ran, against the folder's ``config.json`` (a gap is said, not hidden);
 * the Table I layout (maps 102/112/122, and those with the stand-ins ``mars:1``/``mars:2``)
   with proof_aware and the oracle as extra columns, the other methods (our defaults) read

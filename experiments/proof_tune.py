@@ -37,8 +37,8 @@ import scoutplan as sp
 from scoutplan.scout.gains import Exploration, GainStrategy, PathAware, register_method
 from scoutplan.scout.proof import Oracle, ProofAware
 
-# The variants tried (ProofAware's defaults: threat_weight 0.05, power 2; flown on
-# route "legs" at reveal penalty 8, its scout defaults).
+# The variants tried (ProofAware's defaults: threat_weight 0.05, power 2, band 1.1;
+# flown on route "band" at reveal penalty 8, its scout defaults).
 VARIANTS: dict[str, Callable[..., GainStrategy]] = {
     "pa": ProofAware,
     **{f"band{b:g}": (lambda b=b: ProofAware(band=b)) for b in (1.02, 1.05, 1.2)},
