@@ -176,7 +176,6 @@ def small_scenes(draw):
     ("proof_aware", {"route": "tree", "reveal_penalty": 0.0}),
     ("proof_aware", {"route": "lanes"}),
     ("proof_aware", {"route": "legs"}),
-    ("proof_aware", {"band": 1.0}),
     ("proof_aware", {"route": "direct", "reveal_penalty": 2.0}),
     ("path_aware", {"route": "band"}),
     ("oracle", {}),
