@@ -33,6 +33,7 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -206,13 +207,21 @@ def baselines(folders: list[str], scenes: list[str]) -> dict[str, list[dict]]:
     return {f"{m} ({len(rs)} runs)": rs for m, rs in sorted(extra.items())}
 
 
-def lower_bounds(scenes: list[str], maps_dir: str
-                 ) -> dict[str, tuple[float, float, float, float, float]]:
-    """Scene -> (t_reach, t_sweep, must-see fraction, sufficient fraction, footprint
-    fraction), from the first frame on: what no scout can beat, and how much of the map
-    two clairvoyant greedy proofs see (:func:`sufficient_set`, cells one by one, and
-    :func:`footprint_proof_set`, camera squares along the paths it cuts), with the first
-    frame's cells, as fractions of all the map's cells (as coverage is)."""
+class SceneProof(NamedTuple):
+    """What a scene's proof needs, from the first frame on (see :func:`scene_proofs`)."""
+
+    t_reach: float  # s: the flight to see the farthest must-see cell
+    t_sweep: float  # s: the frames to cover the must-see cells
+    must_see: float  # fractions of the map's cells, the first frame's included
+    sufficient: float
+    footprint: float
+
+
+def scene_proofs(scenes: list[str], maps_dir: str) -> dict[str, SceneProof]:
+    """Scene -> what no scout can beat (the must-see cells and the time to see them) and
+    how much of the map two clairvoyant greedy proofs see (:func:`sufficient_set`, cells
+    one by one, and :func:`footprint_proof_set`, camera squares along the paths it
+    cuts), as fractions of all the map's cells (as coverage is)."""
     cfg = make_config()
     out = {}
     for spec in scenes:
@@ -227,8 +236,8 @@ def lower_bounds(scenes: list[str], maps_dir: str
         enough = sufficient_set(p, b, s.start, s.goal, g.c_min) | p.explored
         side = int(round(cfg.camera.footprint / g.resolution))
         flown = footprint_proof_set(p, s.start, s.goal, g.c_min, side)
-        out[spec] = (t_reach, t_sweep, float((b.must_see | p.explored).mean()),
-                     float(enough.mean()), float(flown.mean()))
+        out[spec] = SceneProof(t_reach, t_sweep, float((b.must_see | p.explored).mean()),
+                               float(enough.mean()), float(flown.mean()))
     return out
 
 
@@ -236,7 +245,7 @@ def oracle_section(pairs: dict, scenes: list[str], maps_dir: str,
                    methods: list[str]) -> list[str]:
     """The oracle's tau_inf against the lower bound on any scout's, and each method's
     coverage against what a proof needs, per scene."""
-    lb = lower_bounds(scenes, maps_dir)
+    lb = scene_proofs(scenes, maps_dir)
     lines: list[str] = []
     lines += ["## The oracle against the best possible", "",
               "Lower bound on any scout's τ∞: the must-see cells (the optimal path and "
@@ -248,8 +257,8 @@ def oracle_section(pairs: dict, scenes: list[str], maps_dir: str,
     for s in scenes:
         ps = [v for k, v in pairs.items() if k[0] == s]
         t = mean([p["oracle"]["tau_term"] for p in ps])
-        bound = max(lb[s][:2])
-        lines.append(f"| {s} | {len(ps)} | {t:.0f} | {lb[s][0]:.0f} | {lb[s][1]:.0f} | "
+        bound = max(lb[s].t_reach, lb[s].t_sweep)
+        lines.append(f"| {s} | {len(ps)} | {t:.0f} | {lb[s].t_reach:.0f} | {lb[s].t_sweep:.0f} | "
                      f"{t / bound:.2f}× |" if bound > 0 else f"| {s} | {len(ps)} | {t:.0f} "
                      "| 0 | 0 | – |")
     lines += ["", "### How much of the map a proof needs", "",
@@ -266,13 +275,13 @@ def oracle_section(pairs: dict, scenes: list[str], maps_dir: str,
     for s in scenes:
         ps = [v for k, v in pairs.items() if k[0] == s]
         cov = [mean([p[m]["coverage"] for p in ps]) for m in methods]
-        lines.append(f"| {s} | {100 * lb[s][2]:.1f} % | {100 * lb[s][3]:.0f} % | "
-                     f"{100 * lb[s][4]:.0f} % | "
+        lines.append(f"| {s} | {100 * lb[s].must_see:.1f} % | {100 * lb[s].sufficient:.0f} % | "
+                     f"{100 * lb[s].footprint:.0f} % | "
                      + " | ".join(f"{100 * c:.0f} %" for c in cov) + " |")
     cov = [mean([p[m]["coverage"] for p in pairs.values()]) for m in methods]
-    lines.append(f"| mean over pairs | {100 * mean([lb[k[0]][2] for k in pairs]):.1f} % | "
-                 f"{100 * mean([lb[k[0]][3] for k in pairs]):.0f} % | "
-                 f"{100 * mean([lb[k[0]][4] for k in pairs]):.0f} % | "
+    lines.append(f"| mean over pairs | {100 * mean([lb[k[0]].must_see for k in pairs]):.1f} % | "
+                 f"{100 * mean([lb[k[0]].sufficient for k in pairs]):.0f} % | "
+                 f"{100 * mean([lb[k[0]].footprint for k in pairs]):.0f} % | "
                  + " | ".join(f"{100 * c:.0f} %" for c in cov) + " |")
     lines.append("")
     return lines
