@@ -5,8 +5,10 @@ Each run (size, seed, code) is one episode of ``path_aware`` + ``grid_astar`` on
 memory (``ru_maxrss``, which includes the interpreter and the compiled kernels) is its
 own. The child first runs a tiny episode so that compilation is not timed. Printed per
 run: simulated flight time over wall time (the real-time factor) and over CPU time, wall
-time per camera frame, peak memory, and the split of wall time (the episode's
-``timings``).
+time per camera frame, peak memory, the split of wall time (the episode's
+``timings``), and grid A*'s hint fields: their seconds of work in the worker thread and
+the share of the wall time the frames waited for them (the follower's share includes
+those waits).
 
 ``--replan step`` runs this checkout's episodes with the scout option ``replan="step"``
 (the follower re-plans at the scout's planning steps instead of at every frame; the
@@ -110,7 +112,8 @@ def table(records: list[dict]) -> str:
     """The printout: one line per run, then the same-run ratios against ``ref``."""
     lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'budget':>6} {'status':>8} "
              f"{'sim s':>7} {'wall s':>8} {'cpu s':>8} {'sim/wall':>8} {'sim/cpu':>8} "
-             f"{'ms/frame':>8} {'peak MiB':>8}  wall split (follower/gains/tree/sensing/ref %)"]
+             f"{'ms/frame':>8} {'peak MiB':>8}  wall split (follower/gains/tree/sensing/ref %)"
+             "  hint fields: s in all / % of wall waited for"]
     for r in records:
         t = r["timings"]
         parts = "/".join(f"{100 * t.get(p, 0.0) / r['wall_s']:.0f}" for p in PARTS)
@@ -119,7 +122,8 @@ def table(records: list[dict]) -> str:
             f"{'-' if r.get('budget') is None else format(r['budget'], 'g'):>6} "
             f"{r['status'][:8]:>8} {r['sim_s']:7.1f} {r['wall_s']:8.1f} {r['cpu_s']:8.1f} "
             f"{r['sim_s'] / r['wall_s']:8.1f} {r['sim_s'] / r['cpu_s']:8.1f} "
-            f"{1000 * r['wall_s'] / r['frames']:8.2f} {r['maxrss_mib']:8.0f}  {parts}")
+            f"{1000 * r['wall_s'] / r['frames']:8.2f} {r['maxrss_mib']:8.0f}  {parts:22s}"
+            f"  {_fields(t, r['wall_s'])}")
     pairs = {}
     for r in records:
         pairs.setdefault((r["size"], r["seed"], r.get("budget")), {})[r["code"]] = r
@@ -152,6 +156,15 @@ def table(records: list[dict]) -> str:
 def _append(path: Path, records: list[dict]) -> None:
     with path.open("a") as f:
         f.writelines(json.dumps(rec) + "\n" for rec in records)
+
+
+def _fields(t: dict, wall: float) -> str:
+    """Grid A*'s hint fields: their seconds of work (a worker thread's, beside the
+    frames) and the share of the wall time the queries waited for them ('-' in records
+    of code that did not count them)."""
+    if "hint_wait_s" not in t:
+        return "-"
+    return f"{t['hint_field_s']:.1f} s / {100 * t['hint_wait_s'] / wall:.0f} %"
 
 
 def _tau(r: dict) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
@@ -13,7 +14,7 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
-from scoutplan.maps import GridMap, Lineage, differing_cells
+from scoutplan.maps import GridMap, Lineage, differing_cells, path_cost
 
 from ._field_repair import flood_with_tree, repair_field
 from ._grid_search import (
@@ -187,6 +188,15 @@ class GridAStar(FollowerPlanner):
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
+        # The cells whose cost fell in the tree's last repair ((K, 2), None after a
+        # flood), and the last path answered from the tree: (the tree's dist array, goal
+        # cell and the map's origin, the path's flat cells, their distances then, the
+        # world path, its cost).
+        # A repair that lowered none of those distances and changed none of those cells
+        # left the path and its cost as they were (see _tree_answer).
+        self._tree_changed: np.ndarray | None = None
+        self._last_tree_path: tuple | None = None
+        self._known: tuple[np.ndarray, float] | None = None  # see _known_cost
         # The last few query maps, to notice a decrease-only stream.
         self._recent: list[tuple[_Base, _Key]] = []
         # A* buffers for one grid shape (the padded border must match the shape): the
@@ -213,6 +223,12 @@ class GridAStar(FollowerPlanner):
         self._direction: tuple | None = None
         #: How many hint fields were repaired from the last one instead of flooded.
         self.field_repairs = 0
+        #: Seconds the hint fields took to compute (in the worker thread, or in the
+        #: query that needed one), and seconds queries spent waiting for a field that
+        #: was still being computed in the worker thread: with ``background``, the
+        #: share of the fields' work that the frames did not hide.
+        self.hint_field_s = 0.0
+        self.hint_wait_s = 0.0
 
     def hint_lower_bound(self, grid: GridMap, goal: tuple[float, float]) -> None:
         """Compute the exact cost-to-goal on ``grid`` and keep it as an A* heuristic.
@@ -263,7 +279,9 @@ class GridAStar(FollowerPlanner):
                 if field is None:
                     field = job()
                 elif isinstance(field, Future):
+                    t0 = time.perf_counter()
                     field = field.result()
+                    self.hint_wait_s += time.perf_counter() - t0
                 else:
                     return field
                 self._fields[k] = (base, cell, field, None)
@@ -286,10 +304,14 @@ class GridAStar(FollowerPlanner):
         every segment, which changes most of the field (measured: often above half of
         it), so they are flooded as before, without the cost of recording a tree.
         """
+        t0 = time.perf_counter()
         (gi, gj), r = key
         if _floods_plainly(base):
-            return padded_cost_to_go(base[0], gi, gj, self.options.corner_cutting, r)
-        return self._repaired_or_flooded(base, key)
+            field = padded_cost_to_go(base[0], gi, gj, self.options.corner_cutting, r)
+        else:
+            field = self._repaired_or_flooded(base, key)
+        self.hint_field_s += time.perf_counter() - t0  # one job at a time: one writer
+        return field
 
     def _repaired_or_flooded(self, base: _Base, key: _Key) -> np.ndarray:
         """The field of the pure-view map ``base``: repaired from the last such field
@@ -370,6 +392,7 @@ class GridAStar(FollowerPlanner):
                     cost, dist, parent, changed, cc, grid.resolution, self._repair_ws[1]
                 )
                 self._tree = (_base(grid), key, dist, parent)
+                self._tree_changed = changed
                 return dist, parent, {"search": "repair", "expansions": int(improved)}
         # Start a tree only where a flood is cheap: most cells blocked, as on the scout's
         # feasible maps (unknown = blocked). A decrease near the start of a mostly open
@@ -381,6 +404,7 @@ class GridAStar(FollowerPlanner):
             if self._decrease_only(base, grid) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
                 self._tree = (_base(grid), key, dist, parent)
+                self._tree_changed = None
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
@@ -473,6 +497,7 @@ class GridAStar(FollowerPlanner):
     ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
         si, sj = grid.cell_of(*start)
         gi, gj = grid.cell_of(*goal)
+        self._known = None
         tree = self._from_tree(grid, (si, sj), (gi, gj))
         self._recent.insert(0, (_base(grid), ((si, sj), grid.resolution)))
         del self._recent[3:]
@@ -481,7 +506,7 @@ class GridAStar(FollowerPlanner):
             if not np.isfinite(dist[gi, gj]):
                 return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
             info["graph_cost"] = float(dist[gi, gj])
-            return grid.cells_to_world(walk_parents(parent, si, sj, gi, gj)), info
+            return self._tree_answer(grid, dist, parent, (si, sj), (gi, gj)), info
         if self.options.incremental:
             answer = self._lpa_plan(grid, (si, sj), (gi, gj))
             if answer is not None:
@@ -497,6 +522,44 @@ class GridAStar(FollowerPlanner):
         if not np.isfinite(cost):
             return None, {**info, "reason": "goal unreachable on the 8-connected grid"}
         return grid.cells_to_world(cells), info
+
+    def _tree_answer(self, grid: GridMap, dist: np.ndarray, parent: np.ndarray,
+                     start_cell, goal_cell) -> np.ndarray:
+        """The world path from the start-rooted tree to ``goal_cell``, and its cost for
+        :meth:`_known_cost`.
+
+        The scout asks for the feasible path at every frame that reveals a traversable
+        cell, and most repairs improve cells far from the path. A repair sets a cell's
+        parent only where it lowers the cell's distance, so if no cell of the last path
+        got a lower distance, walking the parents gives that path again; if moreover
+        none of its cells changed cost, ``path_cost`` (which reads only the costs of the
+        cells a path runs through) gives its cost again. Then both are reused: the same
+        bits as walking and integrating anew.
+        """
+        last = self._last_tree_path
+        if (last is not None and last[0] is dist and last[1] == (goal_cell, grid.origin)
+                and self._tree_changed is not None):
+            _, _, cells, then, world, cost = last
+            changed = self._tree_changed
+            w = grid.shape[1]
+            if (np.array_equal(dist.reshape(-1)[cells], then)
+                    and not np.isin(changed[:, 0] * w + changed[:, 1], cells).any()):
+                self._known = (world, cost)
+                return world
+        walked = walk_parents(parent, *start_cell, *goal_cell)
+        world = grid.cells_to_world(walked)
+        cells = walked[:, 0] * grid.shape[1] + walked[:, 1]
+        cost = path_cost(grid, np.ascontiguousarray(world, dtype=np.float64))
+        self._last_tree_path = (dist, (goal_cell, grid.origin), cells,
+                                dist.reshape(-1)[cells], world, cost)
+        self._known = (world, cost)
+        return world
+
+    def _known_cost(self, grid: GridMap, path: np.ndarray) -> float | None:
+        known, self._known = self._known, None
+        if known is not None and path is known[0]:
+            return known[1]
+        return None
 
     def _astar(self, grid: GridMap, start_cell, goal_cell, field: np.ndarray,
                h_cost: float) -> tuple[float, np.ndarray, int, int]:

@@ -465,6 +465,10 @@ class _Episode:
         self.exact_optimal_cost = exact_optimal_cost(scene)
         self.partial = PartialMap(truth)
         follower = make()
+        # A follower's own clocks (grid A*'s hint fields) at the start: the episode
+        # reports what it added (a given instance may have run before).
+        self._follower_clock = {name: getattr(follower, name, 0.0)
+                                for name in ("hint_field_s", "hint_wait_s")}
         exact_follower = follower.capabilities.optimal
         lazy = config.replan == "step" or (config.replan == "auto" and not exact_follower)
         hold = config.replan == "hold" or (config.replan == "auto" and exact_follower)
@@ -616,6 +620,9 @@ class _Episode:
         fields = getattr(self.planner.gain, "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds
+        for name in ("hint_field_s", "hint_wait_s"):  # grid A*'s heuristic fields
+            if hasattr(side.follower, name):
+                timings[name] = getattr(side.follower, name) - self._follower_clock[name]
         feasible = side.feasible
         return EpisodeResult(
             scene=self.scene.name,

@@ -148,8 +148,11 @@ class FollowerPlanner(abc.ABC):
             return PlanResult(
                 PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), elapsed, dict(info)
             )
+        cost = self._known_cost(grid, path)
         path = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
-        return PlanResult(PlanStatus.FOUND, path_cost(grid, path), path, elapsed, dict(info))
+        if cost is None:
+            cost = path_cost(grid, path)
+        return PlanResult(PlanStatus.FOUND, cost, path, elapsed, dict(info))
 
     def support_cells(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
         """Flat indices ``i*W + j`` of the cells whose cost and traversability a path of
@@ -173,6 +176,13 @@ class FollowerPlanner(abc.ABC):
         ``grid``'s (same geometry, same goal). A follower may precompute from it (grid A*
         keeps the exact cost-to-goal as its heuristic) but must still return the optimum
         of each query if the promise fails. The default ignores the hint."""
+        return None
+
+    def _known_cost(self, grid: GridMap, path: np.ndarray) -> float | None:
+        """Optional: ``path_cost(grid, path)`` for the path :meth:`_plan` just returned,
+        if the follower knows it to the last bit without the line integral (grid A*
+        returning its last path again, on cells whose costs did not change); None lets
+        :meth:`plan` compute it. The default knows nothing."""
         return None
 
     @abc.abstractmethod

@@ -137,6 +137,11 @@ class FollowerSide:
     _deferred: bool = field(default=False, init=False, repr=False)
     _held: bool = field(default=False, init=False, repr=False)  # a witness held (hold)
     _feasible_dirty: bool = field(default=False, init=False, repr=False)
+    # The last path_cost of a path at hand on the optimistic map: (path, c, cost). It
+    # holds while no revealed cell of another cost than c touches the path's support
+    # cells (update drops it when one does): the costs it integrates are unchanged.
+    _cost_memo: tuple[np.ndarray, float, float] | None = field(
+        default=None, init=False, repr=False)
     # optimistic_cells as a flat mask: "does a revealed cell touch the path" per frame.
     _on_path: np.ndarray = field(init=False, repr=False)
 
@@ -275,6 +280,8 @@ class FollowerSide:
             else:
                 self._replan_feasible()
         change = "path" if self._stale else self._optimistic_change(new_cells)
+        if change == "path":
+            self._cost_memo = None
         if (change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max
                 and not self._held):
             self._deferred = True
@@ -308,7 +315,13 @@ class FollowerSide:
         unexplored and costs less on ``grid`` than the feasible path."""
         if self.partial.explored.reshape(-1)[cells].all():
             return False  # implied by the cost test below, up to rounding
-        return path_cost(grid, path) < self.upper_bound * (1 - _WITNESS_MARGIN)
+        memo = self._cost_memo
+        if memo is not None and memo[0] is path and memo[1] == self.c:
+            cost = memo[2]
+        else:
+            cost = path_cost(grid, path)
+            self._cost_memo = (path, self.c, cost)
+        return cost < self.upper_bound * (1 - _WITNESS_MARGIN)
 
     def _repair_witness(self, grid: GridMap) -> bool:
         """The held path is cut: take the follower's repair of it (a detour around the

@@ -8,10 +8,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from streams import reveal_episodes
 
+import scoutplan as sp
 from scoutplan.knowledge import PartialMap
+from scoutplan.maps import GridMap, path_cost
 from scoutplan.planners import _grid_search as gs
 from scoutplan.planners.grid_astar import GridAStar
 from scoutplan.scout.gains import GainContext, make_gain, summed_area, unexplored_table
+from scoutplan.verdict import FollowerSide
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True)
 
@@ -118,3 +121,77 @@ def test_the_kept_open_count_decides_as_the_whole_map_scan(case):
                 f._MAX_TREE_OPEN = frac
                 assert f._mostly_open(grid) == gs.mostly_open(grid.cost, frac)
             f._MAX_TREE_OPEN = GridAStar._MAX_TREE_OPEN
+
+
+class _WalkingAStar(GridAStar):
+    """Grid A* that walks its tree and integrates the path at every answer."""
+
+    def _tree_answer(self, grid, dist, parent, start_cell, goal_cell):
+        self._last_tree_path = None
+        return super()._tree_answer(grid, dist, parent, start_cell, goal_cell)
+
+
+@SETTINGS
+@given(reveal_episodes())
+def test_a_reused_tree_path_and_its_cost_are_those_walked_and_integrated_anew(case):
+    truth, windows, _ = case
+    h, w = truth.shape
+    start, goal = truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1)
+    pm = PartialMap(truth)
+    pm.reveal(0, 1, 0, 1)
+    pm.reveal(h - 1, h, w - 1, w)
+    reusing, walking = GridAStar(), _WalkingAStar()
+    for win in windows + [(0, h, 0, w)]:
+        pm.reveal(*win)
+        grid = pm.feasible()
+        a, b = reusing.plan(grid, start, goal), walking.plan(grid, start, goal)
+        assert a.status == b.status and a.cost == b.cost
+        assert np.array_equal(a.path, b.path)
+        if a.found:
+            assert a.cost == path_cost(grid, a.path)
+
+
+def test_a_reveal_away_from_the_feasible_path_reuses_it():
+    """A repair that leaves the path alone answers with the same path array and cost;
+    one that lowers the distance of a path cell walks and integrates again."""
+    cost = np.ones((30, 12))  # tall: each reveal changes few of the cells (a stream)
+    cost[0, 1:11] = 3.0  # the top row is dear between the two corners
+    truth = GridMap(cost, np.ones((30, 12), bool), resolution=0.5)
+    pm = PartialMap(truth)
+    start, goal = truth.cell_center(0, 0), truth.cell_center(0, 11)
+    f = GridAStar()
+    pm.reveal(0, 1, 0, 12)  # the top row only
+    first = f.plan(pm.feasible(), start, goal)
+    pm.reveal(0, 2, 0, 12)  # the second row: a cheaper path through it, a tree
+    second = f.plan(pm.feasible(), start, goal)
+    pm.reveal(3, 5, 0, 12)  # below: the tree grows there, the path stays
+    third = f.plan(pm.feasible(), start, goal)
+    assert [r.info["search"] for r in (first, second, third)] == ["astar", "flood", "repair"]
+    assert first.cost == 9 * 0.5 * 3 + 2 * 0.5 * (1 + 3) / 2  # 9 dear steps, 2 half-dear
+    assert second.cost < first.cost and not np.shares_memory(second.path, first.path)
+    assert third.cost == second.cost and np.shares_memory(third.path, second.path)
+    pm.reveal(2, 3, 0, 12)  # joins the rows below: improves cells, not the path's
+    fourth = f.plan(pm.feasible(), start, goal)
+    assert fourth.cost == second.cost and np.array_equal(fourth.path, second.path)
+
+
+def test_the_held_paths_remembered_cost_is_the_integral_of_now(monkeypatch):
+    """Whenever the follower side decides a held path's witness test on a remembered
+    cost, integrating the path on the optimistic map of that frame gives the same bits
+    (whole episodes of path-aware scouting, where many frames hold a path)."""
+    used = []
+    undercuts = FollowerSide._undercuts
+
+    def checked(self, grid, path, cells):
+        memo = self._cost_memo
+        if memo is not None and memo[0] is path and memo[1] == self.c:
+            assert memo[2] == path_cost(grid, path)
+            used.append(True)
+        return undercuts(self, grid, path, cells)
+
+    monkeypatch.setattr(FollowerSide, "_undercuts", checked)
+    for seed in range(3):
+        scene = sp.load_scene(f"mars:{seed}?size=160x120")
+        r = sp.scout(scene, method="path_aware", seed=seed)
+        assert r.status.name == "OPTIMAL" and r.timings["held_paths"] > 0
+    assert used  # the memory was used (seed 0 alone uses it)
