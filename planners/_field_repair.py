@@ -39,7 +39,6 @@ from ._grid_search import (
     _DI,
     _DJ,
     SQRT2,
-    bucket_flood_into,
     bucket_run,
     distances,
     interleaved,
@@ -52,10 +51,31 @@ def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
     """:func:`._grid_search.padded_cost_to_go` and its shortest-path tree (see
     :func:`._grid_search.bucket_flood_into`), or an empty field when the bucket queue
     cannot take the map's cost range (the caller then floods without a tree)."""
-    h, w = cost.shape
-    par = np.full((h + 2) * (w + 2), -1, dtype=np.int8)
-    d = bucket_flood_into(cost, gi, gj, corner_cutting, resolution, _CHUNK, -1, par)
+    d, par, _ = flood_with_state(cost, gi, gj, corner_cutting, resolution)
     return d, par
+
+
+@numba.njit(cache=True, nogil=True)  # likewise
+def flood_with_state(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
+                     resolution: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`flood_with_tree`, and the flood's interleaved layout at its end (``pd[2y]``
+    cell ``y``'s cost, ``pd[2y + 1]`` its distance: the field), which
+    :func:`repair_field_in` repairs in place. Empty arrays when the bucket queue cannot
+    take the map."""
+    h, w = cost.shape
+    W = w + 2
+    n = (h + 2) * W
+    par = np.full(n, -1, dtype=np.int8)
+    pd, lo, hi = interleaved(cost)
+    src = (gi + 1) * W + gj + 1
+    pd[2 * src + 1] = 0.0
+    capacity = 8 * n if n <= 1 << 16 else n // 2  # as bucket_flood_into
+    status = bucket_run(pd, W, corner_cutting, resolution, lo, hi, _CHUNK, capacity, par,
+                        np.full(1, src, dtype=np.int32), np.full(1, -1, dtype=np.int32),
+                        np.zeros(1, dtype=np.int32), 0)
+    if status != 1:
+        return np.empty(0), par, np.empty(0)
+    return distances(pd), par, pd
 
 
 @numba.njit(cache=True, inline="always")
@@ -84,6 +104,25 @@ def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np
     map. (Where costs only rose, as on the scout's c_min hints, the queue then settles
     no other cells; where some fell, it also lowers the cells they improve, uncapped.)
     """
+    # The flood's layout of the new map, with the old distances.
+    pd, _, _ = interleaved(cost)
+    for y in range(old.size):
+        pd[2 * y + 1] = old[y]
+    return repair_field_in(pd, cost, par, changed, goal, corner_cutting, resolution,
+                           max_cells)
+
+
+@numba.njit(cache=True, nogil=True)  # likewise
+def repair_field_in(pd: np.ndarray, cost: np.ndarray, par: np.ndarray,
+                    changed: np.ndarray, goal: int, corner_cutting: bool,
+                    resolution: float, max_cells: int) -> np.ndarray:
+    """:func:`repair_field` on the interleaved layout ``pd`` of the old map and its field
+    (as :func:`flood_with_state` or an earlier repair left it), in place: the changed
+    cells' costs are copied in from ``cost``, the field is repaired, and ``pd`` is the
+    new map's layout and field at the end, ready for the next repair. This spares the
+    two whole-map passes :func:`repair_field` makes to build the layout (at 2560 x 1920
+    most of a small repair's time). Returns the new field as :func:`repair_field`; when
+    it gives up (an empty array) ``pd`` is left undefined too."""
     h, w = cost.shape
     W = w + 2
     n = (h + 2) * W
@@ -93,11 +132,19 @@ def repair_field(cost: np.ndarray, old: np.ndarray, par: np.ndarray, changed: np
     off = np.empty(8, dtype=np.int64)
     for q in range(8):
         off[q] = _DI[q] * W + _DJ[q]
-    # The flood's layout of the new map, with the old distances; its cost range sets
-    # the bucket width.
-    pd, lo, hi = interleaved(cost)
-    for y in range(n):
-        pd[2 * y + 1] = old[y]
+    flat = cost.reshape(-1)
+    for t in range(changed.size):
+        x = changed[t]
+        i = x // W - 1
+        pd[2 * x] = flat[i * w + (x - (i + 1) * W - 1)]
+    # The new map's cost range sets the bucket width, as in the flood.
+    lo = np.inf
+    hi = 0.0
+    for y in range(flat.size):
+        c = flat[y]
+        if c != np.inf:
+            lo = min(lo, c)
+            hi = max(hi, c)
     if lo == np.inf:
         return np.empty(0)
 

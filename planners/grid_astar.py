@@ -16,7 +16,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps import GridMap, Lineage, differing_cells, path_cost
 
-from ._field_repair import flood_with_tree, repair_field
+from ._field_repair import flood_with_state, repair_field_in
 from ._grid_search import (
     NO_FIELD,
     astar,
@@ -180,10 +180,12 @@ class GridAStar(FollowerPlanner):
         # it; the job, until the field is known.
         self._fields: list[tuple[_Base, _Key, np.ndarray | Future | None,
                                  Callable[[], np.ndarray] | None]] = []
-        # The last repairable hint's field and its shortest-path tree (planners/
-        # _field_repair.py): (base, key, field, tree), the source of the next repair.
-        # Only the hint jobs touch it, one at a time, in the order of the hints.
-        self._tree_source: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
+        # The last repairable hint's field, its shortest-path tree and the flood's
+        # interleaved layout of its map and field (planners/_field_repair.py): (base,
+        # key, field, tree, layout), the source of the next repair, which brings the
+        # tree and the layout forward in place. Only the hint jobs touch it, one at a
+        # time, in the order of the hints.
+        self._tree_source: tuple[_Base, _Key, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pending: Future | None = None  # the last job submitted
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
@@ -325,7 +327,7 @@ class GridAStar(FollowerPlanner):
         goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index
         source, self._tree_source = self._tree_source, None  # a repair consumes its tree
         if source is not None and source[1] == key and source[0][0].shape == cost.shape:
-            (old, lineage), _, ofield, otree = source
+            (old, lineage), _, _, otree, layout = source
             cells = differing_cells(base[1], lineage)
             if cells is not None:
                 flat_now, flat_then = cost.reshape(-1), old.reshape(-1)
@@ -335,16 +337,17 @@ class GridAStar(FollowerPlanner):
                 i, j = np.divmod(cells, w)
                 padded = (i + 1) * (w + 2) + j + 1
                 if not (padded.size and goal in padded):  # the goal's cost changed: flood
-                    # The old tree is brought forward in place (the old field stays).
-                    field = repair_field(cost, ofield, otree, padded, goal, cc, r,
-                                         int(self._MAX_REPAIR * cost.size))
+                    # The old tree and layout are brought forward in place (the old
+                    # field, which queries may still read, stays).
+                    field = repair_field_in(layout, cost, otree, padded, goal, cc, r,
+                                            int(self._MAX_REPAIR * cost.size))
                     if field.size:
                         self.field_repairs += 1
-                        self._tree_source = (base, key, field, otree)
+                        self._tree_source = (base, key, field, otree, layout)
                         return field
-        field, tree = flood_with_tree(cost, gi, gj, cc, r)
+        field, tree, layout = flood_with_state(cost, gi, gj, cc, r)
         if field.size:
-            self._tree_source = (base, key, field, tree)
+            self._tree_source = (base, key, field, tree, layout)
             return field
         return padded_cost_to_go(cost, gi, gj, cc, r)
 

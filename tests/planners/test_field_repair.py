@@ -88,6 +88,39 @@ def test_repaired_field_equals_a_fresh_flood_bit_for_bit(case, kind, fraction, s
         assert d[x] + step == d[y]
 
 
+@settings(max_examples=100, deadline=None)
+@given(cost_maps(), st.sampled_from(["rise", "any"]), st.sampled_from([0.01, 0.1, 0.5]),
+       st.integers(0, 2**31 - 1))
+def test_repairs_in_place_chain_like_fresh_floods(case, kind, fraction, seed):
+    """A chain of in-place repairs (the layout kept from one to the next, as grid A*
+    keeps it between hints) gives each map's fresh field, leaves the layout as the new
+    map's costs and field, and agrees with the copying repair, tree and all."""
+    cost, gi, gj, cc, r = case
+    h, w = cost.shape
+    d, tree, pd = fr.flood_with_state(cost, gi, gj, cc, r)
+    if d.size == 0:
+        return  # a cost range beyond the bucket queue
+    assert np.array_equal(d, gs.padded_cost_to_go(cost, gi, gj, cc, r))
+    goal = (gi + 1) * (w + 2) + gj + 1
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        new = _change(rng, cost, gi, gj, kind, fraction)
+        changed = _padded_cells(np.flatnonzero(new != cost), w)
+        copy_tree = tree.copy()
+        copied = fr.repair_field(new, d, copy_tree, changed, goal, cc, r, d.size)
+        old = d.copy()
+        repaired = fr.repair_field_in(pd, new, tree, changed, goal, cc, r, d.size)
+        assert np.array_equal(d, old)  # the old field is left as it was
+        if repaired.size == 0:  # only when the new cost range does not suit the queue
+            assert copied.size == 0
+            return
+        assert np.array_equal(repaired, gs.padded_cost_to_go(new, gi, gj, cc, r))
+        assert np.array_equal(repaired, copied) and np.array_equal(tree, copy_tree)
+        layout, _, _ = gs.interleaved(new)
+        assert np.array_equal(pd[0::2], layout[0::2]) and np.array_equal(pd[1::2], repaired)
+        cost, d = new, repaired
+
+
 def test_a_repair_that_would_touch_too_many_cells_gives_up():
     """A rise beside the goal moves the distance of every cell behind it."""
     cost = np.full((30, 40), 2.0)
