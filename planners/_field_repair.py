@@ -42,6 +42,7 @@ from ._grid_search import (
     bucket_run,
     distances,
     interleaved,
+    interleaved_in,
 )
 
 
@@ -51,22 +52,24 @@ def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
     """:func:`._grid_search.padded_cost_to_go` and its shortest-path tree (see
     :func:`._grid_search.bucket_flood_into`), or an empty field when the bucket queue
     cannot take the map's cost range (the caller then floods without a tree)."""
-    d, par, _ = flood_with_state(cost, gi, gj, corner_cutting, resolution)
+    d, par, _ = flood_with_state(cost, gi, gj, corner_cutting, resolution, np.empty(0))
     return d, par
 
 
 @numba.njit(cache=True, nogil=True)  # likewise
 def flood_with_state(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
-                     resolution: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                     resolution: float, scratch: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`flood_with_tree`, and the flood's interleaved layout at its end (``pd[2y]``
     cell ``y``'s cost, ``pd[2y + 1]`` its distance: the field), which
-    :func:`repair_field_in` repairs in place. Empty arrays when the bucket queue cannot
-    take the map."""
+    :func:`repair_field_in` repairs in place; the layout is written into ``scratch``
+    when it has the size (see :func:`._grid_search.interleaved_in`). Empty arrays when
+    the bucket queue cannot take the map."""
     h, w = cost.shape
     W = w + 2
     n = (h + 2) * W
     par = np.full(n, -1, dtype=np.int8)
-    pd, lo, hi = interleaved(cost)
+    pd, lo, hi = interleaved_in(scratch, cost)
     src = (gi + 1) * W + gj + 1
     pd[2 * src + 1] = 0.0
     capacity = 8 * n if n <= 1 << 16 else n // 2  # as bucket_flood_into

@@ -345,8 +345,18 @@ def padded_cost_to_go(
     The flood runs on a bucket queue (:func:`_bucket_flood`) when the cost range allows,
     else on the binary heap; both give the same field to the last bit (see there).
     """
+    return padded_cost_to_go_in(np.empty(0), cost, gi, gj, corner_cutting, resolution)
+
+
+@numba.njit(cache=True, nogil=True)  # likewise
+def padded_cost_to_go_in(scratch: np.ndarray, cost: np.ndarray, gi: int, gj: int,
+                         corner_cutting: bool, resolution: float) -> np.ndarray:
+    """:func:`padded_cost_to_go`, with the bucket flood's working layout in ``scratch``
+    when it has the size (``2 * (H + 2) * (W + 2)``; its content is overwritten): grid A*
+    keeps one between its hints, as a fresh whole-map buffer costs page faults every
+    time (measured up to a sixth of a 2560 x 1920 flood). The same field."""
     h, w = cost.shape
-    d = _bucket_flood(cost, gi, gj, corner_cutting, resolution)
+    d = _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, _CHUNK, -1)
     if d.size:
         return d
     ws = new_workspace(h, w)
@@ -382,6 +392,13 @@ _CHUNK = 128  # queue entries per chunk of a bucket
 
 @numba.njit(cache=True)
 def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capacity=-1):
+    """:func:`_bucket_flood_in` into a new layout."""
+    return _bucket_flood_in(np.empty(0), cost, gi, gj, corner_cutting, resolution, chunk,
+                            capacity)
+
+
+@numba.njit(cache=True)
+def _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, chunk, capacity):
     """Dijkstra distances from (gi, gj), flat on the padded index, with a bucket queue
     (Dial).
 
@@ -402,6 +419,9 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capaci
     order and stays in cache; each cell's cost and distance sit side by side, so one
     cache line serves both when a neighbour is relaxed. The buckets are circular (an
     edge spans fewer than ``k`` of them, ``k`` a power of two).
+
+    ``scratch``, when it has ``2 * (H + 2) * (W + 2)`` entries, is used (overwritten)
+    for that layout instead of a new array.
 
     Returns an empty array when the cost range would need more than ``_MAX_BUCKETS``
     buckets (then the heap is cheaper), or when its pool of about ``capacity`` entries
@@ -430,8 +450,9 @@ def _bucket_flood(cost, gi, gj, corner_cutting, resolution, chunk=_CHUNK, capaci
         k *= 2
     mask = k - 1
     inv = 1.0 / width  # bucket = int(d * inv): monotone in d, so the invariant holds
-    # pd[2y] is cell y's cost, pd[2y + 1] its distance.
-    pd = np.full(2 * n, np.inf)
+    # pd[2y] is cell y's cost, pd[2y + 1] its distance ("scratch" when it has the size).
+    pd = scratch if scratch.size == 2 * n else np.empty(2 * n)
+    pd[:] = np.inf
     for i in range(h):
         for j in range(w):
             pd[2 * ((i + 1) * W + j + 1)] = cost[i, j]
@@ -545,12 +566,21 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
 
 @numba.njit(cache=True)
 def interleaved(cost: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """:func:`interleaved_in` into a new array."""
+    return interleaved_in(np.empty(0), cost)
+
+
+@numba.njit(cache=True)
+def interleaved_in(scratch: np.ndarray, cost: np.ndarray) -> tuple[np.ndarray, float, float]:
     """:func:`bucket_run`'s layout of ``cost`` (H, W): ``pd[2y]`` cell ``y``'s cost on
     the padded index (inf on the one-cell border), ``pd[2y + 1]`` its distance (inf);
-    and the smallest and largest finite cost."""
+    and the smallest and largest finite cost. Written into ``scratch`` when it has the
+    size (``2 * (H + 2) * (W + 2)``), else into a new array."""
     h, w = cost.shape
     W = w + 2
-    pd = np.full(2 * (h + 2) * W, np.inf)
+    n2 = 2 * (h + 2) * W
+    pd = scratch if scratch.size == n2 else np.empty(n2)
+    pd[:] = np.inf
     lo = np.inf
     hi = 0.0
     for i in range(h):

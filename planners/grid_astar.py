@@ -26,6 +26,7 @@ from ._grid_search import (
     new_repair_workspace,
     new_workspace,
     padded_cost_to_go,
+    padded_cost_to_go_in,
     repair_decrease,
     update_padded,
     walk_parents,
@@ -187,6 +188,7 @@ class GridAStar(FollowerPlanner):
         # time, in the order of the hints.
         self._tree_source: tuple[_Base, _Key, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._pending: Future | None = None  # the last job submitted
+        self._flood_scratch = np.empty(0)  # see _layout_buffer
         # A start-rooted shortest-path tree kept exact across decrease-only changes:
         # (base, (start cell, r), dist, parent).
         self._tree: tuple[_Base, _Key, np.ndarray, np.ndarray] | None = None
@@ -273,6 +275,7 @@ class GridAStar(FollowerPlanner):
                   for b, k, f, j in self._fields]
         state = self.__dict__.copy()
         state["_fields"], state["_pending"] = fields, None
+        state["_flood_scratch"] = np.empty(0)  # a working buffer, no state
         return state
 
     def _heuristic(self, grid: GridMap, goal_cell: tuple[int, int]) -> np.ndarray:
@@ -309,7 +312,8 @@ class GridAStar(FollowerPlanner):
         t0 = time.perf_counter()
         (gi, gj), r = key
         if _floods_plainly(base):
-            field = padded_cost_to_go(base[0], gi, gj, self.options.corner_cutting, r)
+            field = padded_cost_to_go_in(self._layout_buffer(base[0].shape), base[0], gi,
+                                         gj, self.options.corner_cutting, r)
         else:
             field = self._repaired_or_flooded(base, key)
         self.hint_field_s += time.perf_counter() - t0  # one job at a time: one writer
@@ -326,6 +330,9 @@ class GridAStar(FollowerPlanner):
         w = cost.shape[1]
         goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index
         source, self._tree_source = self._tree_source, None  # a repair consumes its tree
+        # A flood below writes its layout over the old one (that array is the source's
+        # alone: no field is a view of it).
+        scratch = source[4] if source is not None else np.empty(0)
         if source is not None and source[1] == key and source[0][0].shape == cost.shape:
             (old, lineage), _, _, otree, layout = source
             cells = differing_cells(base[1], lineage)
@@ -345,11 +352,21 @@ class GridAStar(FollowerPlanner):
                         self.field_repairs += 1
                         self._tree_source = (base, key, field, otree, layout)
                         return field
-        field, tree, layout = flood_with_state(cost, gi, gj, cc, r)
+        field, tree, layout = flood_with_state(cost, gi, gj, cc, r, scratch)
         if field.size:
             self._tree_source = (base, key, field, tree, layout)
             return field
         return padded_cost_to_go(cost, gi, gj, cc, r)
+
+    def _layout_buffer(self, shape: tuple[int, int]) -> np.ndarray:
+        """The plain floods' working layout for maps of ``shape``, kept between hints
+        (only the hint jobs use it, one at a time): a new whole-map array per flood
+        costs its page faults every time."""
+        n2 = 2 * (shape[0] + 2) * (shape[1] + 2)
+        if self._flood_scratch.size != n2:
+            self._flood_scratch = np.empty(0)  # free the old one first
+            self._flood_scratch = np.empty(n2)
+        return self._flood_scratch
 
     _MAX_CHANGED = 0.1  # a "small change": at most this fraction of cells fell
 

@@ -97,7 +97,7 @@ def test_repairs_in_place_chain_like_fresh_floods(case, kind, fraction, seed):
     map's costs and field, and agrees with the copying repair, tree and all."""
     cost, gi, gj, cc, r = case
     h, w = cost.shape
-    d, tree, pd = fr.flood_with_state(cost, gi, gj, cc, r)
+    d, tree, pd = fr.flood_with_state(cost, gi, gj, cc, r, np.empty(0))
     if d.size == 0:
         return  # a cost range beyond the bucket queue
     assert np.array_equal(d, gs.padded_cost_to_go(cost, gi, gj, cc, r))

@@ -67,3 +67,24 @@ def test_bucket_flood_declines_when_its_queue_is_full():
     assert gs._bucket_flood(cost, 20, 25, False, 0.5, 2, 10).size == 0
     full = gs._bucket_flood(cost, 20, 25, False, 0.5)
     assert np.array_equal(gs.unpad(full, 40, 50), _heap_flood(cost, 20, 25, False, 0.5))
+
+
+@settings(max_examples=80, deadline=None)
+@given(cost_maps(), st.integers(0, 2**31 - 1))
+def test_floods_into_a_used_buffer_equal_floods_into_a_new_one(case, seed):
+    """Grid A* keeps the floods' working layout between hints: whatever an earlier flood
+    left in it, the field (and the tree flood's layout) comes out the same."""
+    from scoutplan.planners import _field_repair as fr
+
+    cost, gi, gj, cc, r = case
+    h, w = cost.shape
+    used = np.random.default_rng(seed).uniform(0.0, 9.0, 2 * (h + 2) * (w + 2))
+    used[::7] = np.inf
+    want = gs.padded_cost_to_go(cost, gi, gj, cc, r)
+    assert np.array_equal(gs.padded_cost_to_go_in(used.copy(), cost, gi, gj, cc, r), want)
+    fresh = fr.flood_with_state(cost, gi, gj, cc, r, np.empty(0))
+    again = fr.flood_with_state(cost, gi, gj, cc, r, used)
+    for a, b in zip(fresh, again, strict=True):
+        assert np.array_equal(a, b)
+    if again[0].size:
+        assert np.shares_memory(again[2], used) and np.array_equal(again[0], want)
