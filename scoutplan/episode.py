@@ -591,6 +591,7 @@ class _Episode:
             if self.verdict is not None:
                 self._record(self.t)
                 break
+            self.side.anticipate()  # the c_min hint, computed while the scout plans
             target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path,
                                        self.side.upper_bound)
             next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)

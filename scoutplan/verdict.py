@@ -137,6 +137,7 @@ class FollowerSide:
     _deferred: bool = field(default=False, init=False, repr=False)
     _held: bool = field(default=False, init=False, repr=False)  # a witness held (hold)
     _feasible_dirty: bool = field(default=False, init=False, repr=False)
+    _anticipated: bool = field(default=False, init=False, repr=False)  # see anticipate
     # The last path_cost of a path at hand on the optimistic map: (path, c, cost). It
     # holds while no revealed cell of another cost than c touches the path's support
     # cells (update drops it when one does): the costs it integrates are unchanged.
@@ -187,8 +188,22 @@ class FollowerSide:
         """
         if self.mode is Mode.C_MAX:
             self._hint(self.partial.optimistic_bound(self.c_max, window, self.c_min))
+        elif self._anticipated:
+            self._anticipated = False  # decided by anticipate() for this segment
         elif self._cmin_hint_stale():
             self._hint(self.partial.optimistic(self.c_min))
+
+    def anticipate(self) -> None:
+        """Before the scout plans its next segment (after :meth:`refresh`): in c_min
+        mode, give now the hint that :meth:`prepare` would give at the segment's start.
+        It does not depend on the segment's window, and nothing in between changes the
+        map or the paths, so it is the same hint; a follower that computes its hints in
+        a worker thread (grid A*) then has the scout's planning time as a head start.
+        The next :meth:`prepare` leaves the c_min hint alone."""
+        if self.mode is Mode.C_MIN:
+            if self._cmin_hint_stale():
+                self._hint(self.partial.optimistic(self.c_min))
+            self._anticipated = True
 
     def _hint(self, grid: GridMap) -> None:
         t0 = time.perf_counter()

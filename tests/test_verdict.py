@@ -184,3 +184,82 @@ def test_grid_astar_repairs_a_cut_path_around_the_cut_and_keeps_the_rest():
     free[20, 280] = True  # one cut: repaired
     one_cut = sp.GridMap(np.ones((40, 300)), traversable=free, resolution=1.0)
     assert follower.repair_path(one_cut, row) is not None
+
+
+class _Recording(sp.FollowerPlanner):
+    """Grid A* that logs every hint and every query, in order, by the map's costs."""
+
+    name = "recording"
+    capabilities = sp.make_follower("grid_astar").capabilities
+
+    def __init__(self) -> None:
+        self.inner = sp.make_follower("grid_astar")
+        self.log: list[tuple[str, bytes]] = []
+
+    def hint_lower_bound(self, grid, goal):
+        self.log.append(("hint", grid.cost.tobytes()))
+        self.inner.hint_lower_bound(grid, goal)
+
+    def support_cells(self, grid, path):
+        return self.inner.support_cells(grid, path)
+
+    def repair_path(self, grid, path):
+        return self.inner.repair_path(grid, path)
+
+    def _plan(self, grid, start, goal):
+        self.log.append(("plan", grid.cost.tobytes()))
+        res = self.inner.plan(grid, start, goal)
+        return (res.path if res.found else None), res.info
+
+
+def _often_stale(side: FollowerSide) -> bool:
+    """The c_min re-hint rule, made to fire often (on maps this small it rarely would):
+    a function of the side's state, so both sides of a test decide alike."""
+    return FollowerSide._cmin_hint_stale(side) or side.n_optimistic_plans % 2 == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), h=st.integers(4, 12), w=st.integers(4, 12),
+       blocked=st.sampled_from([0.0, 0.2]))
+def test_anticipated_hints_are_the_hints_prepare_gives(seed, h, w, blocked):
+    """A side that hints at :meth:`FollowerSide.anticipate` (before the scout plans)
+    gives its follower the same hints, between the same queries, as one that hints only
+    at :meth:`FollowerSide.prepare`; and its paths and verdicts are the same."""
+    rng = np.random.default_rng(seed)
+    truth = _random_truth(rng, h, w, blocked)
+    start, goal = truth.cells_to_world(np.array([[h - 1, 0], [0, w - 1]]))
+    sides, partials = [], []
+    for _ in range(2):
+        partial = PartialMap(truth)
+        side = FollowerSide(partial, tuple(start), tuple(goal), _Recording(),
+                            c_min=0.9, c_max=5.5, hold=True)
+        side._cmin_hint_stale = _often_stale.__get__(side)
+        sides.append(side)
+        partials.append(partial)
+    for side, partial in zip(sides, partials, strict=True):
+        side.prepare((h - 3, h, 0, 3))
+        side.update(partial.reveal(max(h - 3, 0), h, 0, 3))
+    verdicts = [None, None]
+    for _ in range(4 * h * w):
+        size = int(rng.integers(1, 4))
+        i, j = int(rng.integers(0, h)), int(rng.integers(0, w))
+        window = (max(i - size, 0), min(i + size, h), max(j - size, 0), min(j + size, w))
+        frames = int(rng.integers(1, 4))  # frames in this segment
+        for k, (side, partial) in enumerate(zip(sides, partials, strict=True)):
+            v = side.refresh()
+            if v is None:
+                if k == 1:  # a hint now exactly when prepare would have given one
+                    hints, due = side.n_hints, (side.mode is Mode.C_MIN
+                                                and side._cmin_hint_stale())
+                    side.anticipate()
+                    assert side.n_hints == hints + due
+                side.prepare(window)
+                for _ in range(frames):
+                    v = side.update(partial.reveal(*window)) or v
+            verdicts[k] = v
+        assert verdicts[0] == verdicts[1]
+        assert sides[0].follower.log == sides[1].follower.log
+        assert np.array_equal(sides[0].optimistic.path, sides[1].optimistic.path)
+        if verdicts[0] is not None:
+            break
+    assert sides[0].n_hints == sides[1].n_hints
