@@ -331,8 +331,13 @@ class GridAStar(FollowerPlanner):
         goal = (gi + 1) * (w + 2) + gj + 1  # on the padded index
         source, self._tree_source = self._tree_source, None  # a repair consumes its tree
         # A flood below writes its layout over the old one (that array is the source's
-        # alone: no field is a view of it).
-        scratch = source[4] if source is not None else np.empty(0)
+        # alone: no field is a view of it), or, the first time, into the plain floods'
+        # buffer, which it takes over: once the scout proves with c_min hints it makes
+        # no more c_max ones, and one whole-map buffer less is held.
+        if source is not None:
+            scratch = source[4]
+        else:
+            scratch, self._flood_scratch = self._flood_scratch, np.empty(0)
         if source is not None and source[1] == key and source[0][0].shape == cost.shape:
             (old, lineage), _, _, otree, layout = source
             cells = differing_cells(base[1], lineage)
