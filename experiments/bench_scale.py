@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import resource
 import subprocess
@@ -147,6 +148,7 @@ def table(records: list[dict]) -> str:
                 f"cpu {o['cpu_s'] / n['cpu_s']:.2f}x ({same})")
     if ratio_lines:
         lines += ["", "speed-up of this code over --ref, same run:"] + ratio_lines
+        lines += _mean_ratios(pairs)
     if step_lines:
         lines += ["", "speed-up of replan=step over per-frame re-planning (this code; "
                   "the episodes differ: verdicts wait for the end of a flight):"] + step_lines
@@ -156,6 +158,25 @@ def table(records: list[dict]) -> str:
 def _append(path: Path, records: list[dict]) -> None:
     with path.open("a") as f:
         f.writelines(json.dumps(rec) + "\n" for rec in records)
+
+
+def _mean_ratios(pairs: dict) -> list[str]:
+    """Per size with several (new, ref) pairs: the geometric mean of their ratios, the
+    figure to read when single short runs scatter by more than the change."""
+    by_size: dict[str, list[tuple[float, float]]] = {}
+    for (size, _, budget), p in pairs.items():
+        if budget is None and "new" in p and "ref" in p:
+            n, o = p["new"], p["ref"]
+            by_size.setdefault(size, []).append((o["wall_s"] / n["wall_s"],
+                                                 o["cpu_s"] / n["cpu_s"]))
+    out = []
+    for size, rs in by_size.items():
+        if len(rs) > 1:
+            wall = math.exp(sum(math.log(w) for w, _ in rs) / len(rs))
+            cpu = math.exp(sum(math.log(c) for _, c in rs) / len(rs))
+            out.append(f"{size:>10} geometric mean over {len(rs)} seeds: ref/new wall "
+                       f"{wall:.2f}x, cpu {cpu:.2f}x")
+    return out
 
 
 def _fields(t: dict, wall: float) -> str:
