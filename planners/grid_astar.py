@@ -429,7 +429,7 @@ class GridAStar(FollowerPlanner):
             if self._decrease_only(base, grid) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
                 self._tree = (_base(grid), key, dist, parent)
-                self._tree_changed = None
+                self._tree_changed = self._last_tree_path = None  # the old tree goes
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
