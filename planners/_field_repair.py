@@ -39,10 +39,10 @@ from ._grid_search import (
     _DI,
     _DJ,
     SQRT2,
+    bucket_flood_tree,
     bucket_run,
     distances,
     interleaved,
-    interleaved_in,
 )
 
 
@@ -50,7 +50,7 @@ from ._grid_search import (
 def flood_with_tree(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
                     resolution: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`._grid_search.padded_cost_to_go` and its shortest-path tree (see
-    :func:`._grid_search.bucket_flood_into`), or an empty field when the bucket queue
+    :func:`._grid_search.bucket_flood_tree`), or an empty field when the bucket queue
     cannot take the map's cost range (the caller then floods without a tree)."""
     d, par, _ = flood_with_state(cost, gi, gj, corner_cutting, resolution, np.empty(0))
     return d, par
@@ -66,19 +66,10 @@ def flood_with_state(cost: np.ndarray, gi: int, gj: int, corner_cutting: bool,
     when it has the size (see :func:`._grid_search.interleaved_in`). Empty arrays when
     the bucket queue cannot take the map."""
     h, w = cost.shape
-    W = w + 2
-    n = (h + 2) * W
-    par = np.full(n, -1, dtype=np.int8)
-    pd, lo, hi = interleaved_in(scratch, cost)
-    src = (gi + 1) * W + gj + 1
-    pd[2 * src + 1] = 0.0
-    capacity = 8 * n if n <= 1 << 16 else n // 2  # as bucket_flood_into
-    status = bucket_run(pd, W, corner_cutting, resolution, lo, hi, _CHUNK, capacity, par,
-                        np.full(1, src, dtype=np.int32), np.full(1, -1, dtype=np.int32),
-                        np.zeros(1, dtype=np.int32), 0)
-    if status != 1:
-        return np.empty(0), par, np.empty(0)
-    return distances(pd), par, pd
+    par = np.full((h + 2) * (w + 2), -1, dtype=np.int8)
+    d, pd = bucket_flood_tree(scratch, cost, gi, gj, corner_cutting, resolution, _CHUNK,
+                              -1, par)
+    return d, par, pd
 
 
 @numba.njit(cache=True, inline="always")

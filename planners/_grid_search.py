@@ -535,22 +535,24 @@ def _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, chunk, c
 
 
 @numba.njit(cache=True)
-def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity, par):
-    """:func:`_bucket_flood`'s field (see there why it is exact) and, with a non-empty
-    ``par`` (int8, one per padded cell, filled with -1), its shortest-path tree:
-    ``par[y] = q`` when ``y`` was last improved from ``y - off[q]`` (``off[q] =
-    _DI[q] * (W + 2) + _DJ[q]``), -1 for the root and the cells never reached (see
-    :mod:`._field_repair`, which repairs the field with it). It runs on
-    :func:`bucket_run`'s queue, which the repair shares; :func:`_bucket_flood` keeps a
+def bucket_flood_tree(scratch, cost, gi, gj, corner_cutting, resolution, chunk, capacity,
+                      par):
+    """:func:`_bucket_flood`'s field (see there why it is exact) and its layout at the
+    end (see :func:`interleaved_in`, written into ``scratch`` when it has the size);
+    with a non-empty ``par`` (int8, one per padded cell, filled with -1), its
+    shortest-path tree: ``par[y] = q`` when ``y`` was last improved from ``y - off[q]``
+    (``off[q] = _DI[q] * (W + 2) + _DJ[q]``), -1 for the root and the cells never reached
+    (see :mod:`._field_repair`, which repairs the field with it, in the layout). It runs
+    on :func:`bucket_run`'s queue, which the repair shares; :func:`_bucket_flood` keeps a
     loop of its own because, without the tree's writes and the sources' feed, it measured
     about 14 % faster on the scout's hint maps (``experiments/bench_flood.py``, five
-    alternating rounds at 640 x 480 and 1280 x 960). Returns an empty array when the
+    alternating rounds at 640 x 480 and 1280 x 960). Returns two empty arrays when the
     bucket queue cannot take the map (as :func:`_bucket_flood`).
     """
     h, w = cost.shape
     W = w + 2
     n = (h + 2) * W
-    pd, lo, hi = interleaved(cost)
+    pd, lo, hi = interleaved_in(scratch, cost)
     src = (gi + 1) * W + gj + 1
     pd[2 * src + 1] = 0.0
     if capacity < 0:  # each cell is queued at most once per neighbour
@@ -560,8 +562,8 @@ def bucket_flood_into(cost, gi, gj, corner_cutting, resolution, chunk, capacity,
                         np.full(1, src, dtype=np.int32), np.full(1, -1, dtype=np.int32),
                         one, 0)
     if status != 1:
-        return np.empty(0)
-    return distances(pd)
+        return np.empty(0), np.empty(0)
+    return distances(pd), pd
 
 
 @numba.njit(cache=True)
@@ -607,14 +609,14 @@ def distances(pd: np.ndarray) -> np.ndarray:
 @numba.njit(cache=True)
 def bucket_run(pd, W, corner_cutting, resolution, lo, hi, chunk, capacity, par,
                src_node, src_next, src_head, src_first):
-    """The bucket-queue Dijkstra of :func:`bucket_flood_into` on the interleaved layout
+    """The bucket-queue Dijkstra of :func:`bucket_flood_tree` on the interleaved layout
     ``pd`` (``pd[2y]`` cost, ``pd[2y + 1]`` distance, padded index, row width ``W``),
     from sources whose distances ``pd`` already holds: those of absolute bucket
     ``src_first + b`` (bucket = ``int(d / width)``) are ``src_node[t]`` for ``t`` on the
     chain ``src_head[b]``, ``src_next[t]`` (-1 ends it). Each source joins the queue when
     the queue reaches its bucket; cells only get shorter distances. ``lo`` and ``hi``:
     the smallest and largest finite cell cost. With a non-empty ``par``, records the
-    tree as :func:`bucket_flood_into` says.
+    tree as :func:`bucket_flood_tree` says.
 
     Returns 1 when done, 0 when the pool of about ``capacity`` entries ran out or the
     cost range needs more than ``_MAX_BUCKETS`` buckets.
