@@ -431,14 +431,8 @@ def _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, chunk, c
     h, w = cost.shape
     W = w + 2
     n = (h + 2) * W
-    lo = np.inf
-    hi = 0.0
-    for i in range(h):
-        for j in range(w):
-            c = cost[i, j]
-            if c != np.inf:
-                lo = min(lo, c)
-                hi = max(hi, c)
+    # pd[2y] is cell y's cost, pd[2y + 1] its distance ("scratch" when it has the size).
+    pd, lo, hi = interleaved_in(scratch, cost)
     half_r = 0.5 * resolution
     diag_r = half_r * SQRT2
     width = 0.5 * resolution * lo  # the smallest edge, r * (c + c) / 2, is 2 widths
@@ -450,12 +444,6 @@ def _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, chunk, c
         k *= 2
     mask = k - 1
     inv = 1.0 / width  # bucket = int(d * inv): monotone in d, so the invariant holds
-    # pd[2y] is cell y's cost, pd[2y + 1] its distance ("scratch" when it has the size).
-    pd = scratch if scratch.size == 2 * n else np.empty(2 * n)
-    pd[:] = np.inf
-    for i in range(h):
-        for j in range(w):
-            pd[2 * ((i + 1) * W + j + 1)] = cost[i, j]
     off = np.empty(8, dtype=np.int64)
     for q in range(8):
         off[q] = _DI[q] * W + _DJ[q]

@@ -439,6 +439,11 @@ def scout(
     return episode.result(method, follower_name, int(seed), budget, time.perf_counter() - wall0)
 
 
+# Timings a follower may keep itself (grid A*'s hint fields: seconds of work, seconds
+# waited for); an episode reports what it added to each.
+_FOLLOWER_CLOCKS = ("hint_field_s", "hint_wait_s")
+
+
 class _Episode:
     """The state of one episode and the two things it does: take a frame (sense, update
     the follower side, record) and fly a segment (a frame at every camera tick)."""
@@ -468,7 +473,7 @@ class _Episode:
         # A follower's own clocks (grid A*'s hint fields) at the start: the episode
         # reports what it added (a given instance may have run before).
         self._follower_clock = {name: getattr(follower, name, 0.0)
-                                for name in ("hint_field_s", "hint_wait_s")}
+                                for name in _FOLLOWER_CLOCKS}
         exact_follower = follower.capabilities.optimal
         lazy = config.replan == "step" or (config.replan == "auto" and not exact_follower)
         hold = config.replan == "hold" or (config.replan == "auto" and exact_follower)
@@ -621,7 +626,7 @@ class _Episode:
         fields = getattr(self.planner.gain, "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds
-        for name in ("hint_field_s", "hint_wait_s"):  # grid A*'s heuristic fields
+        for name in _FOLLOWER_CLOCKS:
             if hasattr(side.follower, name):
                 timings[name] = getattr(side.follower, name) - self._follower_clock[name]
         feasible = side.feasible
