@@ -4,11 +4,13 @@ Runs a path-aware episode on a procedural scene, keeps every c_min map the scout
 the follower (a pure view of the revealed cells: the repairable kind), and then, for
 each hint after the first, times in the same process and round:
 
-- ``flood``: the exact cost-to-goal flood of the new hint map with its tree
-  (:func:`planners._field_repair.flood_with_tree`);
-- ``repair``: the last hint's field and tree repaired into the new one
-  (:func:`planners._field_repair.repair_field`, the tree copied first), with no cap on
-  the cells it may touch.
+- ``flood``: the exact cost-to-goal flood of the new hint map with its tree and layout,
+  into a kept buffer (:func:`planners._field_repair.flood_with_state`), as the follower
+  floods;
+- ``repair``: the last hint's layout and tree repaired in place into the new one
+  (:func:`planners._field_repair.repair_field_in`, as the follower repairs; each timed
+  run starts from fresh copies of the two, made outside the timing), with no cap on the
+  cells it may touch.
 
 Each repaired field is checked against the flood bit for bit before it is timed. It
 prints per hint the fraction of the field that changed, both times and their ratio,
@@ -52,9 +54,12 @@ def _hints(size: str, seed: int) -> list[tuple[np.ndarray, tuple[int, int], floa
     return kept
 
 
-def _best(fn, reps: int) -> float:
+def _best(fn, before, reps: int) -> float:
+    """Best wall time of ``reps`` calls of ``fn``, each after an untimed ``before()``."""
     best = np.inf
     for _ in range(reps):
+        if before is not None:
+            before()
         t0 = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - t0)
@@ -81,33 +86,45 @@ def main(argv: list[str] | None = None) -> int:
     xs, ys = [], []
     for seed in a.seeds:
         hints = _hints(a.size, seed)
+        scratch = np.empty(0)
         last = None
         for k, (cost, (gi, gj), r) in enumerate(hints):
-            field, tree = fr.flood_with_tree(cost, gi, gj, False, r)
-            if last is not None and field.size and last[1].size:
+            field, tree, layout = fr.flood_with_state(cost, gi, gj, False, r, scratch)
+            if last is not None and field.size:
                 w = cost.shape[1]
                 i, j = np.nonzero(cost != last[0])
                 changed = ((i + 1) * (w + 2) + j + 1).astype(np.int64)
                 goal = (gi + 1) * (w + 2) + gj + 1
+                copies: list[tuple[np.ndarray, np.ndarray]] = []
 
-                def repair(last=last, cost=cost, changed=changed, goal=goal, r=r):
-                    return fr.repair_field(cost, last[1], last[2].copy(), changed, goal,
-                                           False, r, last[1].size)
+                def repair(last=last, cost=cost, changed=changed, goal=goal, r=r,
+                           copies=copies):
+                    pd, par = copies.pop()
+                    return fr.repair_field_in(pd, cost, par, changed, goal, False, r,
+                                              last[1].size)
 
+                def fresh(last=last, copies=copies):
+                    copies.append((last[3].copy(), last[2].copy()))
+
+                fresh()
                 d = repair()
                 if not np.array_equal(d, field):
                     print(f"bench_field_repair: hint {k} of seed {seed}: the repair "
                           "differs from the flood", file=sys.stderr)
                     return 1
-                t_flood = _best(lambda cost=cost, gi=gi, gj=gj, r=r: fr.flood_with_tree(
-                    cost, gi, gj, False, r), a.reps)
-                t_repair = _best(repair, a.reps)
+                work = np.empty_like(layout)
+                t_flood = _best(lambda cost=cost, gi=gi, gj=gj, r=r, work=work:
+                                fr.flood_with_state(cost, gi, gj, False, r, work),
+                                None, a.reps)
+                t_repair = _best(repair, fresh, a.reps)
                 frac = float((d != last[1]).mean())
                 xs.append(frac)
                 ys.append(t_repair / t_flood)
                 emit(f"{seed:>4} {k:>4} {frac:>8.3f} {t_flood * 1e3:>8.1f} "
                      f"{t_repair * 1e3:>8.1f} {t_repair / t_flood:>6.2f}")
-            last = (cost, field, tree)
+            # The follower's next flood writes over a layout it no longer needs.
+            last = (cost, field, tree, layout) if field.size else None
+            scratch = np.empty(0)
     if len(xs) >= 2:
         b, c = np.polyfit(xs, ys, 1)
         emit(f"# {len(xs)} hints: ratio = {c:.2f} + {b:.2f} * changed; repairs pay "

@@ -200,6 +200,11 @@ class GridAStar(FollowerPlanner):
         # left the path and its cost as they were (see _tree_answer).
         self._tree_changed: np.ndarray | None = None
         self._last_tree_path: tuple | None = None
+        # The cells of the last path answered from the tree, flat, as a mask over the
+        # map (and the cells set in it): "does a changed cell lie on it" per frame, in
+        # O(changed cells) instead of a sort of both arrays.
+        self._on_tree_path = np.zeros(0, dtype=bool)
+        self._marked = np.empty(0, np.int64)
         self._known: tuple[np.ndarray, float] | None = None  # see _known_cost
         # The last few query maps, to notice a decrease-only stream.
         self._recent: list[tuple[_Base, _Key]] = []
@@ -293,12 +298,15 @@ class GridAStar(FollowerPlanner):
                 return field
         return NO_FIELD
 
-    # Repair a field only while it touches at most this fraction of the cells. Measured
-    # on the scout's c_min hints (procedural 1280 x 960 scenes, seeds 2 and 3, held out
-    # from the choice; experiments/bench_field_repair.py), a repair costs about
-    # 0.14 + 1.5 p floods when a fraction p of the field changes, so it pays up to
-    # p = 0.57; one that gives up does so within its first pass over the lost cells.
-    _MAX_REPAIR = 0.4
+    # Repair a field only while it touches at most this fraction of the cells (a pure
+    # speed knob: a repair and a flood give the same field). Measured on the scout's
+    # c_min hints with the in-place repair (procedural 1280 x 960 scenes, seeds 2 and 3;
+    # experiments/bench_field_repair.py, results/scale/field_repair.txt), a repair
+    # costs about 0.05 + 1.34 p floods when a fraction p of the field changes, so it
+    # pays up to p = 0.71. The cap counts the cells that lose their distance, at least
+    # those that change, so it errs towards flooding; one that gives up does so within
+    # its first pass over the lost cells. (0.4 was fitted to the copying repair.)
+    _MAX_REPAIR = 0.7
 
     def _field_of(self, base: _Base, key: _Key) -> np.ndarray:
         """The exact cost-to-goal field of the hinted map ``base``.
@@ -568,7 +576,7 @@ class GridAStar(FollowerPlanner):
             changed = self._tree_changed
             w = grid.shape[1]
             if (np.array_equal(dist.reshape(-1)[cells], then)
-                    and not np.isin(changed[:, 0] * w + changed[:, 1], cells).any()):
+                    and not self._on_tree_path[changed[:, 0] * w + changed[:, 1]].any()):
                 self._known = (world, cost)
                 return world
         walked = walk_parents(parent, *start_cell, *goal_cell)
@@ -577,6 +585,12 @@ class GridAStar(FollowerPlanner):
         cost = path_cost(grid, np.ascontiguousarray(world, dtype=np.float64))
         self._last_tree_path = (dist, (goal_cell, grid.origin), cells,
                                 dist.reshape(-1)[cells], world, cost)
+        if self._on_tree_path.size != dist.size:
+            self._on_tree_path = np.zeros(dist.size, dtype=bool)
+        else:
+            self._on_tree_path[self._marked] = False
+        self._on_tree_path[cells] = True
+        self._marked = cells
         self._known = (world, cost)
         return world
 

@@ -37,8 +37,16 @@ def test_summed_area_has_the_bits_of_the_two_cumsums(seed, h, w):
     for weight in (sparse, dense):
         assert np.array_equal(summed_area(weight), _cumsum_table(weight))
     explored = rng.random((h, w)) < rng.random()
-    assert np.array_equal(unexplored_table(explored),
-                          _cumsum_table((~explored).astype(np.float64)))
+    expected = _cumsum_table((~explored).astype(np.float64))
+    assert np.array_equal(unexplored_table(explored), expected)
+    # Into a used buffer (the planner keeps one between steps): the same table, there.
+    used = np.full((h + 1, w + 1), np.nan)
+    assert unexplored_table(explored, used) is used
+    assert np.array_equal(used, expected)
+    # A buffer of another shape is not written: a new table comes back.
+    other = np.full((h + 2, w + 1), np.nan)
+    assert np.array_equal(unexplored_table(explored, other), expected)
+    assert np.isnan(other).all()
 
 
 @SETTINGS

@@ -133,12 +133,18 @@ def summed_area(weight: np.ndarray) -> np.ndarray:
     return s
 
 
-def unexplored_table(explored: np.ndarray) -> np.ndarray:
+def unexplored_table(explored: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """``summed_area`` of the unexplored indicator (1.0 where ``explored`` is False),
-    without building the float weight map (counts are exact in float64)."""
-    s = np.empty((explored.shape[0] + 1, explored.shape[1] + 1))
-    _unexplored_into(np.ascontiguousarray(explored), s)
-    return s
+    without building the float weight map (counts are exact in float64).
+
+    ``out``, an (H + 1, W + 1) float64 array, receives the table instead of a new one
+    (the scout's planner keeps one between its steps: a new whole-map array costs its
+    page faults every time)."""
+    shape = (explored.shape[0] + 1, explored.shape[1] + 1)
+    if out is None or out.shape != shape or out.dtype != np.float64:
+        out = np.empty(shape)
+    _unexplored_into(np.ascontiguousarray(explored), out)
+    return out
 
 
 @numba.njit(cache=True)

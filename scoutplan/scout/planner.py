@@ -70,6 +70,7 @@ class SegmentPlanner:
         self._lanes: Lanes | None = None
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # route "band": the band's sweep is over
+        self._unexplored: np.ndarray | None = None  # see step
         if self.route in ("lanes", "band"):
             # The band lies around the line from start to goal: its lanes run along the
             # axis nearer that line, so that a few long lanes cover it.
@@ -92,7 +93,9 @@ class SegmentPlanner:
         ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path,
                           self.start, upper_bound, self.c_min)
         score = self.gain.prepare(ctx)
-        unexplored = unexplored_table(self.partial.explored)
+        # A table kept between steps (it is used only within one).
+        unexplored = self._unexplored = unexplored_table(self.partial.explored,
+                                                         self._unexplored)
         n = tree.n
         windows = self.windows(tree.pos[:n])
         tree.closed[:n] |= window_sums(unexplored, windows) == 0
