@@ -302,10 +302,12 @@ class GridAStar(FollowerPlanner):
     # speed knob: a repair and a flood give the same field). Measured on the scout's
     # c_min hints with the in-place repair (procedural 1280 x 960 scenes, seeds 2 and 3;
     # experiments/bench_field_repair.py, results/scale/field_repair.txt), a repair
-    # costs about 0.05 + 1.34 p floods when a fraction p of the field changes, so it
-    # pays up to p = 0.71. The cap counts the cells that lose their distance, at least
-    # those that change, so it errs towards flooding; one that gives up does so within
-    # its first pass over the lost cells. (0.4 was fitted to the copying repair.)
+    # costs about 0.07 + 1.31 p floods when a fraction p of the field changes, so it
+    # pays up to p = 0.71 (0.66 on seeds 0 and 1, held out:
+    # results/scale/field_repair_heldout.txt). The cap counts the cells that lose their
+    # distance, at least those that change, so it errs towards flooding; one that gives
+    # up does so within its first pass over the lost cells. (0.4 was fitted to the
+    # copying repair.)
     _MAX_REPAIR = 0.7
 
     def _field_of(self, base: _Base, key: _Key) -> np.ndarray:
