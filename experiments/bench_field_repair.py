@@ -86,10 +86,11 @@ def main(argv: list[str] | None = None) -> int:
     xs, ys = [], []
     for seed in a.seeds:
         hints = _hints(a.size, seed)
-        scratch = np.empty(0)
         last = None
         for k, (cost, (gi, gj), r) in enumerate(hints):
-            field, tree, layout = fr.flood_with_state(cost, gi, gj, False, r, scratch)
+            # A new layout per hint: the last one is kept as the next repair's source,
+            # as the follower keeps its last source's.
+            field, tree, layout = fr.flood_with_state(cost, gi, gj, False, r, np.empty(0))
             if last is not None and field.size:
                 w = cost.shape[1]
                 i, j = np.nonzero(cost != last[0])
@@ -122,9 +123,7 @@ def main(argv: list[str] | None = None) -> int:
                 ys.append(t_repair / t_flood)
                 emit(f"{seed:>4} {k:>4} {frac:>8.3f} {t_flood * 1e3:>8.1f} "
                      f"{t_repair * 1e3:>8.1f} {t_repair / t_flood:>6.2f}")
-            # The follower's next flood writes over a layout it no longer needs.
             last = (cost, field, tree, layout) if field.size else None
-            scratch = np.empty(0)
     if len(xs) >= 2:
         b, c = np.polyfit(xs, ys, 1)
         emit(f"# {len(xs)} hints: ratio = {c:.2f} + {b:.2f} * changed; repairs pay "

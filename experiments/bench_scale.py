@@ -37,9 +37,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -172,8 +172,8 @@ def _mean_ratios(pairs: dict) -> list[str]:
     out = []
     for size, rs in by_size.items():
         if len(rs) > 1:
-            wall = math.exp(sum(math.log(w) for w, _ in rs) / len(rs))
-            cpu = math.exp(sum(math.log(c) for _, c in rs) / len(rs))
+            wall = statistics.geometric_mean(w for w, _ in rs)
+            cpu = statistics.geometric_mean(c for _, c in rs)
             out.append(f"{size:>10} geometric mean over {len(rs)} seeds: ref/new wall "
                        f"{wall:.2f}x, cpu {cpu:.2f}x")
     return out

@@ -200,11 +200,10 @@ class GridAStar(FollowerPlanner):
         # left the path and its cost as they were (see _tree_answer).
         self._tree_changed: np.ndarray | None = None
         self._last_tree_path: tuple | None = None
-        # The cells of the last path answered from the tree, flat, as a mask over the
-        # map (and the cells set in it): "does a changed cell lie on it" per frame, in
+        # The cells of that path, flat, as a mask over the map (set by
+        # _remember_tree_path): "does a changed cell lie on it" per frame, in
         # O(changed cells) instead of a sort of both arrays.
         self._on_tree_path = np.zeros(0, dtype=bool)
-        self._marked = np.empty(0, np.int64)
         self._known: tuple[np.ndarray, float] | None = None  # see _known_cost
         # The last few query maps, to notice a decrease-only stream.
         self._recent: list[tuple[_Base, _Key]] = []
@@ -439,7 +438,8 @@ class GridAStar(FollowerPlanner):
             if self._decrease_only(base, grid) is not None:
                 dist, parent = flood_from(cost, *start_cell, cc, grid.resolution)
                 self._tree = (_base(grid), key, dist, parent)
-                self._tree_changed = self._last_tree_path = None  # the old tree goes
+                self._tree_changed = None
+                self._remember_tree_path(None)  # the old tree goes
                 return dist, parent, {"search": "flood", "expansions": int(np.isfinite(dist).sum())}
         return None
 
@@ -585,16 +585,22 @@ class GridAStar(FollowerPlanner):
         world = grid.cells_to_world(walked)
         cells = walked[:, 0] * grid.shape[1] + walked[:, 1]
         cost = path_cost(grid, np.ascontiguousarray(world, dtype=np.float64))
-        self._last_tree_path = (dist, (goal_cell, grid.origin), cells,
-                                dist.reshape(-1)[cells], world, cost)
-        if self._on_tree_path.size != dist.size:
-            self._on_tree_path = np.zeros(dist.size, dtype=bool)
-        else:
-            self._on_tree_path[self._marked] = False
-        self._on_tree_path[cells] = True
-        self._marked = cells
+        self._remember_tree_path((dist, (goal_cell, grid.origin), cells,
+                                  dist.reshape(-1)[cells], world, cost))
         self._known = (world, cost)
         return world
+
+    def _remember_tree_path(self, entry: tuple | None) -> None:
+        """Make ``entry`` (or none) the last tree path (see :meth:`_tree_answer`), with
+        ``_on_tree_path`` marking exactly its cells."""
+        last = self._last_tree_path
+        if last is not None:
+            self._on_tree_path[last[2]] = False
+        self._last_tree_path = entry
+        if entry is not None:
+            if self._on_tree_path.size != entry[0].size:
+                self._on_tree_path = np.zeros(entry[0].size, dtype=bool)
+            self._on_tree_path[entry[2]] = True
 
     def _known_cost(self, grid: GridMap, path: np.ndarray) -> float | None:
         known, self._known = self._known, None

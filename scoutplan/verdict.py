@@ -190,8 +190,8 @@ class FollowerSide:
             self._hint(self.partial.optimistic_bound(self.c_max, window, self.c_min))
         elif self._anticipated:
             self._anticipated = False  # decided by anticipate() for this segment
-        elif self._cmin_hint_stale():
-            self._hint(self.partial.optimistic(self.c_min))
+        else:
+            self._hint_c_min_if_stale()
 
     def anticipate(self) -> None:
         """Before the scout plans its next segment (after :meth:`refresh`): in c_min
@@ -201,9 +201,12 @@ class FollowerSide:
         a worker thread (grid A*) then has the scout's planning time as a head start.
         The next :meth:`prepare` leaves the c_min hint alone."""
         if self.mode is Mode.C_MIN:
-            if self._cmin_hint_stale():
-                self._hint(self.partial.optimistic(self.c_min))
+            self._hint_c_min_if_stale()
             self._anticipated = True
+
+    def _hint_c_min_if_stale(self) -> None:
+        if self._cmin_hint_stale():
+            self._hint(self.partial.optimistic(self.c_min))
 
     def _hint(self, grid: GridMap) -> None:
         t0 = time.perf_counter()
