@@ -47,6 +47,11 @@ def test_summed_area_has_the_bits_of_the_two_cumsums(seed, h, w):
     other = np.full((h + 2, w + 1), np.nan)
     assert np.array_equal(unexplored_table(explored, other), expected)
     assert np.isnan(other).all()
+    used = np.full((h + 1, w + 1), np.nan)
+    assert summed_area(dense, out=used) is used
+    assert np.array_equal(used, _cumsum_table(dense))
+    assert np.array_equal(summed_area(dense, out=other), _cumsum_table(dense))
+    assert np.isnan(other).all()
 
 
 @SETTINGS
@@ -79,7 +84,9 @@ def test_path_aware_scores_equal_the_dense_weight_table(case):
     gain = make_gain("path_aware")  # one instance: its zero maps are reused
     h, w = truth.shape
     f = GridAStar()
-    for win in windows:
+    held = []  # (scorer, windows, its scores): a kept scorer's table is never rewritten
+    last_table = None
+    for k, win in enumerate(windows):
         pm.reveal(*win)
         res = f.plan(pm.optimistic(4.0), truth.cell_center(0, 0), truth.cell_center(h - 1, w - 1))
         if not res.found:
@@ -87,11 +94,21 @@ def test_path_aware_scores_equal_the_dense_weight_table(case):
         cells = f.support_cells(truth, res.path)
         ctx = GainContext(pm, cells, truth.cell_center(h - 1, w - 1), res.path)
         score = gain.prepare(ctx)
+        if last_table is not None:  # the last scorer was dropped: its table is reused
+            assert gain._table is last_table
         wins = np.array([[0, h, 0, w], list(win), [h // 2, h, 0, w // 2]])
         want = _cumsum_table(gain.weight(ctx))
         i0, i1, j0, j1 = wins.T
         expect = want[i1, j1] - want[i0, j1] - want[i1, j0] + want[i0, j0]
         assert np.array_equal(score(wins), expect)
+        if k % 2:
+            held.append((score, wins, expect))
+            last_table = None
+        else:
+            last_table = gain._table
+        del score
+        for kept, kept_wins, kept_scores in held:
+            assert np.array_equal(kept(kept_wins), kept_scores)
 
 
 @SETTINGS

@@ -25,6 +25,7 @@ from __future__ import annotations
 import abc
 import inspect
 import math
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -118,19 +119,30 @@ class GainContext:
     c_min: float = 0.0
 
 
-def summed_area(weight: np.ndarray) -> np.ndarray:
+def summed_area(weight: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Zero-padded summed-area table ``S`` with ``S[i, j] = weight[:i, :j].sum()``.
 
     The sums are those of ``cumsum`` down the columns, then along the rows (the same
     floating-point additions in the same order, so the same bits), in one compiled pass
     over the map instead of four (allocate, two cumsums, and the caller's cast).
+
+    ``out``, a C-contiguous (H + 1, W + 1) float64 array, receives the table instead of
+    a new one (every entry is written); one of another shape or type is left alone.
     """
     w = np.ascontiguousarray(weight, dtype=np.float64)
     if w.ndim != 2:
         raise PlanningError(f"summed_area needs a 2D weight, got shape {w.shape}")
-    s = np.empty((w.shape[0] + 1, w.shape[1] + 1))
+    s = out if _fits(out, (w.shape[0] + 1, w.shape[1] + 1)) else None
+    if s is None:
+        s = np.empty((w.shape[0] + 1, w.shape[1] + 1))
     _summed_area_into(w, s)
     return s
+
+
+def _fits(out: np.ndarray | None, shape: tuple[int, int]) -> bool:
+    """True if ``out`` can receive a float64 table of ``shape``."""
+    return (out is not None and out.shape == shape and out.dtype == np.float64
+            and out.flags.c_contiguous and out.flags.writeable)
 
 
 def unexplored_table(explored: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -141,7 +153,7 @@ def unexplored_table(explored: np.ndarray, out: np.ndarray | None = None) -> np.
     (the scout's planner keeps one between its steps: a new whole-map array costs its
     page faults every time)."""
     shape = (explored.shape[0] + 1, explored.shape[1] + 1)
-    if out is None or out.shape != shape or out.dtype != np.float64:
+    if not _fits(out, shape):
         out = np.empty(shape)
     _unexplored_into(np.ascontiguousarray(explored), out)
     return out
@@ -265,6 +277,9 @@ class PathAware(_WeightSum):
         self.horizon, self.far_weight = float(horizon), float(far_weight)
         self._zeros: np.ndarray | None = None  # all zero between calls (see prepare)
         self._painted: np.ndarray | None = None  # likewise, flat
+        # The last table prepare() made and its scorer, weakly (see _spare_table).
+        self._table: np.ndarray | None = None
+        self._scorer: weakref.ref | None = None
 
     def weight(self, ctx: GainContext) -> np.ndarray:
         w = np.zeros(ctx.partial.explored.shape)
@@ -285,9 +300,26 @@ class PathAware(_WeightSum):
         cells, values = self._sparse_weight(ctx)
         flat = self._zeros.reshape(-1)
         flat[cells] = values
-        table = summed_area(self._zeros)
+        table = summed_area(self._zeros, out=self._spare_table())
         flat[cells] = 0.0
-        return lambda windows: window_sums(table, windows)
+        scorer: Scorer = lambda windows: window_sums(table, windows)  # noqa: E731
+        self._table, self._scorer = table, weakref.ref(scorer)
+        return scorer
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The kept table is a working buffer, and a weak reference does not pickle.
+        state = self.__dict__.copy()
+        state["_table"] = state["_scorer"] = None
+        return state
+
+    def _spare_table(self) -> np.ndarray | None:
+        """The last step's table to write this one into, if no scorer that reads it is
+        left (the scout drops each step's scorer before the next step): a new whole-map
+        table per step costs its page faults (measured: 4.2 of 10.5 s of the gains' time
+        in a 2560 x 1920 episode). A caller that keeps a scorer keeps its table."""
+        if self._scorer is None or self._scorer() is not None:
+            return None
+        return self._table
 
     def _sparse_weight(self, ctx: GainContext) -> tuple[np.ndarray, np.ndarray]:
         """The nonzero part of :meth:`weight`: flat cells (no repeats) and their weights."""
