@@ -149,9 +149,9 @@ def unexplored_table(explored: np.ndarray, out: np.ndarray | None = None) -> np.
     """``summed_area`` of the unexplored indicator (1.0 where ``explored`` is False),
     without building the float weight map (counts are exact in float64).
 
-    ``out``, an (H + 1, W + 1) float64 array, receives the table instead of a new one
-    (the scout's planner keeps one between its steps: a new whole-map array costs its
-    page faults every time)."""
+    ``out``, a C-contiguous (H + 1, W + 1) float64 array, receives the table instead of
+    a new one (the scout's planner keeps one between its steps: a new whole-map array
+    costs its page faults every time); one of another shape or type is left alone."""
     shape = (explored.shape[0] + 1, explored.shape[1] + 1)
     if not _fits(out, shape):
         out = np.empty(shape)
@@ -302,7 +302,10 @@ class PathAware(_WeightSum):
         flat[cells] = values
         table = summed_area(self._zeros, out=self._spare_table())
         flat[cells] = 0.0
-        scorer: Scorer = lambda windows: window_sums(table, windows)  # noqa: E731
+
+        def scorer(windows: np.ndarray) -> np.ndarray:
+            return window_sums(table, windows)
+
         self._table, self._scorer = table, weakref.ref(scorer)
         return scorer
 
