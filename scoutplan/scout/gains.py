@@ -132,9 +132,8 @@ def summed_area(weight: np.ndarray, out: np.ndarray | None = None) -> np.ndarray
     w = np.ascontiguousarray(weight, dtype=np.float64)
     if w.ndim != 2:
         raise PlanningError(f"summed_area needs a 2D weight, got shape {w.shape}")
-    s = out if _fits(out, (w.shape[0] + 1, w.shape[1] + 1)) else None
-    if s is None:
-        s = np.empty((w.shape[0] + 1, w.shape[1] + 1))
+    shape = (w.shape[0] + 1, w.shape[1] + 1)
+    s = out if _fits(out, shape) else np.empty(shape)
     _summed_area_into(w, s)
     return s
 
