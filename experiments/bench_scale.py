@@ -13,9 +13,13 @@ those waits).
 ``--replan step`` runs this checkout's episodes with the scout option ``replan="step"``
 (the follower re-plans at the scout's planning steps instead of at every frame; the
 verdicts keep their guarantees, and come at the end of the flight in which they became
-possible), recorded as code ``step``; the printout then also gives its speed-up over the
-per-frame runs of the same size and seed (code ``new``, else ``ref``), and both
-episodes' tau_inf. ``--replan step --ref .`` compares the two in the same run, alternating.
+possible), recorded as code ``step``; ``--replan hold`` with per-frame re-planning
+(code ``hold``). The default, ``replan="auto"``, is "step" on maps of more than
+``scoutplan.episode.AUTO_STEP_CELLS`` cells (2560 x 1920) and "hold" on smaller ones;
+each record of this checkout notes the mode it ran (``replan``). The printout gives the
+speed-up of a run re-planned per step over the per-frame run of the same size and seed
+(code ``hold``, else ``new`` or ``ref`` when they re-planned per frame), and both
+episodes' tau_inf. ``--replan hold --ref .`` compares the two in the same run.
 
 ``--ref PATH`` also runs every episode with the code of another checkout (e.g. a
 worktree of main before a change), with that checkout's own ``.venv/bin/python`` (an
@@ -47,6 +51,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 DEFAULT_RUNS = ["640x480:0,1", "1280x960:0,1", "2560x1920:0,1"]
+_MODES = ("hold", "step")  # --replan modes other than auto, each its own code
 PARTS = ["follower_s", "gains_s", "tree_s", "sensing_s", "reference_s"]
 
 
@@ -57,6 +62,11 @@ def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
     sp.scout(sp.load_scene("mars:1?size=64x48"), method="path_aware", seed=0)  # compile
     scene = sp.load_scene(f"mars:1?size={size}")
     opts = {} if replan == "auto" else {"replan": replan}  # the ref may predate the option
+    try:  # the mode "auto" resolves to (a ref may predate replan_mode: then per frame)
+        from scoutplan.episode import replan_mode
+        mode = replan_mode(replan, True, scene.grid.cost.size)
+    except ImportError:
+        mode = "hold" if replan == "auto" else replan
     w0, c0 = time.perf_counter(), time.process_time()
     r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed, budget=budget,
                  **opts)
@@ -66,7 +76,7 @@ def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
         "size": size, "cells": h * w, "seed": seed, "budget": budget,
         "status": r.status.name,
         "sim_s": r.sim_time_s, "wall_s": wall, "cpu_s": cpu, "frames": len(r.frames),
-        "timings": r.timings, "tau_term": r.tau_term, "coverage": r.coverage,
+        "timings": r.timings, "tau_term": r.tau_term, "coverage": r.coverage, "replan": mode,
         "maxrss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }))
 
@@ -82,7 +92,7 @@ def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None)
             env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
     out = subprocess.run(
         [python, os.path.abspath(__file__), "--child", size, str(seed),
-         "none" if budget is None else repr(budget), "step" if code == "step" else "auto"],
+         "none" if budget is None else repr(budget), code if code in _MODES else "auto"],
         env=env, capture_output=True, text=True, check=False,
     )
     if out.returncode != 0:
@@ -131,9 +141,14 @@ def table(records: list[dict]) -> str:
     ratio_lines, step_lines = [], []
     for (size, seed, budget), p in pairs.items():
         upto = "" if budget is None else f" (first {budget:g} s)"
-        frame = p.get("new", p.get("ref"))  # "--replan step --ref ." : this code per frame
-        if frame is not None and "step" in p:
-            n, s_ = frame, p["step"]
+        frame = next((r for r in (p.get(c) for c in ("hold", "new", "ref"))
+                      if r is not None and _mode(r) != "step"), None)
+        stepped = next((r for r in (p.get(c) for c in ("step", "new"))
+                        if r is not None and _mode(r) == "step"), None)
+        # (new re-planned per step against another checkout's ref: the ratio line below)
+        if frame is not None and stepped is not None and not (
+                frame is p.get("ref") and stepped is p.get("new")):
+            n, s_ = frame, stepped
             step_lines.append(
                 f"{size:>10} seed {seed}{upto}: per-frame/step cpu "
                 f"{n['cpu_s'] / s_['cpu_s']:.2f}x, wall {n['wall_s'] / s_['wall_s']:.2f}x; "
@@ -143,6 +158,8 @@ def table(records: list[dict]) -> str:
             n, o = p["new"], p["ref"]
             same = "same episode" if (n["sim_s"], n["frames"], n["status"]) == (
                 o["sim_s"], o["frames"], o["status"]) else "EPISODES DIFFER"
+            if _mode(n) != _mode(o):
+                same = f"replan {_mode(n)} here against {_mode(o)}: {same.lower()}"
             ratio_lines.append(
                 f"{size:>10} seed {seed}{upto}: ref/new wall {o['wall_s'] / n['wall_s']:.2f}x, "
                 f"cpu {o['cpu_s'] / n['cpu_s']:.2f}x ({same})")
@@ -188,6 +205,12 @@ def _fields(t: dict, wall: float) -> str:
     return f"{t['hint_field_s']:.1f} s / {100 * t['hint_wait_s'] / wall:.0f} %"
 
 
+def _mode(r: dict) -> str:
+    """How a run re-planned: its record says so; older records re-planned per frame
+    unless their code is ``step``."""
+    return r.get("replan") or ("step" if r["code"] == "step" else "hold")
+
+
 def _tau(r: dict) -> str:
     t = r.get("tau_term")
     return "-" if t is None else f"{t:.2f} s"
@@ -204,8 +227,9 @@ def main() -> int:
     ap.add_argument("--ref", default=None, help="checkout of the code to compare with")
     ap.add_argument("--out", default="bench_scale.jsonl", help="JSON lines, appended")
     ap.add_argument("--table", action="store_true", help="only print the table of --out")
-    ap.add_argument("--replan", choices=["auto", "step"], default="auto",
-                    help="step: this checkout's runs re-plan at planning steps (code 'step')")
+    ap.add_argument("--replan", choices=["auto", *_MODES], default="auto",
+                    help="step / hold: this checkout's runs re-plan at planning steps / at "
+                         "every frame (code 'step' / 'hold'); auto: the scout's default")
     ap.add_argument("--together", action="store_true",
                     help="with --ref: run the two codes of a run at the same time, one per "
                          "core, so that both see the same load (for long runs)")
@@ -230,7 +254,7 @@ def main() -> int:
         return 2
     done = {(r["size"], r["seed"], r["code"], r.get("budget")) for r in _load(out)}
     out.parent.mkdir(parents=True, exist_ok=True)
-    own = "step" if a.replan == "step" else "new"
+    own = a.replan if a.replan in _MODES else "new"
     codes = [own, "ref"] if a.ref else [own]
     for size, seed in runs:
         todo = [c for c in codes if (size, seed, c, a.budget) not in done]

@@ -26,8 +26,19 @@ from .scout.sensor import Camera
 from .scout.tree import TreeConfig, ViewpointTree
 from .verdict import FollowerSide, Verdict
 
-__all__ = ["EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config", "reachable_cells",
-           "scout", "scout_option_names"]
+__all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config",
+           "reachable_cells", "replan_mode", "scout", "scout_option_names"]
+
+#: ``replan="auto"`` re-plans an exactly optimal follower at every frame (as "hold") on
+#: maps of at most this many cells, and at the scout's planning steps (as "step") on
+#: larger ones. Per-frame planning keeps every verdict exact to the frame, as the
+#: paper's Alg. 1 and its scenes (640 x 480) have it, and costs little there; on large
+#: terrains its whole-map work per update dominates the episode while a verdict one
+#: flight segment later is a tiny share of it (issue 13's note: 2560 x 1920 episodes
+#: about 1.35x faster, tau_inf later by 2 s in 4900). 2**21 cells (about 1448 x 1448)
+#: keeps per-frame planning on every scene of the studies in results/ (the largest are
+#: 1280 x 960) and on every map in ../shared/data.
+AUTO_STEP_CELLS = 1 << 21
 
 # tau* read as the authors read it: the feasible cost within these fractions of the optimum.
 _OPT_TOLERANCES = {"tau_opt_1pct": 0.01, "tau_opt_5pct": 0.05}
@@ -255,9 +266,11 @@ class ScoutConfig:
         re-plans; the recorded lower bound between two re-plans is the last one
         planned. "step": at the scout's planning steps (once per flight segment; the
         paths at hand are still checked at every frame, see ``lazy`` there).
-        "auto" (default): "hold" for exactly optimal followers (grid A*), "step" for
-        sampling followers (RRT*, PRM*), whose calls are dear. Verdicts stay sound
-        either way; "step" can only make ``tau_*`` later.
+        "auto" (default): "hold" for exactly optimal followers (grid A*) on maps of up
+        to :data:`AUTO_STEP_CELLS` cells (2**21: every scene of the paper's size), "step"
+        on larger maps and for sampling followers (RRT*, PRM*), whose calls are dear
+        (:func:`replan_mode`). Verdicts stay sound either way; "step" can only make
+        ``tau_*`` later.
     max_time : float
         Safety cap on simulated scout seconds when no budget is given.
     """
@@ -327,6 +340,28 @@ def scout_option_names() -> list[str]:
     """Every flat option :func:`make_config` takes, sorted (``preset`` included)."""
     top = set(ScoutConfig.__dataclass_fields__) - {"motion", "camera", "tree", "gain"}
     return sorted(set(_CONFIG_FIELDS) | top)
+
+
+def replan_mode(replan: str, exact_follower: bool, cells: int) -> str:
+    """The re-planning mode an episode runs with (see ``ScoutConfig.replan``).
+
+    Parameters
+    ----------
+    replan : {"auto", "hold", "frame", "step"}
+        The configured mode; every mode but "auto" is returned as it is.
+    exact_follower : bool
+        Whether the follower is exactly optimal (``capabilities.optimal``).
+    cells : int
+        The number of cells of the scene's map.
+
+    Returns
+    -------
+    str
+        "hold", "frame" or "step".
+    """
+    if replan != "auto":
+        return replan
+    return "hold" if exact_follower and cells <= AUTO_STEP_CELLS else "step"
 
 
 def make_config(**options: Any) -> ScoutConfig:
@@ -474,9 +509,8 @@ class _Episode:
         # reports what it added (a given instance may have run before).
         self._follower_clock = {name: getattr(follower, name, 0.0)
                                 for name in _FOLLOWER_CLOCKS}
-        exact_follower = follower.capabilities.optimal
-        lazy = config.replan == "step" or (config.replan == "auto" and not exact_follower)
-        hold = config.replan == "hold" or (config.replan == "auto" and exact_follower)
+        mode = replan_mode(config.replan, follower.capabilities.optimal, truth.cost.size)
+        lazy, hold = mode == "step", mode == "hold"
         self.side = FollowerSide(self.partial, scene.start, scene.goal, follower, self.c_min,
                                  self.c_max, config.switch_rule, config.defer_c_max, lazy,
                                  hold)

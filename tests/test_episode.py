@@ -370,3 +370,37 @@ def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
     for h in hold.history:
         if h["lb"] is not None:
             assert h["lb"] <= lb_frame[h["t"]] * (1 + 1e-12)
+
+
+def _episode_json(res) -> dict:
+    """An episode's JSON without its clocks and its configured ``replan``."""
+    d = res.to_dict(arrays=True)
+    for key in ("wall_time_s", "timings"):
+        d.pop(key)
+    d["config"].pop("replan")
+    return d
+
+
+@pytest.mark.parametrize(("replan", "exact", "cells", "mode"), [
+    ("auto", True, sp.episode.AUTO_STEP_CELLS, "hold"),
+    ("auto", True, sp.episode.AUTO_STEP_CELLS + 1, "step"),
+    ("auto", False, 100, "step"),
+    ("frame", True, 10**8, "frame"),
+    ("hold", False, 100, "hold"),
+    ("step", True, 100, "step"),
+])
+def test_replan_mode_resolves_auto_by_follower_and_map_size(replan, exact, cells, mode):
+    assert sp.episode.replan_mode(replan, exact, cells) == mode
+
+
+def test_auto_replanning_is_hold_on_small_maps_and_step_on_large_ones(monkeypatch):
+    """replan="auto" with grid A* flies the episode of "hold" up to AUTO_STEP_CELLS
+    cells and the episode of "step" above (the threshold lowered below this scene's
+    6912 cells to try it on a small map), bit for bit."""
+    scene = sp.load_scene("mars:1?size=96x72")
+    runs = {mode: _episode_json(sp.scout(scene, method="path_aware", seed=0, replan=mode))
+            for mode in ("hold", "step")}
+    assert runs["hold"] != runs["step"]  # the two modes fly different episodes here
+    assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["hold"]
+    monkeypatch.setattr(sp.episode, "AUTO_STEP_CELLS", scene.grid.cost.size - 1)
+    assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["step"]
