@@ -143,7 +143,7 @@ def table(records: list[dict]) -> str:
         upto = "" if budget is None else f" (first {budget:g} s)"
         frame = next((r for r in (p.get(c) for c in ("hold", "new", "ref"))
                       if r is not None and _mode(r) != "step"), None)
-        stepped = next((r for r in (p.get(c) for c in ("step", "new"))
+        stepped = next((r for r in (p.get(c) for c in ("step", "new", "ref"))
                         if r is not None and _mode(r) == "step"), None)
         # (new re-planned per step against another checkout's ref: the ratio line below)
         if frame is not None and stepped is not None and not (

@@ -33,7 +33,8 @@ def main() -> int:
         return 2
     fig, ax = plt.subplots(figsize=(6, 4.5))
     styles = {"new": ("C0", "this code"), "ref": ("C3", "before (--ref)"),
-              "step": ("C2", "this code, replan=step")}
+              "step": ("C2", "this code, replan=step"),
+              "hold": ("C1", "this code, replan=hold")}
     for code, (color, label) in styles.items():
         for budgeted in (False, True):
             # A budgeted run is the first part of its episode only: drawn hollow, so

@@ -34,8 +34,9 @@ __all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "
 #: larger ones. Per-frame planning keeps every verdict exact to the frame, as the
 #: paper's Alg. 1 and its scenes (640 x 480) have it, and costs little there; on large
 #: terrains its whole-map work per update dominates the episode while a verdict one
-#: flight segment later is a tiny share of it (issue 13's note: 2560 x 1920 episodes
-#: about 1.35x faster, tau_inf later by 2 s in 4900). 2**21 cells (about 1448 x 1448)
+#: flight segment later is a tiny share of it (issue 13, results/scale/auto_step*.txt:
+#: 2560 x 1920 episodes 1.22-1.35x faster, tau_inf later by 0 to 2.2 s in 4900 to 6500
+#: s, the same verdicts). 2**21 cells (about 1448 x 1448)
 #: keeps per-frame planning on every scene of the studies in results/ (the largest are
 #: 1280 x 960) and on every map in ../shared/data.
 AUTO_STEP_CELLS = 1 << 21

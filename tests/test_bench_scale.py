@@ -1,0 +1,50 @@
+"""experiments/bench_scale.py's printout on hand-made records: which runs it pairs, and
+what it says about their re-planning modes (replan="auto" re-plans per step on large
+maps, so a pair can compare two modes)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("bench_scale",
+                                                  REPO / "experiments" / "bench_scale.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _rec(code, wall, replan=None, sim=100.0, size="2560x1920", seed=0):
+    r = {"size": size, "cells": 4915200, "seed": seed, "budget": None, "status": "OPTIMAL",
+         "sim_s": sim, "wall_s": wall, "cpu_s": wall, "frames": 200, "timings": {},
+         "tau_term": sim, "coverage": 0.5, "maxrss_mib": 1000.0, "code": code}
+    if replan is not None:
+        r["replan"] = replan
+    return r
+
+
+def test_a_per_step_run_against_an_older_per_frame_ref_says_so():
+    # An older checkout's record has no "replan": it re-planned per frame.
+    text = _bench().table([_rec("new", 100.0, "step", sim=101.0), _rec("ref", 500.0)])
+    assert "ref/new wall 5.00x, cpu 5.00x (replan step here against hold: episodes differ)" in text
+    assert "per-frame/step" not in text  # two checkouts: the ratio line only
+
+
+def test_same_mode_pairs_keep_the_plain_label():
+    text = _bench().table([_rec("new", 100.0, "hold"), _rec("ref", 150.0)])
+    assert "ref/new wall 1.50x, cpu 1.50x (same episode)" in text
+
+
+def test_hold_against_this_checkouts_default_gives_the_step_speed_up():
+    # --replan hold --ref . on a large map: the ref is this checkout's auto (per step).
+    text = _bench().table([_rec("hold", 130.0, "hold"), _rec("ref", 100.0, "step", sim=101.0)])
+    assert "per-frame/step cpu 1.30x, wall 1.30x; tau_inf 100.00 s vs 101.00 s" in text
+
+
+def test_old_step_records_are_still_read_as_per_step():
+    text = _bench().table([_rec("new", 130.0), _rec("step", 100.0)])
+    assert "per-frame/step cpu 1.30x, wall 1.30x" in text
