@@ -15,11 +15,12 @@ those waits).
 verdicts keep their guarantees, and come at the end of the flight in which they became
 possible), recorded as code ``step``; ``--replan hold`` with per-frame re-planning
 (code ``hold``). The default, ``replan="auto"``, is "step" on maps of more than
-``scoutplan.episode.AUTO_STEP_CELLS`` cells (2560 x 1920) and "hold" on smaller ones;
-each record of this checkout notes the mode it ran (``replan``). The printout gives the
-speed-up of a run re-planned per step over the per-frame run of the same size and seed
-(code ``hold``, else ``new`` or ``ref`` when they re-planned per frame), and both
-episodes' tau_inf. ``--replan hold --ref .`` compares the two in the same run.
+``scoutplan.episode.AUTO_STEP_CELLS`` cells (2**21: so at 2560 x 1920) and "hold" on
+smaller ones; each record of this checkout notes the mode it ran (``replan``). The
+printout gives the speed-up of a run re-planned per step over the per-frame run of the
+same size and seed (code ``hold``, else ``new`` or ``ref`` when they re-planned per
+frame), and both episodes' tau_inf. ``--replan hold --ref .`` compares the two in the
+same run.
 
 ``--ref PATH`` also runs every episode with the code of another checkout (e.g. a
 worktree of main before a change), with that checkout's own ``.venv/bin/python`` (an
