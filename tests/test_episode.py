@@ -373,10 +373,9 @@ def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
 
 
 def _episode_json(res) -> dict:
-    """An episode's JSON without its clocks and its configured ``replan``."""
-    d = res.to_dict(arrays=True)
-    for key in ("wall_time_s", "timings"):
-        d.pop(key)
+    """An episode's JSON without its clocks (:func:`_without_wall_time`) and its
+    configured ``replan``."""
+    d = json.loads(_without_wall_time(res))
     d["config"].pop("replan")
     return d
 
