@@ -154,6 +154,14 @@ class FollowerPlanner(abc.ABC):
             cost = path_cost(grid, path)
         return PlanResult(PlanStatus.FOUND, cost, path, elapsed, dict(info))
 
+    @property
+    def reproducible(self) -> bool:
+        """True if this follower's answers depend only on its inputs, options and seed,
+        never on the machine's speed or load (no wall-clock budget, no timeout that can
+        change a result). Run records copy it into ``reproducible``. The default is
+        True; a follower with a wall-clock budget in force says False."""
+        return True
+
     def support_cells(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
         """Flat indices ``i*W + j`` of the cells whose cost and traversability a path of
         this follower depends on: the cells it runs through, plus any cell its motion
