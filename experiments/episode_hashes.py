@@ -10,7 +10,8 @@ running this before and after the change and comparing the two printouts::
 
 Each line: scene, method, follower, seed, status, tau_term, and the sha256 of the JSON
 record with ``wall_time_s`` and ``timings`` removed (the only fields that depend on the
-machine). Scenes whose data is missing are skipped with a note on stderr.
+machine), and the run's options and ``reproducible`` (facts about the run, not the
+episode). Scenes whose data is missing are skipped with a note on stderr.
 """
 
 from __future__ import annotations
@@ -27,11 +28,18 @@ SCENES = ["default", "mars:3?gradient=high&obstacles=0.25",
 METHODS = ["path_aware", "goal_aware"]
 
 
+# Left out of the hash: the wall-clock fields (they depend on the machine), and what the
+# record says about the run rather than the episode: the options as given and resolved,
+# and `reproducible` (issue 30 added them; the episodes they describe are the same).
+_NOT_EPISODE = ("wall_time_s", "timings", "follower_options", "scout_options",
+                "follower_settings", "non_default_options", "reproducible")
+
+
 def record_hash(res: sp.EpisodeResult) -> str:
     """sha256 of the result's JSON with the wall-clock fields removed."""
     d = res.to_dict(arrays=True)
-    d.pop("wall_time_s", None)
-    d.pop("timings", None)
+    for key in _NOT_EPISODE:
+        d.pop(key, None)
     text = json.dumps(d, sort_keys=True, allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -7,6 +7,7 @@ from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, sco
 from .errors import (
     ConfigError,
     CostBoundError,
+    FollowerOutputError,
     MapError,
     OutputError,
     PlanningError,
@@ -37,6 +38,7 @@ __all__ = [
     "Capabilities",
     "ConfigError",
     "CostBoundError",
+    "FollowerOutputError",
     "EpisodeResult",
     "EpisodeStatus",
     "FollowerPlanner",

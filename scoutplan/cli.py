@@ -238,6 +238,10 @@ def _cmd_run(a: argparse.Namespace) -> int:
     result = scout(scene, method=a.method, follower=a.follower, seed=a.seed,
                    follower_options=follower_options, budget=a.budget,
                    progress=None if a.quiet else progress, **scout_options)
+    if not result.reproducible:
+        _err(f"warning: not reproducible: follower {a.follower}'s answers can depend on "
+             "wall time (a time_limit budget?); give it an iteration budget to repeat this "
+             "run (the record says 'reproducible': false)")
     record = result.to_dict(arrays=not a.no_arrays)
     if a.scene.strip().lower() == "default":
         record["scene_alias"] = "default"

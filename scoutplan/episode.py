@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import enum
 import math
 import time
@@ -130,7 +131,20 @@ class EpisodeResult:
     timings : dict
         Wall seconds per part (follower planning, gains, tree growth, sensing).
     config : dict
-        The resolved scout configuration.
+        The resolved scout configuration (the method's gain parameters included).
+    follower_options, scout_options : dict
+        The options given for the follower and the scout (as passed to :func:`scout`).
+    follower_settings : dict
+        Every option of the follower that ran, defaults included (its ``options``
+        dataclass; the given options for a follower without one).
+    non_default_options : dict
+        ``{"follower": {...}, "scout": {...}}``: the settings that differ from the
+        defaults (the follower's seed aside), for titles and tables.
+    reproducible : bool
+        True when nothing that depends on wall time was in force: the same seed gives
+        the same record (wall-clock fields aside) on any machine under any load. False
+        when the follower says its answers can depend on wall time
+        (:attr:`FollowerPlanner.reproducible`, e.g. a ``time_limit`` budget).
     """
 
     scene: str
@@ -160,6 +174,11 @@ class EpisodeResult:
     tau_opt_5pct: float | None = None
     method_plugin: str = ""
     path_snapshots: dict[str, list[tuple[float, np.ndarray]]] = field(default_factory=dict)
+    follower_options: dict[str, Any] = field(default_factory=dict)
+    scout_options: dict[str, Any] = field(default_factory=dict)
+    follower_settings: dict[str, Any] = field(default_factory=dict)
+    non_default_options: dict[str, dict[str, Any]] = field(default_factory=dict)
+    reproducible: bool = True
 
     @property
     def cost_ratio_to_exact(self) -> float | None:
@@ -195,6 +214,11 @@ class EpisodeResult:
             "wall_time_s": self.wall_time_s,
             "timings": dict(self.timings),
             "config": dict(self.config),
+            "follower_options": dict(self.follower_options),
+            "follower_settings": dict(self.follower_settings),
+            "scout_options": dict(self.scout_options),
+            "non_default_options": {k: dict(v) for k, v in self.non_default_options.items()},
+            "reproducible": bool(self.reproducible),
             # Without arrays the history keeps what its step-function reading needs
             # (UB, LB, mode exact; coverage within 0.5 %): sweep files stay small.
             "history": list(self.history) if arrays else thin_history(self.history),
@@ -472,7 +496,54 @@ def scout(
     scene.grid.free_cell_of(*scene.goal, "scene goal")
     episode = _Episode(scene, gain, make, config, np.random.default_rng(seed))
     episode.run(budget if budget is not None else config.max_time, progress)
-    return episode.result(method, follower_name, int(seed), budget, time.perf_counter() - wall0)
+    result = episode.result(method, follower_name, int(seed), budget,
+                            time.perf_counter() - wall0)
+    return _with_options(result, episode, follower, follower_options or {}, options,
+                         method)
+
+
+def _has_options(follower: FollowerPlanner) -> bool:
+    opts = getattr(follower, "options", None)
+    return dataclasses.is_dataclass(opts) and not isinstance(opts, type)
+
+
+def _settings_of(follower: FollowerPlanner, given: dict[str, Any]) -> dict[str, Any]:
+    """Every option of ``follower``: its ``options`` dataclass, else the given ones."""
+    return dataclasses.asdict(follower.options) if _has_options(follower) else dict(given)
+
+
+def _with_options(result: EpisodeResult, episode: _Episode, follower: str | FollowerPlanner,
+                  follower_options: dict[str, Any], scout_options: dict[str, Any],
+                  method: str) -> EpisodeResult:
+    """The result with what ran: the given and resolved options, what differs from the
+    defaults, and whether anything time-dependent was in force."""
+    ran = episode.side.follower
+    settings = _settings_of(ran, follower_options)
+    if isinstance(follower, str) and _has_options(ran):
+        defaults = _settings_of(make_follower(follower), {})
+        follower_diff = {k: v for k, v in settings.items()
+                         if k != "seed" and defaults.get(k) != v}
+    else:  # an instance, or a follower without an options dataclass
+        follower_diff = dict(follower_options)
+    base = _flat(make_config(**method_scout_options(method, {})).to_dict())
+    scout_diff = {k: v for k, v in _flat(episode.config.to_dict()).items()
+                  if base.get(k, v) != v}
+    return dataclasses.replace(
+        result, follower_options=dict(follower_options), scout_options=dict(scout_options),
+        follower_settings=settings,
+        non_default_options={"follower": follower_diff, "scout": scout_diff},
+        reproducible=bool(ran.reproducible and episode.reference_reproducible))
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"motion": {"v_max": 4}}`` -> ``{"v_max": 4}`` (scout option names are flat)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v))
+        else:
+            out[prefix + k] = v
+    return out
 
 
 # Timings a follower may keep itself (grid A*'s hint fields: seconds of work, seconds
@@ -492,6 +563,7 @@ class _Episode:
                         "reference_s": 0.0}
         t0 = time.perf_counter()
         reference_follower = make()
+        self.reference_reproducible = reference_follower.reproducible
         exact = reference_follower.capabilities.optimal
         self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 3e-2)
         self.optimal_cost = _reference_cost(reference_follower, scene)

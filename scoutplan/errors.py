@@ -21,6 +21,12 @@ class CostBoundError(PlanningError):
     the optimality and infeasibility proofs rest on does not hold on this map."""
 
 
+class FollowerOutputError(PlanningError):
+    """A follower returned a path that is not a path of the request: wrong shape, NaN,
+    not from the start cell to the goal cell, off the map, through a cell it may not
+    cross, or of no finite cost. No bound or verdict may rest on it."""
+
+
 class UnknownNameError(ScoutplanError, KeyError):
     """A follower, method or scene kind was asked for by a name nobody registered."""
 

@@ -22,7 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ._text import did_you_mean
-from .errors import PlanningError, UnknownNameError
+from .errors import FollowerOutputError, PlanningError, UnknownNameError
 from .maps import GridMap, path_cells, path_cost
 
 __all__ = [
@@ -130,29 +130,99 @@ class FollowerPlanner(abc.ABC):
     ) -> PlanResult:
         """Minimum-cost path from ``start`` to ``goal`` (world metres) on ``grid``.
 
+        What :meth:`_plan` returns is checked before it becomes a FOUND result (see
+        :meth:`check_path`): an episode's bounds and verdicts rest on it, so a follower
+        that breaks its contract raises instead of producing a false proof.
+
         Raises
         ------
         PlanningError
             If ``grid`` is not a GridMap, or start/goal lie outside it or on blocked cells.
+        FollowerOutputError
+            If the follower returned a path that is not a valid path of this request
+            (one line naming the follower and the fault).
         """
         if not isinstance(grid, GridMap):
             raise PlanningError(f"grid must be a GridMap, got {type(grid).__name__}")
         sx, sy = _point(start, "start")
         gx, gy = _point(goal, "goal")
-        grid.free_cell_of(sx, sy, "start")
-        grid.free_cell_of(gx, gy, "goal")
+        start_cell = grid.free_cell_of(sx, sy, "start")
+        goal_cell = grid.free_cell_of(gx, gy, "goal")
         t0 = time.perf_counter()
-        path, info = self._plan(grid, (sx, sy), (gx, gy))
+        raw, info = self._plan(grid, (sx, sy), (gx, gy))
         elapsed = time.perf_counter() - t0
-        if path is None:
+        if raw is None:
             return PlanResult(
                 PlanStatus.NOT_FOUND, math.inf, np.empty((0, 2)), elapsed, dict(info)
             )
-        cost = self._known_cost(grid, path)
-        path = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
+        cost = self._known_cost(grid, raw)  # before any copy: it may match by identity
+        path = self.check_path(grid, raw, start_cell, goal_cell)
         if cost is None:
             cost = path_cost(grid, path)
-        return PlanResult(PlanStatus.FOUND, cost, path, elapsed, dict(info))
+        if not (isinstance(cost, (float, int)) and math.isfinite(cost) and cost >= 0):
+            raise self._fault(f"a path of cost {cost!r} (a FOUND path costs a finite "
+                              "amount >= 0; inf means it crosses a blocked cell or leaves "
+                              "the map)")
+        return PlanResult(PlanStatus.FOUND, float(cost), path, elapsed, dict(info))
+
+    def check_path(self, grid: GridMap, path: Any, start_cell: tuple[int, int],
+                   goal_cell: tuple[int, int]) -> np.ndarray:
+        """``path`` as a contiguous (N, 2) float array if it is a path of this follower
+        on ``grid`` from ``start_cell`` to ``goal_cell``; else :class:`FollowerOutputError`.
+
+        Checked: an (N, 2) array of finite numbers, N >= 1; every vertex inside the
+        map's closed extent (so every segment is); ``path[0]`` in the start cell and
+        ``path[-1]`` in the goal cell; every cell of :meth:`support_cells` traversable on
+        ``grid`` (the follower's own motion rules, grid A*'s corner rule among them).
+        :meth:`plan` adds that its cost is finite, which holds exactly when no piece of
+        positive length runs through a blocked cell. The support cells of the last
+        checked path are kept, so that a follower returning the same path again (grid
+        A*, while nothing on it changed) is checked without recomputing them.
+        """
+        try:
+            p = np.ascontiguousarray(path, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise self._fault(f"a path that is not an array of numbers ({type(path).__name__})"
+                              ) from None
+        if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 1:
+            raise self._fault(f"a path of shape {p.shape}, not (N, 2) with N >= 1")
+        if not np.isfinite(p).all():
+            raise self._fault("a path with NaN or infinite coordinates")
+        xmin, ymin, xmax, ymax = grid.bounds
+        outside = ((p[:, 0] < xmin) | (p[:, 0] > xmax) | (p[:, 1] < ymin) | (p[:, 1] > ymax))
+        if outside.any():
+            k = int(np.argmax(outside))
+            raise self._fault(f"a path whose vertex {k} ({p[k, 0]:g}, {p[k, 1]:g}) lies "
+                              f"outside the map [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]")
+        for end, want, what in ((0, start_cell, "start"), (-1, goal_cell, "goal")):
+            got = _cell_clamped(grid, p[end])
+            if got != tuple(want):
+                raise self._fault(
+                    f"a path whose {'first' if end == 0 else 'last'} vertex "
+                    f"({p[end, 0]:g}, {p[end, 1]:g}) is in cell {list(got)}, not in the "
+                    f"{what} cell {list(want)}")
+        _check_cells(self, grid, self._support_of(grid, p, raw=path))
+        return p
+
+    def _support_of(self, grid: GridMap, p: np.ndarray, raw: Any = None) -> np.ndarray:
+        """:meth:`support_cells` of ``p``, kept for the last path checked: a follower
+        that returns the same path again (grid A*, while nothing on it changed), and the
+        episode asking for the cells of the path just checked, do not recompute them.
+        A kept entry is used only for the same array, unchanged, on the same geometry."""
+        geometry = (grid.shape, grid.resolution, grid.origin)
+        memo = self._checked_memo
+        if (memo is not None and (p is memo[1] or (raw is not None and raw is memo[0]))
+                and memo[3] == geometry and np.array_equal(memo[2], p)):
+            return memo[4]
+        cells = np.asarray(self.support_cells(grid, p), dtype=np.int64).reshape(-1)
+        self._checked_memo = (raw, p, p.copy(), geometry, cells)
+        return cells
+
+    _checked_memo: tuple[Any, np.ndarray, np.ndarray, tuple[Any, ...], np.ndarray] | None = None
+
+    def _fault(self, what: str) -> FollowerOutputError:
+        return FollowerOutputError(f"follower {self.name!r} ({type(self).__module__}."
+                                   f"{type(self).__qualname__}) returned {what}")
 
     @property
     def reproducible(self) -> bool:
@@ -198,6 +268,28 @@ class FollowerPlanner(abc.ABC):
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
     ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
         """Return ``(path or None, info)``; start and goal are already validated."""
+
+
+def _cell_clamped(grid: GridMap, xy: np.ndarray) -> tuple[int, int]:
+    """The cell holding a point of the map's closed extent (the far borders belong to
+    the last row and column, as in :meth:`GridMap.cell_of`)."""
+    h, w = grid.shape
+    r = grid.resolution
+    j = min(int((xy[0] - grid.origin[0]) // r), w - 1)
+    i = min(int((xy[1] - grid.origin[1]) // r), h - 1)
+    return i, j
+
+
+def _check_cells(follower: FollowerPlanner, grid: GridMap, cells: np.ndarray) -> None:
+    """Raise if a support cell is off the map or not traversable on ``grid``."""
+    h, w = grid.shape
+    if cells.size and (cells.min() < 0 or cells.max() >= h * w):
+        raise follower._fault("support cells outside the map (support_cells)")
+    blocked = ~grid.traversable.reshape(-1)[cells]
+    if blocked.any():
+        i, j = divmod(int(cells[int(np.argmax(blocked))]), w)
+        raise follower._fault(f"a path through cell [{i}, {j}], which is not traversable "
+                              "on the map it was given")
 
 
 def _point(p: Any, what: str) -> tuple[float, float]:

@@ -158,6 +158,9 @@ def plot_episode(result: Mapping[str, Any], scene: Any, out_png: str | os.PathLi
     head = title or (f"{result.get('scene', scene.name)} · {method} · "
                      f"{result.get('follower_id', result.get('follower', '?'))} · "
                      f"seed {result.get('seed', '?')}")
+    changed = _non_defaults(result)
+    if changed:
+        head = f"{head}\n{changed}"
     ax.set_title(f"{head}\n{result.get('status', '?')}: τ1 {_fmt(result.get('tau_first'))}, "
                  f"τ* {_fmt(_tau(result, 'tau_opt'))}, τ∞ {_fmt(result.get('tau_term'))}, "
                  f"coverage {'–' if cov is None else f'{cov:.0%}'}"
@@ -167,6 +170,17 @@ def plot_episode(result: Mapping[str, Any], scene: Any, out_png: str | os.PathLi
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     fig.colorbar(im, ax=ax, fraction=0.035, pad=0.02, label="follower cost $C_F$")
     return _save(fig, out_png)
+
+
+def _non_defaults(result: Mapping[str, Any]) -> str:
+    """"follower corner_cutting=True · scout v_max=8": the options of a run that differ
+    from the defaults (its ``non_default_options``), so that two runs' titles differ
+    when their settings do."""
+    parts = []
+    for who, opts in (result.get("non_default_options") or {}).items():
+        if opts:
+            parts.append(f"{who} " + ", ".join(f"{k}={v}" for k, v in sorted(opts.items())))
+    return " · ".join(parts)
 
 
 # -- result folders ---------------------------------------------------------------------

@@ -228,7 +228,8 @@ class FollowerSide:
         self._stale = self._deferred = self._held = False
         if res.found:
             self.optimistic = res
-            self._set_optimistic_cells(self.follower.support_cells(self.partial.truth, res.path))
+            # The cells plan() checked the path on (the same geometry as the truth's).
+            self._set_optimistic_cells(self.follower._support_of(self.partial.truth, res.path))
         elif self.follower.capabilities.complete or _disconnected(
             grid.traversable, self._start_cell, self._goal_cell
         ):
@@ -350,9 +351,11 @@ class FollowerSide:
         path = self.follower.repair_path(grid, opt.path)
         if path is None:
             return False
-        cells = self.follower.support_cells(self.partial.truth, path)
-        if not (np.isfinite(grid.cost.reshape(-1)[cells]).all()
-                and self._undercuts(grid, path, cells)):
+        # A repair is follower output like a plan: checked as one (start and goal
+        # cells, on the map, through traversable cells only) before it is held.
+        path = self.follower.check_path(grid, path, self._start_cell, self._goal_cell)
+        cells = self.follower._support_of(grid, path)
+        if not self._undercuts(grid, path, cells):
             return False
         self.optimistic = PlanResult(opt.status, opt.cost, path, 0.0,
                                      {**opt.info, "repaired": True})
