@@ -210,3 +210,47 @@ def test_an_unwritable_out_is_bad_input(capsys, tmp_path):
     code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out), "-q")
     assert code == 2 and len(err) == 1 and "cannot write" in err[0]
     assert blocker.read_text() == "x"
+
+
+def test_run_records_what_ran(capsys, tmp_path):
+    """Issue 30: `run` kept no follower options, so two different runs looked alike."""
+    out = tmp_path / "o.json"
+    code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out),
+                           "--follower-option", "corner_cutting=true",
+                           "--scout-option", "v_max=3", "-q")
+    assert code == 0, err
+    d = json.loads(out.read_text())
+    assert d["follower_options"] == {"corner_cutting": True}
+    assert d["follower_settings"] == {"corner_cutting": True, "incremental": False,
+                                      "resume": True, "background": True}
+    assert d["scout_options"] == {"v_max": 3}
+    assert d["non_default_options"] == {"follower": {"corner_cutting": True},
+                                        "scout": {"v_max": 3}}
+    assert d["config"]["motion"]["v_max"] == 3
+    assert d["reproducible"] is True and not any("not reproducible" in x for x in err)
+    plain = tmp_path / "p.json"
+    assert main(["run", "--scene", TINY, "--out", str(plain), "-q"]) == 0
+    p = json.loads(plain.read_text())
+    assert p["follower_options"] == {} and p["non_default_options"] == {
+        "follower": {}, "scout": {}}
+
+
+def test_the_plot_title_names_the_options_that_differ():
+    from scoutplan.plotting import _non_defaults
+
+    assert _non_defaults({"non_default_options": {"follower": {"corner_cutting": True},
+                                                  "scout": {"v_max": 3, "a_max": 1}}}) == (
+        "follower corner_cutting=True · scout a_max=1, v_max=3")
+    assert _non_defaults({"non_default_options": {"follower": {}, "scout": {}}}) == ""
+    assert _non_defaults({}) == ""  # records written before issue 30
+
+
+def test_run_warns_in_one_line_when_not_reproducible(capsys, tmp_path):
+    out = tmp_path / "w.json"
+    code, _, err = run_cli(capsys, "run", "--scene", TINY, "--follower", "rrtstar",
+                           "--follower-option", "time_limit=0.02", "--budget", "5",
+                           "--out", str(out))
+    assert code == 0, err
+    warning = [line for line in err if "not reproducible" in line]
+    assert len(warning) == 1 and "rrtstar" in warning[0]
+    assert json.loads(out.read_text())["reproducible"] is False

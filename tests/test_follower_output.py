@@ -12,6 +12,7 @@ right. Never a wrong verdict.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -184,7 +185,9 @@ class _Adversary(sp.FollowerPlanner):
         return np.array([[0.0, 0.0], [1.0, 1.0]]), {}  # issue_example
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# SCOUTPLAN_ADVERSARIAL_EXAMPLES=1000 for a long run on your machine (the issue's count).
+@settings(max_examples=int(os.environ.get("SCOUTPLAN_ADVERSARIAL_EXAMPLES", "60")),
+          deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(small_scenes(), st.integers(0, 2**31 - 1),
        st.sampled_from([0.02, 0.2, 1.0]),
        st.lists(st.sampled_from(_FAULTS), min_size=1, max_size=3, unique=True))
