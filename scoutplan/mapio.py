@@ -6,7 +6,10 @@ Formats read by :func:`load_map` (dispatch on the file extension):
     The paper authors' label PNG (ethz-asl/scouting-ipp). Label
     ``round(B*15/255) + 15*round(G*15/255) + 225*round(R*15/255)``; label 0 is an
     obstacle, 3599 unknown (both not traversable), any other label is the follower cost.
-    PNG row ``i`` is ``y = i*r`` and column ``j`` is ``x = j*r``: no flip. The YAML at
+    PNG row ``i`` is ``y = i*r`` and column ``j`` is ``x = j*r``: no flip. The channels
+    must hold the label's base-15 digits times 17 (B and G at most 238, R at most 255)
+    and every pixel be opaque; any other PNG (a plot, a photo, a ROS map's picture) is
+    refused as not a label map. The YAML at
     ``<dir>/cfg/<stem>.yaml`` or ``<dir>/<stem>.yaml`` gives the native resolution
     (``width`` metres over ``resolution[0]`` pixels, 0.0625 m/cell for the authors' maps).
 ``.yaml`` / ``.yml``
@@ -160,15 +163,53 @@ def _resolution_override(resolution: float | None) -> float | None:
 
 
 # -- the authors' label PNGs --------------------------------------------------------------
+def _not_a_label_map(path: Path, problem: str) -> MapError:
+    return _fail(path, f"is not a label map: {problem}; the authors' label maps write the "
+                 "label's base-15 digits as channel levels (label = B/17 + 15*G/17 + "
+                 "225*R/17; R in 0, 17, ..., 255, G and B in 0, 17, ..., 238), fully opaque "
+                 "(a ROS map_server image: load its .yaml instead)")
+
+
+def _check_label_pixels(path: Path, mode: str, rgba: np.ndarray) -> None:
+    """Refuse an image that is not one of the authors' label maps (a plot, a photo, a ROS
+    map's picture), which would otherwise load silently as a map of nonsense costs.
+
+    The authors' encoding writes the label's base-15 digits as channel levels times 17
+    (B and G a digit 0..14, R the rest, up to 15 for the unknown label 3599), so that
+    ``round(v * 15 / 255)`` gives the digit back exactly. Any other channel value (a
+    white 255 in G or B, an antialiased edge), or a pixel that is not opaque, comes from
+    somewhere else."""
+    if rgba.shape[-1] == 4:
+        clear = rgba[..., 3] != 255
+        if clear.any():
+            i, j = (int(v) for v in np.argwhere(clear)[0])
+            raise _not_a_label_map(path, f"{int(clear.sum()):,} of {clear.size:,} pixels "
+                                   f"are not opaque (alpha {int(rgba[i, j, 3])} at row {i}, "
+                                   f"column {j})")
+    rgb = rgba[..., :3]
+    off = (rgb % 17 != 0).any(axis=-1) | (rgb[..., 1:] > 14 * 17).any(axis=-1)
+    if off.any():
+        i, j = (int(v) for v in np.argwhere(off)[0])
+        px = tuple(int(v) for v in rgb[i, j])
+        raise _not_a_label_map(path, f"{int(off.sum()):,} of {off.size:,} pixels have "
+                               f"channel values off the authors' levels ({mode} image; "
+                               f"RGB {px} at row {i}, column {j})")
+
+
 def _decode_labels(path: Path) -> np.ndarray:
     img = _open_image(path)
-    if img.mode not in ("RGB", "RGBA"):
+    mode = img.mode
+    if mode not in ("RGB", "RGBA"):
+        target = "RGBA" if mode in ("LA", "PA") or "transparency" in img.info else "RGB"
         try:
-            img = img.convert("RGB")
+            img = img.convert(target)
         except (OSError, ValueError) as e:
-            raise _fail(path, f"cannot convert {img.mode} image to RGB: {e}") from None
-    rgb = np.asarray(img, dtype=np.int64)[..., :3]
-    r, g, b = (np.rint(rgb[..., k] * 15 / 255).astype(np.int64) for k in range(3))
+            raise _fail(path, f"cannot convert {mode} image to RGB: {e}") from None
+    rgba = np.asarray(img, dtype=np.int64)
+    if rgba.ndim != 3 or rgba.shape[-1] not in (3, 4):
+        raise _fail(path, f"cannot read a {mode} image as RGB")
+    _check_label_pixels(path, mode, rgba)
+    r, g, b = (np.rint(rgba[..., k] * 15 / 255).astype(np.int64) for k in range(3))
     return b + 15 * g + 225 * r
 
 
