@@ -441,7 +441,8 @@ def scout(
     config : ScoutConfig, optional
         Scout settings; or give them flat as ``**options`` (``v_max=8``, ``a_max=2``...).
         Flat options start from the method's own defaults where it names some
-        (``proof_aware``: ``route="legs"``, ``reveal_penalty=8``; see
+        (``proof_aware``: ``route="band"``, ``reveal_penalty=8``; ``oracle``:
+        ``route="legs"``, ``reveal_penalty=8``; see
         :attr:`~scoutplan.scout.gains.GainStrategy.scout_defaults`); a ``config`` is
         taken as it is.
     progress : callable, optional
@@ -455,9 +456,16 @@ def scout(
     Raises
     ------
     PlanningError, UnknownNameError
-        On a bad method, follower, option, budget or seed.
+        On a scene that is not a :class:`~scoutplan.scenes.Scene`, a bad method,
+        follower, option, budget or seed.
     """
     wall0 = time.perf_counter()
+    if not isinstance(scene, Scene):  # a GridMap or a spec: say so, not an AttributeError
+        hint = {"str": f": build it first, sp.scout(sp.load_scene({scene!r}))",
+                "GridMap": ": give the map its start and goal, sp.Scene(name, grid, start, "
+                           "goal)"}.get(type(scene).__name__, "")
+        raise PlanningError(f"scene must be a Scene (from sp.load_scene or sp.make_scene), "
+                            f"got {type(scene).__name__}{hint}")
     if config is None:
         config = make_config(**method_scout_options(method, options))
     elif options:
