@@ -39,8 +39,9 @@ class AnimationInfo:
     ----------
     path : Path
     frames : int
-        Frames in the file (in a GIF the held last frame is one frame of longer
-        duration).
+        Animation frames drawn, the total that ``progress`` counts to: one per shown
+        camera frame. The last is then held for ``hold`` seconds (one frame of longer
+        duration in a GIF, repeats of it in an MP4), which adds no frame to this count.
     stride : int
         Camera frames per animation frame.
     bytes : int
@@ -266,7 +267,8 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
     hold : float
         Seconds the last frame is held.
     progress : callable, optional
-        ``progress(frame, total)`` while frames are drawn.
+        ``progress(frame, total)`` after each frame is drawn; ``total`` is the
+        ``frames`` of the result (the hold is not drawn again, so not counted).
 
     Returns
     -------
@@ -303,7 +305,6 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
     if shown[-1] != n_cam - 1:
         shown.append(n_cam - 1)  # always end on the last camera frame
     n_hold = max(0, round(hold * fps))
-    sequence = shown + [shown[-1]] * n_hold
 
     xmin, ymin, xmax, ymax = grid.bounds
     extent = (xmin, xmax, ymin, ymax)
@@ -360,7 +361,7 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
         return path
 
     def draw(k: int) -> None:
-        idx = sequence[k]
+        idx = shown[k]
         t = float(frames[idx, 0])
         for w in windows[state["applied"]: idx + 1]:
             explored[w[0]:w[1], w[2]:w[3]] = True
@@ -374,7 +375,7 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
         opt_line.set_data(op[:, 0], op[:, 1])
         feas_halo.set_data(fp[:, 0], fp[:, 1])
         feas_line.set_data(fp[:, 0], fp[:, 1])
-        last = k == len(sequence) - 1 or idx == n_cam - 1
+        last = k == len(shown) - 1
         now = t_end if last else t
         upto = b["t"] <= now + 1e-9
         b["ub"].set_data(b["t"][upto], b["ub_y"][upto])
@@ -389,20 +390,16 @@ def animate_episode(record: Mapping[str, Any], scene: Any, out: str | os.PathLik
         title.set_text(f"{head}   t = {now:5.1f} s   coverage {explored.mean():4.0%}   "
                        f"mode {mode}{status}")
         if progress is not None:
-            progress(k + 1, len(sequence))
+            progress(k + 1, len(shown))
 
     def write(tmp: str) -> None:
         # The writer's own loop (not FuncAnimation.save, which draws every frame twice).
         with writer.saving(fig, tmp, dpi):
-            for k in range(len(sequence)):
+            for k in range(len(shown)):
                 draw(k)
+                writer.grab_frame()
+            for _ in range(n_hold):  # the hold: the last picture again, not drawn again
                 writer.grab_frame()
 
     path = _save_atomic(target, write)
-    n = len(sequence)
-    if target.suffix.lower() == ".gif":
-        from PIL import Image
-
-        with Image.open(path) as im:  # Pillow merges identical frames (the hold)
-            n = int(getattr(im, "n_frames", 1))
-    return AnimationInfo(path, n, stride, path.stat().st_size)
+    return AnimationInfo(path, len(shown), stride, path.stat().st_size)

@@ -52,10 +52,11 @@ def test_gif(run, tmp_path: Path):
     n_cam = len(record["frames"])
     shown = len(range(0, n_cam, 20)) + (0 if (n_cam - 1) % 20 == 0 else 1)
     assert info.path == out and info.bytes == out.stat().st_size > 0
-    assert ticks[-1] == (shown + 5, shown + 5)  # 0.5 s hold at 10 fps
+    # The 0.5 s hold (5 frames at 10 fps) repeats the last picture: not drawn again, not
+    # counted; the progress and the result count the same frames.
+    assert ticks == [(k, shown) for k in range(1, shown + 1)] and info.frames == shown
     with Image.open(out) as im:
-        assert im.format == "GIF" and im.n_frames == info.frames
-        assert shown - 1 <= info.frames <= shown  # the held frames merge into one
+        assert im.format == "GIF" and im.n_frames == info.frames  # the hold merges into one
         im.seek(0)
         first = np.asarray(im.convert("RGB"))
         im.seek(im.n_frames - 1)
