@@ -439,7 +439,9 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
 
     key = task["key"]
     try:
-        scene = _scene(task["scene"], task["maps_dir"])
+        # The folder the client found the scene's maps in (see _scene_folders), so a
+        # worker without the client's $SCOUTPLAN_MAPS or data cache reads the same files.
+        scene = _scene(task["scene"], task.get("scene_maps_dir") or task["maps_dir"])
         plugin = task.get("method_plugin") or task["method"]
         method_options = dict(task.get("method_options") or {})
         options = layer_options([task["scout_options"], method_options])
@@ -459,6 +461,27 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
     except Exception as e:  # reported per run; the sweep goes on
         return {"key": key, "failure": "error", "error": f"{type(e).__name__}: {one_line(e)}",
                 "traceback": traceback.format_exc()}
+
+
+def _scene_folders(scenes: tuple[str, ...], maps_dir: str | None) -> dict[str, str]:
+    """Scene spec -> the absolute folder its ``paper:`` map was found in, here on the
+    client: the config's ``maps_dir``, else ``$SCOUTPLAN_MAPS``, else the data cache (whose
+    files were checked against the registry when found).
+
+    Baked into each task, so that the workers (a Dask cluster's, whose environment may lack
+    the variable or the cache) do not look again and cannot find other files or none."""
+    from .scenes import load_scene, parse_spec
+
+    out: dict[str, str] = {}
+    for spec in scenes:
+        try:
+            kind = parse_spec(spec)[0]
+        except ScoutplanError:
+            continue
+        if kind == "paper":
+            png = load_scene(spec, maps_dir=maps_dir).meta["png"]
+            out[spec] = str(Path(png).resolve().parent)
+    return out
 
 
 _WARM_SCENE = "mars:0?size=32x24&resolution=2"
@@ -668,7 +691,9 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
         if not todo:
             return summary
         by_key = {s.key: s for s in todo}
-        tasks = [{"key": s.key, "scene": s.scene, "method": s.method,
+        folders = _scene_folders(tuple(dict.fromkeys(s.scene for s in todo)), cfg.maps_dir)
+        tasks = [{"key": s.key, "scene": s.scene, "scene_maps_dir": folders.get(s.scene),
+                  "method": s.method,
                   "method_plugin": s.method_plugin or s.method,
                   "method_options": s.method_options, "follower_id": s.follower_id,
                   "plugin": s.plugin,
