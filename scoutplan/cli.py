@@ -167,10 +167,11 @@ def _build_parser() -> _Parser:
     an.add_argument("--maps-dir", help="folder of the authors' maps (to redraw paper: scenes)")
     an.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
 
-    ex = sub.add_parser("export", help="a result folder -> one table row per run",
-                        description="Write a result folder's runs as a table: one row per "
-                        "run, the scalar fields as columns (nested ones as a.b).")
-    ex.add_argument("source", metavar="DIR")
+    ex = sub.add_parser("export", help="a result folder or run JSON -> one table row per run",
+                        description="Write a result folder's runs (or one run's JSON, "
+                        "`scoutplan run --out`) as a table: one row per run, the scalar "
+                        "fields as columns (nested ones as a.b).")
+    ex.add_argument("source", metavar="DIR_OR_JSON")
     ex.add_argument("--out", required=True, metavar="FILE.csv",
                     help="output: .csv, or .parquet (needs pyarrow)")
 
@@ -213,6 +214,9 @@ def _cmd_run(a: argparse.Namespace) -> int:
     out = Path(a.out)
     if out.exists() and out.is_dir():
         raise _UsageError(f"--out {out} is a folder, not a file")
+    _check_output(out, "--out", suffixes=(".json",))  # before minutes of scouting
+    if a.plot:
+        _check_output(Path(a.plot), "--plot")
     follower_options = _options(a.follower_option, "--follower-option")
     scout_options = _options(a.scout_option, "--scout-option")
     _check_run_names(a.method, a.follower, follower_options, scout_options)
@@ -233,6 +237,9 @@ def _cmd_run(a: argparse.Namespace) -> int:
             last[0] = now
             say(f"  scouting: t={sim_t:7.1f} s  coverage {coverage:5.1%}  mode {mode}")
 
+    note = _footprint_note(scene, a.method, scout_options)
+    if note:
+        _err(note)  # even with --quiet: the result says little about scouting
     say(f"scouting with {a.method}, follower {a.follower}, seed {a.seed}"
         + (f", budget {a.budget:g} s" if a.budget else ""))
     result = scout(scene, method=a.method, follower=a.follower, seed=a.seed,
@@ -268,6 +275,63 @@ def _cmd_run(a: argparse.Namespace) -> int:
         png = _writing(a.plot, lambda: plot_episode(record, scene, a.plot))
         say(f"episode drawn -> {png}")
     return EXIT_OK
+
+
+def _check_output(out: Path, flag: str, suffixes: Sequence[str] = ()) -> None:
+    """Fail in one line, before any work, on an output that cannot be written: a suffix
+    the command does not write, or a folder that is not one or refuses a new file.
+
+    Nothing is left behind: the probe file is removed, missing folders are not created
+    (the writer creates them at the end)."""
+    import tempfile
+
+    if suffixes and out.suffix.lower() not in suffixes:
+        hint = ""
+        if out.suffix.lower() in (".csv", ".parquet"):
+            hint = (f"; for a table row write the JSON, then `scoutplan export "
+                    f"{out.with_suffix('.json')} --out {out}`")
+        raise _UsageError(f"{flag} {out}: this command writes JSON; give a file ending in "
+                          f"{' or '.join(suffixes)}{hint}")
+    folder = out.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent  # the writer creates the missing ones
+    if not folder.is_dir():
+        raise OutputError(f"cannot write {flag} {out}: {folder} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".scoutplan-probe-")
+    except OSError as e:
+        raise OutputError(f"cannot write {flag} {out}: no new file can be made in {folder} "
+                          f"({e.strerror or one_line(e)})") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+_FOOTPRINT_SHARE = 0.5
+"""A first frame that sees at least this share of the map gets a note (see below)."""
+
+
+def _footprint_note(scene: Any, method: str, scout_options: dict[str, Any]) -> str | None:
+    """A one-line note when the camera's first frame, at the start, already sees most of
+    the map (a 19 m ROS map under the 40 m footprint): the episode is then decided before
+    the scout flies, and its taus say nothing about scouting. None otherwise."""
+    from .episode import make_config
+    from .scout.gains import method_scout_options
+
+    camera = make_config(**method_scout_options(method, scout_options)).camera
+    grid = scene.grid
+    i0, i1, j0, j1 = camera.window(*scene.start, grid.origin, grid.resolution, grid.shape)
+    share = (i1 - i0) * (j1 - j0) / grid.cost.size
+    if share < _FOOTPRINT_SHARE:
+        return None
+    xmin, ymin, xmax, ymax = grid.bounds
+    side = min(xmax - xmin, ymax - ymin)
+    # An altitude whose footprint is a quarter of the map's shorter side.
+    altitude = camera.altitude * side / 4 / camera.footprint
+    return (f"note: the camera's {camera.footprint:g} m footprint (altitude "
+            f"{camera.altitude:g} m, fov_deg {camera.fov_deg:g}) sees {share:.0%} of this "
+            f"{xmax - xmin:g} x {ymax - ymin:g} m map from the start, so the episode is "
+            f"decided in the first frame; a smaller footprint, e.g. --scout-option "
+            f"altitude={altitude:.3g}, makes the scout explore")
 
 
 def _writing(target: Any, write: Callable[[], Any]) -> Any:
@@ -366,8 +430,9 @@ def _cmd_export(a: argparse.Namespace) -> int:
     from .export import export_runs
 
     src = Path(a.source)
-    if not src.is_dir():
-        raise _UsageError(f"no such result folder {src}")
+    if not src.exists():
+        raise _UsageError(f"no such result folder or run file {src} (export reads a sweep "
+                          "folder or one run's JSON)")
     info = _writing(a.out, lambda: export_runs(src, a.out))
     print(f"{info.rows} runs x {len(info.columns)} columns -> {info.path}")
     return EXIT_OK

@@ -1,4 +1,5 @@
-"""Result folders as tables: one row per run, the record's scalar fields as columns.
+"""Result folders (or one run's JSON) as tables: one row per run, the record's scalar
+fields as columns.
 
 Flattening (what a column is):
 
@@ -127,7 +128,9 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     Parameters
     ----------
     source : path or sequence of records
-        A result folder (read with :func:`scoutplan.load_runs`) or the records.
+        A result folder (read with :func:`scoutplan.load_runs`), one run's JSON file
+        (``scoutplan run --out``; read with :func:`scoutplan.load_result`, one row), or
+        the records.
     out : path
         The table; written to a temporary file beside it and renamed at the end, so no
         partial file is ever left.
@@ -141,7 +144,8 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     ScoutplanError
         An unknown extension, or ``.parquet`` without pyarrow.
     ValueError
-        A folder that holds no runs.
+        A folder that holds no runs, or a file that is not a run's JSON
+        (:class:`~scoutplan.errors.ResultFileError`).
     """
     target = Path(out)
     suffix = target.suffix.lower()
@@ -155,9 +159,10 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
             raise ScoutplanError("writing .parquet needs pyarrow (pip install pyarrow); "
                                  "write a .csv instead") from None
     if isinstance(source, (str, os.PathLike)):
-        from .results_io import load_runs
+        from .results_io import load_result, load_runs
 
-        runs = load_runs(source)
+        # One run's JSON (`scoutplan run --out`) is a table of one row.
+        runs = [load_result(source)] if Path(source).is_file() else load_runs(source)
     else:
         runs = list(source)
     columns, rows = runs_table(runs)
