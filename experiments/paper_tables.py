@@ -54,6 +54,10 @@ AUTHORS = ("paper:map_102", "paper:map_112", "paper:map_122")
 STAND_INS = ("mars:1?gradient=medium&obstacles=0.23", "mars:2?gradient=medium&obstacles=0.23")
 
 
+class NoTableError(ValueError):
+    """The runs hold nothing the asked-for table is made of (exit code 2)."""
+
+
 # -- reading -----------------------------------------------------------------------------
 def _num(v: Any) -> float | None:
     if v is None:
@@ -188,8 +192,18 @@ def table(runs: Sequence[Run], scenes: Sequence[str], pooled: bool) -> str:
 
 
 def cmd_table1(runs: Sequence[Run]) -> str:
+    """Table I over the runs of its scenes (AUTHORS, STAND_INS); the runs of any other
+    scene are left out, and a one-line note on stderr names those scenes."""
+    unknown = sorted({str(r["scene"]) for r in runs} - set(AUTHORS) - set(STAND_INS))
+    if unknown:
+        n = sum(str(r["scene"]) in unknown for r in runs)
+        print(f"note: table1 leaves out {n} run(s) of {len(unknown)} scene(s) that are not "
+              f"Table I's ({', '.join(unknown)}); it reads {', '.join(AUTHORS + STAND_INS)} "
+              "(per-scene tables of any scene: `scenes DIR...`)", file=sys.stderr)
     scenes_all = sorted({r["scene"] for r in runs if r["scene"] in AUTHORS
                          or r["scene"] in STAND_INS})
+    if not scenes_all:
+        raise NoTableError("table1: none of the runs is on a Table I scene")
     authors = [s for s in AUTHORS if s in scenes_all]
     out = []
     for title, scenes in ((f"authors' maps ({', '.join(authors)})", authors),
@@ -426,8 +440,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         fn = cmd_density if a.what == "density" else cmd_gradients
         print(fn(runs, Path(a.out)))
         return 0
-    text = {"table1": cmd_table1, "claims": cmd_claims, "scenes": cmd_scenes,
-            "heldout": cmd_heldout}[a.what](runs)
+    try:
+        text = {"table1": cmd_table1, "claims": cmd_claims, "scenes": cmd_scenes,
+                "heldout": cmd_heldout}[a.what](runs)
+    except NoTableError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     if a.out:
         write_text_atomic(a.out, text + "\n")
     print(text)
