@@ -327,11 +327,13 @@ def _footprint_note(scene: Any, method: str, scout_options: dict[str, Any]) -> s
     side = min(xmax - xmin, ymax - ymin)
     # An altitude whose footprint is a quarter of the map's shorter side.
     altitude = camera.altitude * side / 4 / camera.footprint
+    seen = (f"all of this {xmax - xmin:g} x {ymax - ymin:g} m map from the start, so the "
+            "episode is decided in the first frame" if share == 1 else
+            f"{share:.0%} of this {xmax - xmin:g} x {ymax - ymin:g} m map from the start, so "
+            "the scout has little left to explore")
     return (f"note: the camera's {camera.footprint:g} m footprint (altitude "
-            f"{camera.altitude:g} m, fov_deg {camera.fov_deg:g}) sees {share:.0%} of this "
-            f"{xmax - xmin:g} x {ymax - ymin:g} m map from the start, so the episode is "
-            f"decided in the first frame; a smaller footprint, e.g. --scout-option "
-            f"altitude={altitude:.3g}, makes the scout explore")
+            f"{camera.altitude:g} m, fov_deg {camera.fov_deg:g}) sees {seen}; a smaller "
+            f"footprint, e.g. --scout-option altitude={altitude:.3g}, makes the scout explore")
 
 
 def _writing(target: Any, write: Callable[[], Any]) -> Any:

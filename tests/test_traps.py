@@ -296,7 +296,7 @@ def test_small_ros_map_seen_in_the_first_frame_is_noted(capsys, shared_data, tmp
     out = tmp_path / "tb3.json"
     code, stdout, err = run_cli(capsys, "run", "--scene", f"ros:{yaml}", "--out", out, "-q")
     assert code == 0 and json.loads(out.read_text())["tau_term"] == 0.0
-    assert err == ["note: the camera's 40 m footprint (altitude 20 m, fov_deg 90) sees 100% "
+    assert err == ["note: the camera's 40 m footprint (altitude 20 m, fov_deg 90) sees all "
                    "of this 19.2 x 19.2 m map from the start, so the episode is decided in "
                    "the first frame; a smaller footprint, e.g. --scout-option altitude=2.4, "
                    "makes the scout explore"]
@@ -304,6 +304,26 @@ def test_small_ros_map_seen_in_the_first_frame_is_noted(capsys, shared_data, tmp
     code, _, err = run_cli(capsys, "run", "--scene", f"ros:{yaml}", "--out", out, "-q",
                            "--scout-option", "altitude=2.4")
     assert code == 0 and err == [] and json.loads(out.read_text())["tau_term"] > 0
+
+
+def test_footprint_note_on_part_of_a_map(shared_data):
+    """nav2's depot (30.2 x 15.35 m): the first frame sees 66 % of it, noted as such; the
+    paper's scenes and the default get no note."""
+    from scoutplan.cli import _footprint_note
+
+    depot = sp.load_scene(f"ros:{shared_data / 'rosmaps' / 'nav2-depot' / 'depot.yaml'}")
+    grid = depot.grid
+    i0, i1, j0, j1 = sp.make_config().camera.window(*depot.start, grid.origin,
+                                                    grid.resolution, grid.shape)
+    share = (i1 - i0) * (j1 - j0) / grid.cost.size
+    assert 0.5 <= share < 1
+    assert _footprint_note(depot, "path_aware", {}) == (
+        "note: the camera's 40 m footprint (altitude 20 m, fov_deg 90) sees "
+        f"{share:.0%} of this 30.2 x 15.35 m map from the start, so the scout has little "
+        "left to explore; a smaller footprint, e.g. --scout-option altitude=1.92, makes the "
+        "scout explore")
+    assert _footprint_note(depot, "path_aware", {"altitude": 1.92}) is None
+    assert _footprint_note(sp.load_scene("default"), "path_aware", {}) is None
 
 
 def test_no_footprint_note_on_the_usual_scenes(capsys, tmp_path):
