@@ -3,7 +3,15 @@
 The whole public API is re-exported here; see ``__all__``.
 """
 
-from .episode import EpisodeResult, EpisodeStatus, ScoutConfig, make_config, scout
+from .episode import (
+    EpisodeResult,
+    EpisodeStatus,
+    ScoutConfig,
+    ScoutEpisode,
+    make_config,
+    scout,
+    start_episode,
+)
 from .errors import (
     ConfigError,
     CostBoundError,
@@ -26,9 +34,9 @@ from .followers import (
 )
 from .mapio import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
 from .maps import GridMap, path_cells, path_cost
+from .policy import PolicyError, ScoutPolicy, ScoutState, list_methods, make_policy, register_method
 from .results_io import load_runs
 from .scenes import Scene, list_scene_kinds, load_scene, make_scene
-from .scout.gains import list_methods, register_method
 
 __version__ = "0.1.0"
 
@@ -46,12 +54,16 @@ __all__ = [
     "PlanResult",
     "PlanStatus",
     "PlanningError",
+    "PolicyError",
     "ResultFileError",
     "SceneError",
     "ScoutplanError",
     "UnknownNameError",
     "Scene",
     "ScoutConfig",
+    "ScoutEpisode",
+    "ScoutPolicy",
+    "ScoutState",
     "list_followers",
     "list_methods",
     "list_scene_kinds",
@@ -61,6 +73,7 @@ __all__ = [
     "load_scene",
     "make_config",
     "make_follower",
+    "make_policy",
     "make_scene",
     "path_cells",
     "path_cost",
@@ -69,4 +82,5 @@ __all__ = [
     "register_method",
     "save_npz",
     "scout",
+    "start_episode",
 ]

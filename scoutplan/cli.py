@@ -107,7 +107,9 @@ def _build_parser() -> _Parser:
                        description="Run one scouting episode and write its result as JSON.")
     r.add_argument("--scene", default="default",
                    help="scene spec (default: %(default)s; see 'scoutplan list scenes')")
-    r.add_argument("--method", default="path_aware", help="scout gain (default: %(default)s)")
+    r.add_argument("--method", default="path_aware",
+                   help="scout method: a name ('scoutplan list methods') or the import path "
+                        "package.module:Name of a ScoutPolicy (default: %(default)s)")
     r.add_argument("--follower", default="grid_astar",
                    help="follower planner (default: %(default)s)")
     r.add_argument("--seed", type=_seed, default=0, help="seed (default: %(default)s)")
@@ -280,14 +282,16 @@ def _writing(target: Any, write: Callable[[], Any]) -> Any:
 
 def _check_run_names(method: str, follower: str, follower_options: dict[str, Any],
                      scout_options: dict[str, Any]) -> None:
-    """Fail fast on a bad method, follower or option, before any scene is built."""
+    """Fail fast on a bad method, follower or option, before any scene is built (a
+    plug-in method is imported and built here: one that cannot be is one line, exit 2)."""
     from .episode import make_config
     from .followers import make_follower
-    from .scout.gains import make_gain
+    from .policy import make_policy, split_options
 
-    make_gain(method)
+    own, rest = split_options(method, scout_options)
+    make_policy(method, **own)
     make_follower(follower, **follower_options)
-    make_config(**scout_options)
+    make_config(**rest)
 
 
 def _cmd_sweep(a: argparse.Namespace) -> int:
@@ -408,7 +412,7 @@ def _cmd_list(a: argparse.Namespace) -> int:
                          "sweep config)")
     elif a.what == "methods":
         if a.names:
-            from .scout.gains import list_methods
+            from .policy import list_methods
 
             names = list(list_methods())
         else:

@@ -151,12 +151,18 @@ def describe_followers() -> list[PluginInfo]:
 
 
 def describe_methods() -> list[PluginInfo]:
-    """Every registered scout method (gain strategy) with the settings its factory gives
-    the gain (a preset such as ``path_aware_eq7`` shows its own values)."""
-    from .scout.gains import _METHODS, list_methods
+    """Every scout method: the built-in gains with the settings their factories give the
+    gain (a preset such as ``path_aware_eq7`` shows its own values), and the registered
+    and installed (entry point ``scoutplan.methods``) policy plug-ins with the options
+    their factories take."""
+    from .policy import _POLICIES, _resolve, list_methods
+    from .scout.gains import _METHODS
 
     out = []
     for name in list_methods():
+        if name not in _METHODS and name in _POLICIES:
+            out.append(_describe_policy(name, _resolve))
+            continue
         factory = _METHODS[name]
         try:
             instance = factory()
@@ -169,6 +175,17 @@ def describe_methods() -> list[PluginInfo]:
             summary = f"[a preset of {getattr(cls, 'name', cls.__name__)}] {summary}"
         out.append(PluginInfo(name, summary, _signature_options(cls, instance)))
     return out
+
+
+def _describe_policy(name: str, resolve: Callable[[str], Any]) -> PluginInfo:
+    """A policy plug-in's line: ``[plug-in]`` and its summary, its factory's options."""
+    try:
+        factory = resolve(name)
+    except Exception as e:  # a plug-in that fails to load is listed, not fatal
+        return PluginInfo(name, f"[plug-in] (cannot be loaded: {' '.join(str(e).split())})",
+                          ())
+    return PluginInfo(name, f"[plug-in] {summary_of(factory)}".rstrip(),
+                      _signature_options(factory))
 
 
 def describe_scout_options() -> tuple[OptionInfo, ...]:

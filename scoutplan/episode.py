@@ -17,17 +17,28 @@ from .compact import encode_path_snapshots, thin_history
 from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
+from .policy import (
+    GainPolicy,
+    PolicyError,
+    ScoutPolicy,
+    ScoutState,
+    check_target,
+    make_policy,
+    method_label,
+    scout_defaults,
+    split_options,
+)
 from .scenes import Scene
-from .scout.gains import GainConfig, GainStrategy, make_gain, method_scout_options
+from .scout.gains import GainConfig
 from .scout.motion import MotionModel
-from .scout.planner import SegmentPlanner
 from .scout.presets import apply_preset, list_presets
 from .scout.sensor import Camera
-from .scout.tree import TreeConfig, ViewpointTree
+from .scout.tree import TreeConfig
 from .verdict import FollowerSide, Verdict
 
-__all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config",
-           "reachable_cells", "replan_mode", "scout", "scout_option_names"]
+__all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "ScoutEpisode",
+           "make_config", "reachable_cells", "replan_mode", "scout", "scout_option_names",
+           "start_episode"]
 
 #: ``replan="auto"`` re-plans an exactly optimal follower at every frame (as "hold") on
 #: maps of at most this many cells, and at the scout's planning steps (as "step") on
@@ -406,7 +417,7 @@ def make_config(**options: Any) -> ScoutConfig:
 
 def scout(
     scene: Scene,
-    method: str = "path_aware",
+    method: str | ScoutPolicy = "path_aware",
     follower: str | FollowerPlanner = "grid_astar",
     seed: int = 0,
     *,
@@ -422,16 +433,20 @@ def scout(
     ----------
     scene : Scene
         The true map, start and goal.
-    method : str
-        Gain strategy: ``path_aware`` (the paper's) or a baseline, see
-        :func:`scoutplan.scout.gains.list_methods`.
+    method : str or ScoutPolicy
+        The scout policy: a built-in method (``path_aware``, the paper's, or a baseline,
+        see :func:`scoutplan.list_methods`), a registered or installed one (entry point
+        group ``scoutplan.methods``), an import path ``package.module:Name`` of a
+        :class:`~scoutplan.ScoutPolicy` subclass or factory, or a policy instance (used
+        as it is: ``reset(scene, seed)`` is called first). See :mod:`scoutplan.policy`.
     follower : str or FollowerPlanner
         A registered follower name (built with ``follower_options``), or an instance
         (deep-copied). One instance plans the optimistic and the feasible problems (what
         it learns from one serves the other); a second plans the fully known map for
         ``optimal_cost``.
     seed : int
-        Seeds the viewpoint sampling and the follower (when it takes a seed).
+        Seeds the viewpoint sampling, the follower (when it takes a seed) and the
+        policy (``reset(scene, seed)``).
     follower_options : dict, optional
         Options for :func:`scoutplan.make_follower`.
     budget : float, optional
@@ -443,7 +458,8 @@ def scout(
         Flat options start from the method's own defaults where it names some
         (``proof_aware``: ``route="legs"``, ``reveal_penalty=8``; see
         :attr:`~scoutplan.scout.gains.GainStrategy.scout_defaults`); a ``config`` is
-        taken as it is.
+        taken as it is. A plug-in method's own options (its factory's keyword
+        parameters) are given here too.
     progress : callable, optional
         ``progress(sim_time, coverage, mode)`` called after each flight segment (the CLI
         prints from it; the algorithm itself never prints).
@@ -456,23 +472,167 @@ def scout(
     ------
     PlanningError, UnknownNameError
         On a bad method, follower, option, budget or seed.
+    PolicyError
+        When a plug-in policy cannot be loaded, raises, or returns a target that is not
+        a finite pair on the map (the message names it).
     """
     wall0 = time.perf_counter()
-    if config is None:
-        config = make_config(**method_scout_options(method, options))
-    elif options:
-        raise PlanningError("give scout options either as config= or as keywords, not both")
+    policy, config = _policy_and_config(method, config, options)
+    label = method_label(method)
+    episode = _open(scene, follower, seed, follower_options, budget, config, policy, label)
+    episode.begin(budget if budget is not None else config.max_time)
+    while not episode.done:
+        episode.step(episode.ask(policy, label), progress)
+    return episode.result(label, episode.follower_name, int(seed), budget,
+                          time.perf_counter() - wall0)
+
+
+def _policy_and_config(method: Any, config: ScoutConfig | None, options: dict[str, Any]
+                       ) -> tuple[ScoutPolicy, ScoutConfig]:
+    """The policy of ``method`` and the scout configuration (``config``, or the flat
+    ``options`` over the method's own scout defaults)."""
+    if config is not None and options:
+        own, rest = split_options(method, options)
+        if rest:
+            raise PlanningError("give scout options either as config= or as keywords, "
+                                "not both")
+        return make_policy(method, asdict(config.gain), **own), config
+    if config is not None:
+        return make_policy(method, asdict(config.gain)), config
+    own, rest = split_options(method, options)
+    if isinstance(method, str) and not own and _is_gain(method):
+        # A gain's scout defaults come with its name; its gain options with the config.
+        cfg = make_config(**_with_defaults(scout_defaults(make_policy(method)), rest))
+        return make_policy(method, asdict(cfg.gain)), cfg
+    policy = make_policy(method, **own)
+    return policy, make_config(**_with_defaults(scout_defaults(policy), rest))
+
+
+def _is_gain(method: str) -> bool:
+    from .scout.gains import _METHODS
+
+    return method in _METHODS
+
+
+def _with_defaults(defaults: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` over a method's scout ``defaults``, unless they name a preset other
+    than "default" (see :func:`scoutplan.scout.gains.method_scout_options`)."""
+    if not defaults or options.get("preset", "default") != "default":
+        return dict(options)
+    return {**defaults, **options}
+
+
+def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
+          follower_options: dict[str, Any] | None, budget: float | None,
+          config: ScoutConfig, policy: ScoutPolicy | None, label: str) -> _Episode:
+    """Check the request and build the episode (the policy reset for it)."""
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
     if budget is not None and not (isinstance(budget, (int, float)) and budget > 0):
         raise PlanningError(f"budget must be a number of seconds > 0, got {budget!r}")
-    gain = make_gain(method, **asdict(config.gain))
     follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
     scene.grid.free_cell_of(*scene.start, "scene start")
     scene.grid.free_cell_of(*scene.goal, "scene goal")
-    episode = _Episode(scene, gain, make, config, np.random.default_rng(seed))
-    episode.run(budget if budget is not None else config.max_time, progress)
-    return episode.result(method, follower_name, int(seed), budget, time.perf_counter() - wall0)
+    episode = _Episode(scene, make, config)
+    episode.follower_name = follower_name
+    if policy is not None:
+        _guarded(policy, label, lambda: policy.reset(scene, int(seed)))
+    return episode
+
+
+def _guarded(policy: ScoutPolicy, label: str, call: Callable[[], Any]) -> Any:
+    """``call()``; a plug-in policy's exception becomes a :class:`PolicyError` naming it
+    (a built-in's propagates: it would be a bug of ours, not bad input)."""
+    if isinstance(policy, GainPolicy):
+        return call()
+    try:
+        return call()
+    except PolicyError:
+        raise
+    except Exception as e:  # noqa: BLE001 - whatever a plug-in raises is its failure
+        raise PolicyError(f"method {label!r} raised {type(e).__name__}: "
+                          f"{' '.join(str(e).split()) or type(e).__name__}") from None
+
+
+class ScoutEpisode:
+    """An episode driven from outside, one flight segment at a time (a Gymnasium
+    environment, an interactive study): :func:`start_episode` makes one.
+
+    The loop of :func:`scoutplan.scout` is ``while not ep.done:
+    ep.step(policy.next_target(ep.state))``; the verdict stays the follower side's
+    whatever the targets are.
+    """
+
+    def __init__(self, episode: _Episode, method: str, seed: int, budget: float | None,
+                 wall0: float) -> None:
+        self._ep, self._method, self._seed, self._budget = episode, method, seed, budget
+        self._wall0 = wall0
+
+    @property
+    def done(self) -> bool:
+        """True once the episode has ended (a verdict, the time limit, or everything
+        seen); :meth:`result` then gives its record."""
+        return self._ep.done
+
+    @property
+    def state(self) -> ScoutState:
+        """The read-only state at the current decision point."""
+        return self._ep.state()
+
+    @property
+    def t(self) -> float:
+        """Scout time now (simulated seconds)."""
+        return self._ep.t
+
+    def step(self, target: Any) -> float:
+        """Fly straight to ``target`` (world (x, y), checked as a policy's target is)
+        with the camera on, to a verdict, the time limit or the target; returns the
+        scout seconds that took.
+
+        Raises
+        ------
+        PolicyError
+            For a target that is not a finite pair on the map.
+        PlanningError
+            When the episode has ended.
+        """
+        if self._ep.done:
+            raise PlanningError("the episode has ended; read its result()")
+        t0 = self._ep.t
+        self._ep.step(check_target(self._method, target, self._ep.scene.grid.bounds), None)
+        return self._ep.t - t0
+
+    def result(self) -> EpisodeResult:
+        """The episode's record (as :func:`scoutplan.scout` returns it)."""
+        return self._ep.result(self._method, self._ep.follower_name, self._seed,
+                               self._budget, time.perf_counter() - self._wall0)
+
+
+def start_episode(
+    scene: Scene,
+    follower: str | FollowerPlanner = "grid_astar",
+    seed: int = 0,
+    *,
+    method: str = "external",
+    follower_options: dict[str, Any] | None = None,
+    budget: float | None = None,
+    config: ScoutConfig | None = None,
+    **options: Any,
+) -> ScoutEpisode:
+    """An episode whose flight targets come from outside (see :class:`ScoutEpisode`);
+    its first camera frame (at the start, t = 0) is taken.
+
+    Parameters are those of :func:`scout` (``**options`` are scout options only);
+    ``method`` is what the record calls the targets' source.
+    """
+    wall0 = time.perf_counter()
+    if config is None:
+        config = make_config(**options)
+    elif options:
+        raise PlanningError("give scout options either as config= or as keywords, not both")
+    episode = _open(scene, follower, seed, follower_options, budget, config, None, method)
+    episode.begin(budget if budget is not None else config.max_time)
+    return ScoutEpisode(episode, method, int(seed), budget, wall0)
 
 
 # Timings a follower may keep itself (grid A*'s hint fields: seconds of work, seconds
@@ -484,8 +644,8 @@ class _Episode:
     """The state of one episode and the two things it does: take a frame (sense, update
     the follower side, record) and fly a segment (a frame at every camera tick)."""
 
-    def __init__(self, scene: Scene, gain: GainStrategy, make: Callable[[], FollowerPlanner],
-                 config: ScoutConfig, rng: np.random.Generator) -> None:
+    def __init__(self, scene: Scene, make: Callable[[], FollowerPlanner],
+                 config: ScoutConfig) -> None:
         self.scene, self.config = scene, config
         truth = scene.grid
         self.timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
@@ -515,10 +675,8 @@ class _Episode:
         self.side = FollowerSide(self.partial, scene.start, scene.goal, follower, self.c_min,
                                  self.c_max, config.switch_rule, config.defer_c_max, lazy,
                                  hold)
-        self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
-                                  config.tree)
-        self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
-                                scene.goal, rng, self.timings, scene.start, self.c_min)
+        self.follower_name = ""
+        self.policy: ScoutPolicy | None = None  # the last one asked (for its timings)
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
@@ -534,6 +692,9 @@ class _Episode:
         self.verdict: Verdict | None = None
         self.t = 0.0
         self.pos = np.asarray(scene.start, dtype=np.float64)
+        self.limit = config.max_time
+        self.done = False
+        self._next_frame = 0.0
 
     def _window(self, x: float, y: float) -> tuple[int, int, int, int]:
         t = self.scene.grid
@@ -619,26 +780,58 @@ class _Episode:
         self.scout_path.append((self.t, float(self.pos[0]), float(self.pos[1])))
         return float(ticks[-1]) + frame_dt if len(ticks) else next_frame
 
-    def run(self, limit: float, progress: Callable[[float, float, str], None] | None) -> None:
-        """The loop of Alg. 1 until a verdict or the time limit."""
+    def begin(self, limit: float) -> None:
+        """The first frame (at the start, t = 0), then on to the first decision point."""
+        self.limit = limit
         self.side.prepare(self._window(*self.scene.start))
         self.take_frame(0.0, *self.scene.start)
-        next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
-        # With everything seen there is nothing left to learn: only an incomplete
-        # follower that keeps finding no path gets here without a verdict.
-        while self.verdict is None and self.t < limit and self.partial.coverage < 1.0:
+        self._next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
+        self._settle()
+
+    def _settle(self) -> None:
+        """Advance to the next decision point of Alg. 1's loop, or end the episode: a
+        verdict, the time limit, or everything seen (with everything seen there is
+        nothing left to learn: only an incomplete follower that keeps finding no path
+        gets there without a verdict)."""
+        if self.verdict is None and self.t < self.limit and self.partial.coverage < 1.0:
             self.verdict = self.side.refresh()
-            if self.verdict is not None:
-                self._record(self.t)
-                break
-            self.side.anticipate()  # the c_min hint, computed while the scout plans
-            target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path,
-                                       self.side.upper_bound)
-            next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
-            if self.verdict is None and self.t < limit:
-                self.tree.reroot(target)
-                if progress is not None:
-                    progress(self.t, self.partial.coverage, self.side.mode.value)
+            if self.verdict is None:
+                self.side.anticipate()  # the c_min hint, computed while the scout plans
+                return
+            self._record(self.t)
+        self.done = True
+
+    def state(self) -> ScoutState:
+        """What a policy sees at this decision point (read-only views, no copies)."""
+        side, grid = self.side, self.scene.grid
+        opt, feas = side.optimistic, side.feasible
+        lb = side.lower_bound
+        return ScoutState(
+            t=self.t, pose=(float(self.pos[0]), float(self.pos[1])),
+            explored=self.partial.explored, cost=grid.cost,
+            optimistic_path=opt.path if opt is not None and opt.found else None,
+            feasible_path=feas.path if feas is not None and feas.found else None,
+            lower_bound=0.0 if lb is None else lb, upper_bound=side.upper_bound,
+            mode=side.mode.value, coverage=self.partial.coverage, time_limit=self.limit,
+            resolution=grid.resolution, origin=grid.origin, start=self.scene.start,
+            goal=self.scene.goal, episode=self)
+
+    def ask(self, policy: ScoutPolicy, label: str) -> np.ndarray:
+        """The policy's next target at this decision point, checked (finite, on the map);
+        a plug-in's failure is a :class:`PolicyError` naming ``label``."""
+        self.policy = policy
+        state = self.state()
+        target = _guarded(policy, label, lambda: policy.next_target(state))
+        return check_target(label, target, self.scene.grid.bounds)
+
+    def step(self, target: np.ndarray,
+             progress: Callable[[float, float, str], None] | None) -> None:
+        """Fly to ``target`` (a checked float (2,) array), then on to the next decision
+        point."""
+        self._next_frame = self.fly(target, self._next_frame, self.limit)
+        if self.verdict is None and self.t < self.limit and progress is not None:
+            progress(self.t, self.partial.coverage, self.side.mode.value)
+        self._settle()
 
     def result(self, method: str, follower: str, seed: int, budget: float | None,
                wall_time: float) -> EpisodeResult:
@@ -658,7 +851,7 @@ class _Episode:
                    "lower_bound_hints": float(side.n_hints),
                    "held_paths": float(side.n_held),
                    "repaired_paths": float(side.n_repaired)}
-        fields = getattr(self.planner.gain, "fields", None)
+        fields = getattr(getattr(self.policy, "gain", None), "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds
         for name in _FOLLOWER_CLOCKS:

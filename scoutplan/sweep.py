@@ -8,6 +8,7 @@ A config (see ``docs/interface.md``)::
     # methods:
     #   path_aware: {}
     #   pa_paper: {plugin: path_aware, preset: paper}
+    #   mine: {plugin: "mypkg.scouts:MyScout", my_option: 3}   # a ScoutPolicy plug-in
     followers:                                      # instance id -> plugin and options
       astar: {plugin: grid_astar}
       rrt_5s: {plugin: ompl_rrtstar, time_limit: 5}
@@ -313,6 +314,9 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
     for mid, spec in methods.items():
         opts = {k: v for k, v in spec.items() if k != "plugin"}
         try:
+            # A plug-in's own options are its own; one that cannot be loaded fails its
+            # runs (recorded FAILED with the reason), not the whole sweep.
+            _own, opts = _split_method_options(spec["plugin"], opts)
             make_config(**layer_options([scout_options, opts]))
         except ScoutplanError as e:
             raise _fail(where, f"methods.{mid}: {one_line(e)}") from None
@@ -342,6 +346,18 @@ def check_run_timeout(value: Any, where: str = "config") -> float:
     return float(value)
 
 
+def _split_method_options(plugin: str, opts: dict[str, Any]
+                          ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """A method's options as (its own, scout options); all scout options when a plug-in
+    cannot be loaded (its runs will fail and say why)."""
+    from .policy import PolicyError, split_options
+
+    try:
+        return split_options(plugin, opts)
+    except PolicyError:
+        return {}, {k: v for k, v in opts.items() if k == "preset"}
+
+
 def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
     """``methods:`` as instance id -> ``{"plugin": name, **options}``: a list of names
     (each its own id) or a mapping of ids (``{}`` or no ``plugin``: the id is the name)."""
@@ -350,7 +366,7 @@ def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
     if not isinstance(raw, Mapping) or not raw:
         raise _fail(where, "'methods' must be a non-empty list of method names or a "
                     "mapping of instance id -> {plugin: NAME, options...}")
-    from .scout.gains import list_methods
+    from .policy import list_methods
 
     known = list_methods()
     out: dict[str, dict[str, Any]] = {}
@@ -367,7 +383,7 @@ def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
             raise _fail(where, f"methods.{mid} must be a mapping of options "
                         "({plugin: NAME, preset: ..., ...})")
         plugin = spec.get("plugin", mid)
-        if not isinstance(plugin, str) or plugin not in known:
+        if not isinstance(plugin, str) or (plugin not in known and not is_import_path(plugin)):
             what = f"methods.{mid}.plugin" if "plugin" in spec else "methods"
             raise _fail(where, f"{what}: unknown method {plugin!r}"
                         f"{did_you_mean(str(plugin), known)} (known: {', '.join(known)})")
