@@ -543,7 +543,7 @@ def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
 def _guarded(policy: ScoutPolicy, label: str, call: Callable[[], Any]) -> Any:
     """``call()``; a plug-in policy's exception becomes a :class:`PolicyError` naming it
     (a built-in's propagates: it would be a bug of ours, not bad input)."""
-    if isinstance(policy, GainPolicy):
+    if isinstance(policy, GainPolicy) and policy.builtin:
         return call()
     try:
         return call()

@@ -249,10 +249,15 @@ class GainPolicy(ScoutPolicy):
         The method's gain.
     name : str, optional
         The method's name (default: the gain's).
+    builtin : bool
+        A gain of scoutplan's own (its exceptions are bugs of ours and propagate as
+        they are); False for a plug-in's gain (they become :class:`PolicyError`).
     """
 
-    def __init__(self, gain: GainStrategy, name: str | None = None) -> None:
+    def __init__(self, gain: GainStrategy, name: str | None = None,
+                 builtin: bool = True) -> None:
         self.gain = gain
+        self.builtin = builtin
         self.name = name or gain.name
         self.scout_defaults = dict(getattr(gain, "scout_defaults", {}))
         self._seed = 0
@@ -504,7 +509,7 @@ def make_policy(method: Any, gain_options: Mapping[str, Any] | None = None,
         raise PolicyError(f"method {method!r} could not be built: {type(e).__name__}: "
                           f"{one_line(e)}") from None
     if isinstance(obj, _gains.GainStrategy):
-        return GainPolicy(obj, method)
+        return GainPolicy(obj, method, builtin=False)
     if not isinstance(obj, ScoutPolicy):
         raise PolicyError(f"method {method!r} gave {type(obj).__name__}, not a ScoutPolicy "
                           "(subclass scoutplan.ScoutPolicy and implement next_target)")

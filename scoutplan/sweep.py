@@ -386,7 +386,8 @@ def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
         if not isinstance(plugin, str) or (plugin not in known and not is_import_path(plugin)):
             what = f"methods.{mid}.plugin" if "plugin" in spec else "methods"
             raise _fail(where, f"{what}: unknown method {plugin!r}"
-                        f"{did_you_mean(str(plugin), known)} (known: {', '.join(known)})")
+                        f"{did_you_mean(str(plugin), known)} (known: {', '.join(known)}; "
+                        "or a package.module:Name import path)")
         out[mid] = {"plugin": plugin, **{str(k): v for k, v in spec.items() if k != "plugin"}}
     return out
 

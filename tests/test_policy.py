@@ -17,7 +17,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -192,6 +192,7 @@ def test_verdicts_are_right_under_adversarial_policies(seed, wall, blocked, poli
     opts = {"max_time": 200.0} if budget is None else {}
     res = sp.scout(scene, method=POLICIES[policy](), seed=seed % 1000, budget=budget, **opts)
     check_verdict(scene, res, budget)
+    event(f"{wall} wall: {res.status.name}")  # shown by --hypothesis-show-statistics
     if policy == "start":  # it never moves: the scout's trajectory stays at the start
         assert np.allclose(res.scout_path[:, 1:], scene.start)
 

@@ -250,3 +250,26 @@ def test_entry_points_are_listed_with_their_options_and_run(plugins, tmp_path, c
     assert_right(res.to_dict())
     # an installed package cannot replace a built-in method
     assert isinstance(sp.make_policy("path_aware"), sp.policy.GainPolicy)
+
+
+# -- the README's example ------------------------------------------------------------------
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_readme_shows_the_example_scout_as_it_is():
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    code = (EXAMPLES / "nearest_scout.py").read_text()
+    body = code[code.index("import numpy"):]
+    assert body in readme
+    assert len(body.strip().splitlines()) <= 30
+
+
+def test_the_example_scout_runs_by_import_path(plugins, tmp_path, capsys, monkeypatch):
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    out = tmp_path / "run.json"
+    code = main(["run", "--scene", SCENE, "--method", "nearest_scout:NearestOnPath",
+                 "--seed", "1", "--out", str(out), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    rec = json.loads(out.read_text())
+    assert rec["method"] == "nearest_scout:NearestOnPath"
+    assert_right(rec)
