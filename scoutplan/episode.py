@@ -18,17 +18,28 @@ from .compact import encode_path_snapshots, thin_history
 from .errors import PlanningError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
+from .policy import (
+    GainPolicy,
+    PolicyError,
+    ScoutPolicy,
+    ScoutState,
+    check_target,
+    make_policy,
+    method_label,
+    scout_defaults,
+    split_options,
+)
 from .scenes import Scene
-from .scout.gains import GainConfig, GainStrategy, make_gain, method_scout_options
+from .scout.gains import GainConfig
 from .scout.motion import MotionModel
-from .scout.planner import SegmentPlanner
 from .scout.presets import apply_preset, list_presets
 from .scout.sensor import Camera
-from .scout.tree import TreeConfig, ViewpointTree
+from .scout.tree import TreeConfig
 from .verdict import FollowerSide, Verdict
 
-__all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "make_config",
-           "reachable_cells", "replan_mode", "scout", "scout_option_names"]
+__all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "ScoutEpisode",
+           "make_config", "reachable_cells", "replan_mode", "scout", "scout_option_names",
+           "start_episode"]
 
 #: ``replan="auto"`` re-plans an exactly optimal follower at every frame (as "hold") on
 #: maps of at most this many cells, and at the scout's planning steps (as "step") on
@@ -430,7 +441,7 @@ def make_config(**options: Any) -> ScoutConfig:
 
 def scout(
     scene: Scene,
-    method: str = "path_aware",
+    method: str | ScoutPolicy = "path_aware",
     follower: str | FollowerPlanner = "grid_astar",
     seed: int = 0,
     *,
@@ -446,16 +457,20 @@ def scout(
     ----------
     scene : Scene
         The true map, start and goal.
-    method : str
-        Gain strategy: ``path_aware`` (the paper's) or a baseline, see
-        :func:`scoutplan.scout.gains.list_methods`.
+    method : str or ScoutPolicy
+        The scout policy: a built-in method (``path_aware``, the paper's, or a baseline,
+        see :func:`scoutplan.list_methods`), a registered or installed one (entry point
+        group ``scoutplan.methods``), an import path ``package.module:Name`` of a
+        :class:`~scoutplan.ScoutPolicy` subclass or factory, or a policy instance (used
+        as it is: ``reset(scene, seed)`` is called first). See :mod:`scoutplan.policy`.
     follower : str or FollowerPlanner
         A registered follower name (built with ``follower_options``), or an instance
         (deep-copied). One instance plans the optimistic and the feasible problems (what
         it learns from one serves the other); a second plans the fully known map for
         ``optimal_cost``.
     seed : int
-        Seeds the viewpoint sampling and the follower (when it takes a seed).
+        Seeds the viewpoint sampling, the follower (when it takes a seed) and the
+        policy (``reset(scene, seed)``).
     follower_options : dict, optional
         Options for :func:`scoutplan.make_follower`.
     budget : float, optional
@@ -468,7 +483,8 @@ def scout(
         (``proof_aware``: ``route="band"``, ``reveal_penalty=8``; ``oracle``:
         ``route="legs"``, ``reveal_penalty=8``; see
         :attr:`~scoutplan.scout.gains.GainStrategy.scout_defaults`); a ``config`` is
-        taken as it is.
+        taken as it is. A plug-in method's own options (its factory's keyword
+        parameters) are given here too.
     progress : callable, optional
         ``progress(sim_time, coverage, mode)`` called after each flight segment (the CLI
         prints from it; the algorithm itself never prints).
@@ -482,32 +498,180 @@ def scout(
     PlanningError, UnknownNameError
         On a scene that is not a :class:`~scoutplan.scenes.Scene`, a bad method,
         follower, option, budget or seed.
+    PolicyError
+        When a plug-in policy cannot be loaded, raises, or returns a target that is not
+        a finite pair on the map (the message names it).
     """
     wall0 = time.perf_counter()
+    policy, config = _policy_and_config(method, config, options)
+    label = method_label(method)
+    episode = _open(scene, follower, seed, follower_options, budget, config, policy, label)
+    episode.scout_options = dict(options)
+    episode.begin(budget if budget is not None else config.max_time)
+    while not episode.done:
+        episode.step(episode.ask(policy, label), progress)
+    return episode.result(label, episode.follower_name, int(seed), budget,
+                          time.perf_counter() - wall0)
+
+
+def _policy_and_config(method: Any, config: ScoutConfig | None, options: dict[str, Any]
+                       ) -> tuple[ScoutPolicy, ScoutConfig]:
+    """The policy of ``method`` and the scout configuration (``config``, or the flat
+    ``options`` over the method's own scout defaults)."""
+    if config is not None and options:
+        own, rest = split_options(method, options)
+        if rest:
+            raise PlanningError("give scout options either as config= or as keywords, "
+                                "not both")
+        return make_policy(method, asdict(config.gain), **own), config
+    if config is not None:
+        return make_policy(method, asdict(config.gain)), config
+    own, rest = split_options(method, options)
+    if isinstance(method, str) and not own and _is_gain(method):
+        # A gain's scout defaults come with its name; its gain options with the config.
+        cfg = make_config(**_with_defaults(scout_defaults(make_policy(method)), rest))
+        return make_policy(method, asdict(cfg.gain)), cfg
+    policy = make_policy(method, **own)
+    return policy, make_config(**_with_defaults(scout_defaults(policy), rest))
+
+
+def _is_gain(method: str) -> bool:
+    from .scout.gains import _METHODS
+
+    return method in _METHODS
+
+
+def _with_defaults(defaults: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` over a method's scout ``defaults``, unless they name a preset other
+    than "default" (see :func:`scoutplan.scout.gains.method_scout_options`)."""
+    if not defaults or options.get("preset", "default") != "default":
+        return dict(options)
+    return {**defaults, **options}
+
+
+def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
+          follower_options: dict[str, Any] | None, budget: float | None,
+          config: ScoutConfig, policy: ScoutPolicy | None, label: str) -> _Episode:
+    """Check the request and build the episode (the policy reset for it)."""
     if not isinstance(scene, Scene):  # a GridMap or a spec: say so, not an AttributeError
         hint = {"str": f": build it first, sp.scout(sp.load_scene({scene!r}))",
                 "GridMap": ": give the map its start and goal, sp.Scene(name, grid, start, "
                            "goal)"}.get(type(scene).__name__, "")
         raise PlanningError(f"scene must be a Scene (from sp.load_scene or sp.make_scene), "
                             f"got {type(scene).__name__}{hint}")
-    if config is None:
-        config = make_config(**method_scout_options(method, options))
-    elif options:
-        raise PlanningError("give scout options either as config= or as keywords, not both")
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise PlanningError(f"seed must be an integer >= 0, got {seed!r}")
     if budget is not None and not (isinstance(budget, (int, float)) and budget > 0):
         raise PlanningError(f"budget must be a number of seconds > 0, got {budget!r}")
-    gain = make_gain(method, **asdict(config.gain))
     follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
     scene.grid.free_cell_of(*scene.start, "scene start")
     scene.grid.free_cell_of(*scene.goal, "scene goal")
-    episode = _Episode(scene, gain, make, config, np.random.default_rng(seed))
-    episode.run(budget if budget is not None else config.max_time, progress)
-    result = episode.result(method, follower_name, int(seed), budget,
-                            time.perf_counter() - wall0)
-    return _with_options(result, episode, follower, follower_options or {}, options,
-                         method)
+    episode = _Episode(scene, make, config)
+    episode.follower_name = follower_name
+    # What the record says ran (_Episode.result): the follower as asked for, the given
+    # options, and the scout settings the method starts from (for what differs).
+    episode.follower_spec, episode.follower_options = follower, dict(follower_options or {})
+    episode.base_config = make_config(**_with_defaults(scout_defaults(policy), {})
+                                      ) if policy is not None else make_config()
+    if policy is not None:
+        _guarded(policy, label, lambda: policy.reset(scene, int(seed)))
+    return episode
+
+
+def _guarded(policy: ScoutPolicy, label: str, call: Callable[[], Any]) -> Any:
+    """``call()``; a plug-in policy's exception becomes a :class:`PolicyError` naming it
+    (a built-in's propagates: it would be a bug of ours, not bad input)."""
+    if isinstance(policy, GainPolicy) and policy.builtin:
+        return call()
+    try:
+        return call()
+    except PolicyError:
+        raise
+    except Exception as e:  # noqa: BLE001 - whatever a plug-in raises is its failure
+        raise PolicyError(f"method {label!r} raised {type(e).__name__}: "
+                          f"{' '.join(str(e).split()) or type(e).__name__}") from None
+
+
+class ScoutEpisode:
+    """An episode driven from outside, one flight segment at a time (a Gymnasium
+    environment, an interactive study): :func:`start_episode` makes one.
+
+    The loop of :func:`scoutplan.scout` is ``while not ep.done:
+    ep.step(policy.next_target(ep.state))``; the verdict stays the follower side's
+    whatever the targets are.
+    """
+
+    def __init__(self, episode: _Episode, method: str, seed: int, budget: float | None,
+                 wall0: float) -> None:
+        self._ep, self._method, self._seed, self._budget = episode, method, seed, budget
+        self._wall0 = wall0
+
+    @property
+    def done(self) -> bool:
+        """True once the episode has ended (a verdict, the time limit, or everything
+        seen); :meth:`result` then gives its record."""
+        return self._ep.done
+
+    @property
+    def state(self) -> ScoutState:
+        """The read-only state at the current decision point."""
+        return self._ep.state()
+
+    @property
+    def t(self) -> float:
+        """Scout time now (simulated seconds)."""
+        return self._ep.t
+
+    def step(self, target: Any) -> float:
+        """Fly straight to ``target`` (world (x, y), checked as a policy's target is)
+        with the camera on, to a verdict, the time limit or the target; returns the
+        scout seconds that took.
+
+        Raises
+        ------
+        PolicyError
+            For a target that is not a finite pair on the map.
+        PlanningError
+            When the episode has ended.
+        """
+        if self._ep.done:
+            raise PlanningError("the episode has ended; read its result()")
+        t0 = self._ep.t
+        self._ep.step(check_target(self._method, target, self._ep.scene.grid.bounds), None)
+        return self._ep.t - t0
+
+    def result(self) -> EpisodeResult:
+        """The episode's record (as :func:`scoutplan.scout` returns it)."""
+        return self._ep.result(self._method, self._ep.follower_name, self._seed,
+                               self._budget, time.perf_counter() - self._wall0)
+
+
+def start_episode(
+    scene: Scene,
+    follower: str | FollowerPlanner = "grid_astar",
+    seed: int = 0,
+    *,
+    method: str = "external",
+    follower_options: dict[str, Any] | None = None,
+    budget: float | None = None,
+    config: ScoutConfig | None = None,
+    **options: Any,
+) -> ScoutEpisode:
+    """An episode whose flight targets come from outside (see :class:`ScoutEpisode`);
+    its first camera frame (at the start, t = 0) is taken.
+
+    Parameters are those of :func:`scout` (``**options`` are scout options only);
+    ``method`` is what the record calls the targets' source.
+    """
+    wall0 = time.perf_counter()
+    if config is None:
+        config = make_config(**options)
+    elif options:
+        raise PlanningError("give scout options either as config= or as keywords, not both")
+    episode = _open(scene, follower, seed, follower_options, budget, config, None, method)
+    episode.scout_options = dict(options)
+    episode.begin(budget if budget is not None else config.max_time)
+    return ScoutEpisode(episode, method, int(seed), budget, wall0)
 
 
 def _has_options(follower: FollowerPlanner) -> bool:
@@ -520,27 +684,26 @@ def _settings_of(follower: FollowerPlanner, given: dict[str, Any]) -> dict[str, 
     return dataclasses.asdict(follower.options) if _has_options(follower) else dict(given)
 
 
-def _with_options(result: EpisodeResult, episode: _Episode, follower: str | FollowerPlanner,
-                  follower_options: dict[str, Any], scout_options: dict[str, Any],
-                  method: str) -> EpisodeResult:
+def _with_options(result: EpisodeResult, episode: _Episode) -> EpisodeResult:
     """The result with what ran: the given and resolved options, what differs from the
     defaults, and whether anything time-dependent was in force."""
-    ran = episode.side.follower
-    settings = _settings_of(ran, follower_options)
+    ran, follower = episode.side.follower, episode.follower_spec
+    settings = _settings_of(ran, episode.follower_options)
     if isinstance(follower, str) and _has_options(ran):
         defaults = _settings_of(make_follower(follower), {})
         follower_diff = {k: v for k, v in settings.items()
                          if k != "seed" and defaults.get(k) != v}
     else:  # an instance, or a follower without an options dataclass
-        follower_diff = dict(follower_options)
-    base = _flat(make_config(**method_scout_options(method, {})).to_dict())
+        follower_diff = dict(episode.follower_options)
+    base = _flat(episode.base_config.to_dict())
     scout_diff = {k: v for k, v in _flat(episode.config.to_dict()).items()
                   if base.get(k, v) != v}
     return dataclasses.replace(
-        result, follower_options=dict(follower_options), scout_options=dict(scout_options),
-        follower_settings=settings,
+        result, follower_options=dict(episode.follower_options),
+        scout_options=dict(episode.scout_options), follower_settings=settings,
         non_default_options={"follower": follower_diff, "scout": scout_diff},
-        reproducible=bool(ran.reproducible and episode.reference_reproducible))
+        reproducible=bool(ran.reproducible and episode.reference_reproducible
+                          and getattr(episode.policy, "reproducible", True)))
 
 
 def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -563,8 +726,8 @@ class _Episode:
     """The state of one episode and the two things it does: take a frame (sense, update
     the follower side, record) and fly a segment (a frame at every camera tick)."""
 
-    def __init__(self, scene: Scene, gain: GainStrategy, make: Callable[[], FollowerPlanner],
-                 config: ScoutConfig, rng: np.random.Generator) -> None:
+    def __init__(self, scene: Scene, make: Callable[[], FollowerPlanner],
+                 config: ScoutConfig) -> None:
         self.scene, self.config = scene, config
         truth = scene.grid
         self.timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
@@ -595,10 +758,8 @@ class _Episode:
         self.side = FollowerSide(self.partial, scene.start, scene.goal, follower, self.c_min,
                                  self.c_max, config.switch_rule, config.defer_c_max, lazy,
                                  hold)
-        self.tree = ViewpointTree(scene.start, truth.bounds, config.motion.flight_time,
-                                  config.tree)
-        self.planner = SegmentPlanner(self.tree, gain, self.partial, config.camera, config.motion,
-                                scene.goal, rng, self.timings, scene.start, self.c_min)
+        self.follower_name = ""
+        self.policy: ScoutPolicy | None = None  # the last one asked (for its timings)
         self.history: list[dict[str, Any]] = []
         self.frames: list[tuple[float, float, float]] = []
         self.scout_path: list[tuple[float, float, float]] = [(0.0, *scene.start)]
@@ -614,6 +775,9 @@ class _Episode:
         self.verdict: Verdict | None = None
         self.t = 0.0
         self.pos = np.asarray(scene.start, dtype=np.float64)
+        self.limit = config.max_time
+        self.done = False
+        self._next_frame = 0.0
 
     def _window(self, x: float, y: float) -> tuple[int, int, int, int]:
         t = self.scene.grid
@@ -699,26 +863,58 @@ class _Episode:
         self.scout_path.append((self.t, float(self.pos[0]), float(self.pos[1])))
         return float(ticks[-1]) + frame_dt if len(ticks) else next_frame
 
-    def run(self, limit: float, progress: Callable[[float, float, str], None] | None) -> None:
-        """The loop of Alg. 1 until a verdict or the time limit."""
+    def begin(self, limit: float) -> None:
+        """The first frame (at the start, t = 0), then on to the first decision point."""
+        self.limit = limit
         self.side.prepare(self._window(*self.scene.start))
         self.take_frame(0.0, *self.scene.start)
-        next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
-        # With everything seen there is nothing left to learn: only an incomplete
-        # follower that keeps finding no path gets here without a verdict.
-        while self.verdict is None and self.t < limit and self.partial.coverage < 1.0:
+        self._next_frame = 1.0 / self.config.camera.frame_rate  # ticks of a global clock
+        self._settle()
+
+    def _settle(self) -> None:
+        """Advance to the next decision point of Alg. 1's loop, or end the episode: a
+        verdict, the time limit, or everything seen (with everything seen there is
+        nothing left to learn: only an incomplete follower that keeps finding no path
+        gets there without a verdict)."""
+        if self.verdict is None and self.t < self.limit and self.partial.coverage < 1.0:
             self.verdict = self.side.refresh()
-            if self.verdict is not None:
-                self._record(self.t)
-                break
-            self.side.anticipate()  # the c_min hint, computed while the scout plans
-            target = self.planner.step(self.side.optimistic_cells, self.side.optimistic.path,
-                                       self.side.upper_bound)
-            next_frame = self.fly(self.tree.pos[target].copy(), next_frame, limit)
-            if self.verdict is None and self.t < limit:
-                self.tree.reroot(target)
-                if progress is not None:
-                    progress(self.t, self.partial.coverage, self.side.mode.value)
+            if self.verdict is None:
+                self.side.anticipate()  # the c_min hint, computed while the scout plans
+                return
+            self._record(self.t)
+        self.done = True
+
+    def state(self) -> ScoutState:
+        """What a policy sees at this decision point (read-only views, no copies)."""
+        side, grid = self.side, self.scene.grid
+        opt, feas = side.optimistic, side.feasible
+        lb = side.lower_bound
+        return ScoutState(
+            t=self.t, pose=(float(self.pos[0]), float(self.pos[1])),
+            explored=self.partial.explored, cost=grid.cost,
+            optimistic_path=opt.path if opt is not None and opt.found else None,
+            feasible_path=feas.path if feas is not None and feas.found else None,
+            lower_bound=0.0 if lb is None else lb, upper_bound=side.upper_bound,
+            mode=side.mode.value, coverage=self.partial.coverage, time_limit=self.limit,
+            resolution=grid.resolution, origin=grid.origin, start=self.scene.start,
+            goal=self.scene.goal, episode=self)
+
+    def ask(self, policy: ScoutPolicy, label: str) -> np.ndarray:
+        """The policy's next target at this decision point, checked (finite, on the map);
+        a plug-in's failure is a :class:`PolicyError` naming ``label``."""
+        self.policy = policy
+        state = self.state()
+        target = _guarded(policy, label, lambda: policy.next_target(state))
+        return check_target(label, target, self.scene.grid.bounds)
+
+    def step(self, target: np.ndarray,
+             progress: Callable[[float, float, str], None] | None) -> None:
+        """Fly to ``target`` (a checked float (2,) array), then on to the next decision
+        point."""
+        self._next_frame = self.fly(target, self._next_frame, self.limit)
+        if self.verdict is None and self.t < self.limit and progress is not None:
+            progress(self.t, self.partial.coverage, self.side.mode.value)
+        self._settle()
 
     def result(self, method: str, follower: str, seed: int, budget: float | None,
                wall_time: float) -> EpisodeResult:
@@ -738,14 +934,14 @@ class _Episode:
                    "lower_bound_hints": float(side.n_hints),
                    "held_paths": float(side.n_held),
                    "repaired_paths": float(side.n_repaired)}
-        fields = getattr(self.planner.gain, "fields", None)
+        fields = getattr(getattr(self.policy, "gain", None), "fields", None)
         if fields is not None:  # proof-aware gains: the bound fields' share of gains_s
             timings["fields_s"] = fields.seconds
         for name in _FOLLOWER_CLOCKS:
             if hasattr(side.follower, name):
                 timings[name] = getattr(side.follower, name) - self._follower_clock[name]
         feasible = side.feasible
-        return EpisodeResult(
+        return _with_options(EpisodeResult(
             scene=self.scene.name,
             method=method,
             method_plugin=method,
@@ -775,7 +971,7 @@ class _Episode:
             path_snapshots=self.path_snapshots,
             config={**self.config.to_dict(), "c_min": self.c_min, "c_max": self.c_max,
                     "opt_rtol": self.rtol, "budget": budget},
-        )
+        ), self)
 
 
 # An asymptotically optimal follower's reference cost on the known map: up to this many
