@@ -202,23 +202,70 @@ def test_disc_demo_small_and_loose():
     assert r.found and r.cost <= 1.03 * optimum
 
 
+# The options' documented defaults, written out here (not read from RRTStarOptions) so that
+# a changed default is seen. OMPL's own defaults differ in use_k_nearest (True).
+_RRTSTAR_DEFAULTS = {"informed": False, "use_k_nearest": False, "goal_bias": 0.05,
+                     "rewire_factor": 1.1, "delay_collision_checking": True, "range": None}
+
+
+class _RecordingGeometric:
+    """``ompl.geometric`` with the RRT* classes wrapped to keep every planner they build,
+    so that a test can read the settings back from the OMPL object itself."""
+
+    def __init__(self, og):
+        self._og, self.made = og, []
+
+    def __getattr__(self, name):
+        attr = getattr(self._og, name)
+        if name not in ("RRTstar", "InformedRRTstar"):
+            return attr
+
+        def build(*args):
+            planner = attr(*args)
+            self.made.append(planner)
+            return planner
+
+        return build
+
+
 @pytest.mark.parametrize(
     "kw",
     [
+        {},
         {"informed": True},
-        {"use_k_nearest": True},
+        {"use_k_nearest": True, "goal_bias": 0.3},
         {"range": 3.0, "goal_bias": 0.2, "rewire_factor": 2.0},
-        {"delay_collision_checking": False},
+        {"delay_collision_checking": False, "rewire_factor": 1.5},
     ],
 )
-def test_planner_settings_reach_ompl(kw):
+def test_planner_settings_reach_ompl(kw, monkeypatch):
     from reference import grid_line_integral  # tests/: not importable in the children
+
+    from scoutplan.planners import ompl_rrtstar
 
     m, start, goal = _map()
     r = sp.make_follower("ompl_rrtstar", iterations=1500, seed=0, **kw).plan(m, start, goal)
     assert r.found and r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
-    if "range" in kw:
-        assert r.info["range"] == 3.0
+    # Read every setting back from the OMPL planner through OMPL's own getters: the job
+    # runs in this process (guard="inline") with the planner classes recorded.
+    ob, og, ou = ompl_rrtstar.ompl_modules()
+    rec = _RecordingGeometric(og)
+    monkeypatch.setattr(ompl_rrtstar, "ompl_modules", lambda: (ob, rec, ou))
+    inline = sp.make_follower("ompl_rrtstar", iterations=200, seed=0, guard="inline", **kw)
+    assert inline.plan(m, start, goal).info["iterations"] == 200
+    assert len(rec.made) == 1
+    planner, want = rec.made[0], {**_RRTSTAR_DEFAULTS, **kw}
+    assert planner.getName() == ("InformedRRTstar" if want["informed"] else "RRTstar")
+    assert planner.getInformedSampling() is want["informed"]
+    assert planner.getKNearest() is want["use_k_nearest"]
+    assert planner.getGoalBias() == want["goal_bias"]
+    assert planner.getRewireFactor() == want["rewire_factor"]
+    assert planner.getDelayCC() is want["delay_collision_checking"]
+    h, w = m.shape
+    # range None: OMPL's default, 20% of the diagonal of the state space (the map).
+    default_range = 0.2 * math.hypot(h * m.resolution, w * m.resolution)
+    assert planner.getRange() == pytest.approx(want["range"] or default_range, rel=1e-12)
+    assert r.info["range"] == pytest.approx(want["range"] or default_range, rel=1e-12)
 
 
 def test_inline_guard_plans_in_process():
