@@ -133,33 +133,50 @@ def test_snapshots_follow_the_episode(episode):
             assert not live or len(live[-1]) == 0
         else:
             assert math.isclose(path_cost(scene.grid, live[-1]), e["ub"], rel_tol=1e-9)
-    # the optimistic path in force at every update costs the recorded optimistic cost on
-    # the optimistic map of that moment, rebuilt here from the frames and the camera
+    # The optimistic cost recorded at the updates, against the path in force costed on the
+    # optimistic map rebuilt here from the frames and the camera. Re-planning at every
+    # frame, every update records the cost on the map of the moment. Holding (the default),
+    # an update records the cost of the last re-plan, and a re-plan shows as a change of
+    # it: there it is the cost of the path then in force on the map of that update (or of
+    # the previous one, for a re-plan when the scout planned its segment, before this
+    # frame), in c_max mode as in c_min mode; in c_min mode every held update also bounds
+    # the cost of the path on the map of now from below.
     grid, cam = scene.grid, Camera(**rec["config"]["camera"])
     explored = np.zeros(grid.shape, dtype=bool)
     frames = iter(rec["frames"])
     frame = next(frames, None)
-    checked = 0
-    for e in hist:
+    held = rec["config"]["replan"] != "frame"
+    prev_view = None
+    exact = {"c_max": 0, "c_min": 0}  # updates whose cost equals one computed here
+    for k, e in enumerate(hist):
         while frame is not None and frame[0] <= e["t"]:
             i0, i1, j0, j1 = cam.window(frame[1], frame[2], grid.origin, grid.resolution,
                                         grid.shape)
             explored[i0:i1, j0:j1] = True
             frame = next(frames, None)
-        if e["optimistic_cost"] is None:
-            continue
         c = rec["config"]["c_min" if e["mode"] == "c_min" else "c_max"]
         view = sp.GridMap(np.where(explored, grid.cost, c), np.where(explored, grid.traversable,
                                                                       True),
                           resolution=grid.resolution, origin=grid.origin)
-        live = [p for t, p in opt if t <= e["t"]][-1]
-        now = path_cost(view, live)
-        if rec["config"]["replan"] == "frame":
-            assert math.isclose(now, e["optimistic_cost"], rel_tol=1e-9)
-        elif e["mode"] == "c_min":  # held: planned earlier, and costs only rise since
-            assert e["optimistic_cost"] <= now * (1 + 1e-9)
-        checked += 1
-    assert checked > len(opt)
+        if e["optimistic_cost"] is not None:
+            live = [p for t, p in opt if t <= e["t"]][-1]
+            now = path_cost(view, live)
+            if not held:
+                assert math.isclose(now, e["optimistic_cost"], rel_tol=1e-9), (e["t"], now)
+                exact[e["mode"]] += 1
+            elif k == 0 or e["optimistic_cost"] != hist[k - 1]["optimistic_cost"]:
+                costs = [now] + ([path_cost(prev_view, live)] if prev_view is not None else [])
+                assert any(math.isclose(x, e["optimistic_cost"], rel_tol=1e-9) for x in costs), (
+                    e["t"], e["mode"], e["optimistic_cost"], costs)
+                exact[e["mode"]] += 1
+            if held and e["mode"] == "c_min":  # planned earlier, and costs only rise since
+                assert e["optimistic_cost"] <= now * (1 + 1e-9)
+        prev_view = view
+    if held:  # here 4 re-plans in c_max mode and 2 in c_min mode, each costed exactly
+        assert exact["c_max"] >= 3 and exact["c_min"] >= 1
+    else:  # every update
+        assert sum(exact.values()) == sum(e["optimistic_cost"] is not None for e in hist)
+        assert exact["c_max"] > len(opt) / 2 and exact["c_min"] >= 1
 
 
 def test_records_without_arrays_are_thin(episode):
