@@ -53,13 +53,23 @@ def test_fetch_then_paper_scene_without_maps_dir(capsys, served, monkeypatch, tm
     assert "paper:map_112" in out.split()
 
 
-def test_fetch_to_a_folder(capsys, served, monkeypatch, tmp_path):
+def test_fetch_to_a_folder(capsys, served, monkeypatch, tmp_path, maps_dir):
     monkeypatch.setenv("SCOUTPLAN_DATA_URL", served + "good/")
-    code, out, err = run_cli(capsys, "data", "fetch", "map_116", "--dir", str(tmp_path / "m"),
-                             "-q")
+    monkeypatch.setenv("SCOUTPLAN_CACHE", str(tmp_path / "cache"))
+    dest = tmp_path / "m"
+    code, out, err = run_cli(capsys, "data", "fetch", "map_116", "--dir", str(dest), "-q")
     assert code == 0 and not err
-    code, _, err = run_cli(capsys, "list", "scenes", "--maps-dir", str(tmp_path / "m"))
-    assert code == 0
+    assert f"3 file(s) verified in {dest} (3 downloaded" in out
+    # The three files of map_116 are in the folder, laid out like the authors' and byte for
+    # byte the served originals; nothing went to the cache.
+    want = ["cfg/map_116.yaml", "cfg/map_116_bounds.yaml", "map_116.png"]
+    assert _files(dest) == want
+    for name in want:
+        assert (dest / name).read_bytes() == (maps_dir / name).read_bytes(), name
+    assert not (tmp_path / "cache").exists()
+    code, out, err = run_cli(capsys, "list", "scenes", "--maps-dir", str(dest))
+    assert code == 0 and not err
+    assert "paper:map_116" in out.split()
 
 
 def test_tampered_file_exits_2_and_leaves_nothing(capsys, served, monkeypatch, tmp_path):
