@@ -8,6 +8,7 @@ import gzip
 import json
 import math
 import shutil
+import sys
 from pathlib import Path
 
 import pytest
@@ -105,10 +106,15 @@ def test_pandas_reads_the_same(folder: Path, tmp_path: Path):
 
 
 def test_parquet_round_trip(folder: Path, tmp_path: Path):
-    pq = pytest.importorskip("pyarrow.parquet")
+    # pyarrow is in the test extra: without it this fails here instead of skipping.
+    import pyarrow.parquet as pq
+
     records = _records(folder)
     info = export_runs(folder, tmp_path / "runs.parquet")
-    table = pq.read_table(info.path).to_pylist()
+    assert info.rows == len(records) > 0
+    table = pq.read_table(info.path)
+    assert table.column_names == list(info.columns)
+    table = table.to_pylist()
     for rec, row in zip(sorted(records, key=lambda r: r["run_key"]),
                         sorted(table, key=lambda r: r["run_key"]), strict=True):
         for col, value in _expected(rec).items():
@@ -129,9 +135,15 @@ def test_bad_input(folder: Path, tmp_path: Path):
         export_runs(folder, tmp_path / "t.xlsx")
     with pytest.raises(ValueError, match="holds no run results"):
         export_runs(tmp_path / "empty", tmp_path / "t.csv")
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
-        with pytest.raises(ScoutplanError, match="needs pyarrow"):
-            export_runs(folder, tmp_path / "t.parquet")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep"]
+
+
+def test_parquet_without_pyarrow_is_a_clear_error(folder: Path, tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch):
+    # pyarrow is installed with the test extra: hide it (None in sys.modules makes the
+    # import fail) to check what a user without it sees.
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    with pytest.raises(ScoutplanError, match="needs pyarrow"):
+        export_runs(folder, tmp_path / "t.parquet")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep"]
