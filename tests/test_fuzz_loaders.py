@@ -10,6 +10,7 @@ import struct
 import tracemalloc
 import zipfile
 import zlib
+from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 import tifffile
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from PIL import Image
@@ -253,17 +254,65 @@ def test_dem_npz_arrays_of_wrong_dtype_and_shape(work, key, value):
     typed_or_fine(lambda: load_scene(f"dem:{path}"))
 
 
-@FUZZ
-@given(value=odd_arrays)
-def test_dem_tif_of_wrong_dtype_and_shape(work, value):
-    if value.dtype.kind in "OUSV" or value.dtype.names:
-        return  # tifffile cannot write these; other tests give the loader bad bytes
-    try:
+# Arrays tifffile writes as a real TIFF: every dtype it takes (complex too, which is no
+# height), 1 to 3 dimensions of 1 to 5 (it cannot write empty sides, nor a bool array of
+# one element); random values, or flat ground (which loads wherever dtype and shape do).
+tif_dtypes = st.sampled_from([np.dtype(t) for t in ("?", "u1", "i1", "u2", "i2", "u4", "i4",
+                                                      "u8", "i8", "f2", "f4", "f8", "c8",
+                                                      "c16")])
+tif_arrays = st.tuples(
+    tif_dtypes, hnp.array_shapes(min_dims=1, max_dims=3, min_side=1, max_side=5)
+).filter(lambda ds: not (ds[0].kind == "b" and ds[1] == (1,))).flatmap(
+    lambda ds: st.one_of(hnp.arrays(*ds), st.just(np.zeros(ds[1], ds[0]))))
+
+
+def _tif_problems(data: bytes) -> tuple[set[str], tuple[int, ...]]:
+    """What is wrong with the dtype and shape of the TIFF's first page as tifffile reads
+    it (the page the loader takes), by the loader's documented rules: the words a refusal
+    names it with; and the page's shape."""
+    with tifffile.TiffFile(io.BytesIO(data)) as tif:
+        page = tif.pages[0]
+        shape, kind = tuple(page.shape), np.dtype(page.dtype).kind
+    problems = set()
+    if len(shape) != 2 or min(shape) < 2:  # one band of at least 2 x 2 heights
+        problems.add("shape")
+    if kind not in "biuf":
+        problems.add("must be numbers")
+    return problems, shape
+
+
+# tifffile warns that it will lay out 3-D arrays otherwise one day; _tif_problems reads the
+# layout it wrote, so the test holds either way.
+@pytest.mark.filterwarnings("ignore:.*are stored as RGB:DeprecationWarning")
+def test_dem_tif_of_wrong_dtype_and_shape(work):
+    """Every example is a real TIFF (written by tifffile) that reaches the loader. A page
+    of the wrong dtype or shape is refused, naming the problem; any other page loads in
+    its shape, or is refused for its terrain (NaN heights, nothing traversable), never
+    for its dtype or shape."""
+    outcomes: Counter[str] = Counter()
+
+    @FUZZ
+    @given(value=tif_arrays)
+    def run(value):
         data = tif_bytes(value)
-    except Exception:  # noqa: BLE001 - tifffile cannot write this shape or dtype
-        return
-    path = write(work / "w.tif", data)
-    typed_or_fine(lambda: load_scene(f"dem:{path}"))
+        problems, shape = _tif_problems(data)
+        path = write(work / "w.tif", data)
+        msg = typed_or_fine(lambda: load_scene(f"dem:{path}"))
+        if problems:
+            assert any(p in msg for p in problems), (value.dtype, shape, msg)
+            outcome = "refused: " + " & ".join(sorted(problems))
+        elif msg:
+            assert "shape" not in msg and "must be numbers" not in msg, (value.dtype, msg)
+            outcome = "refused: terrain"
+        else:
+            assert load_scene(f"dem:{path}").grid.shape == shape
+            outcome = "loaded"
+        event(outcome)  # the mix shows with --hypothesis-show-statistics
+        outcomes[outcome] += 1
+
+    run()
+    # Every example ran the loader (none is skipped as unwritable any more).
+    assert sum(outcomes.values()) >= 20, outcomes
 
 
 yaml_values = st.recursive(
