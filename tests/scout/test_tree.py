@@ -125,40 +125,52 @@ def test_direct_route_flies_straight_to_the_best_node():
     from scoutplan.scout.gains import summed_area
 
     planner, tree, partial, motion = _planner("direct", 0.0)
-    # A rich view 40 m east, reached in the tree only through a detour of poor nodes.
+    # A rich view 40 m east, reached in the tree only through a detour of empty nodes,
+    # and a poorer one 40 m south, right below the root.
     a = tree.add((20.0, 90.0), tree.root, 0.0)
     b = tree.add((60.0, 90.0), a, 0.0)
     rich = tree.add((60.0, 50.0), b, 100.0)
-    poor = tree.add((20.0, 10.0), tree.root, 10.0)
+    poor = tree.add((20.0, 10.0), tree.root, 40.0)
+    # By hand: over a straight flight the rich view is worth more, but over the tree's
+    # detour (three 40 m legs) the poor one would be: the choice tells the two apart.
+    t = motion.flight_time(40.0)
+    assert 100.0 / t > 40.0 / t > 100.0 / (3 * t)
     table = summed_area((~partial.explored).astype(np.float64))
     assert planner._direct(table) == rich
     assert tree.parent[rich] == tree.root
-    assert tree.edge[rich] == pytest.approx(motion.flight_time(40.0))
-    assert poor != rich
+    assert tree.edge[rich] == pytest.approx(t)
+    assert tree.parent[poor] == tree.root and tree.edge[poor] == pytest.approx(t)
 
 
 def test_reveal_penalty_prefers_the_flight_over_seen_ground():
-    from scoutplan.scout.gains import summed_area
+    from scoutplan.scout.gains import summed_area, window_sums
 
     planner, tree, partial, motion = _planner("direct", 2.0)
     partial.reveal(0, 50, 0, 200)  # the southern half is seen
-    north = tree.add((20.0, 90.0), tree.root, 12.0)  # 40 m north, over unseen ground
+    north = tree.add((20.0, 90.0), tree.root, 16.0)  # 40 m north, over unseen ground
     south = tree.add((20.0, 10.0), tree.root, 10.0)  # 40 m south, over seen ground
     table = summed_area((~partial.explored).astype(np.float64))
     # Each flight is one footprint long: the swept estimate is the target's window.
     rate = 40.0 * motion.v_max / 1.0
     unseen_north = float((~partial.explored[70:100, 0:40]).sum())
     t = motion.flight_time(40.0)
-    value_north = 12.0 / (t + 2.0 * unseen_north / rate)
+    # The planner's swept estimate of each flight is that hand count.
+    root, targets = tree.pos[tree.root], tree.pos[[north, south]]
+    swept = planner._swept(root, targets, np.hypot(*(targets - root).T),
+                           lambda w: window_sums(table, w))
+    assert swept.tolist() == [unseen_north, 0.0] and unseen_north == 30 * 40
+    value_north = 16.0 / (t + 2.0 * unseen_north / rate)
     value_south = 10.0 / t
-    assert value_south > value_north  # the hand computation the planner must agree with
+    # The hand computation the planner must agree with. The gains are close enough that
+    # the penalty decides: at half of it (or none) the north would win.
+    assert value_south > value_north
+    assert 16.0 / (t + 1.0 * unseen_north / rate) > value_south and 16.0 / t > value_south
     assert planner._direct(table) == south
     planner0, tree0, partial0, _ = _planner("direct", 0.0)
     partial0.reveal(0, 50, 0, 200)
-    n0 = tree0.add((20.0, 90.0), tree0.root, 12.0)
+    n0 = tree0.add((20.0, 90.0), tree0.root, 16.0)
     tree0.add((20.0, 10.0), tree0.root, 10.0)
     assert planner0._direct(summed_area((~partial0.explored).astype(np.float64))) == n0
-    assert north != south
 
 
 def _path_scorer(planner, row: int, j0: int, j1: int):
