@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from reference import grid_line_integral
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
@@ -13,7 +14,7 @@ from skimage.graph import MCP_Geometric
 from scoutplan.errors import PlanningError
 from scoutplan.followers import PlanStatus, make_follower
 from scoutplan.mapio import load_authors_map, load_map, read_movingai_scen
-from scoutplan.maps import GridMap, path_cost
+from scoutplan.maps import GridMap
 from scoutplan.planners.grid_astar import GridAStar
 
 SQRT2 = math.sqrt(2.0)
@@ -268,7 +269,11 @@ def test_path_runs_between_the_containing_cells_centres():
     assert res.found
     assert tuple(res.path[0]) == m.cell_center(*m.cell_of(*start)) == (10.2, -3.8)
     assert tuple(res.path[-1]) == m.cell_center(*m.cell_of(*goal))
-    assert res.cost == path_cost(m, res.path)
+    # The cost is the line integral along the path (tests/reference.py, not path_cost,
+    # which scored the path) and the optimum of the explicit 8-connected graph.
+    assert res.cost == pytest.approx(grid_line_integral(m, res.path), rel=1e-12)
+    ref = _scipy_cost(m, m.cell_of(*start), m.cell_of(*goal), corner_cutting=False)
+    assert res.cost == pytest.approx(ref, rel=1e-9)
     steps = np.abs(np.diff(res.path, axis=0)) / m.resolution
     assert np.allclose(steps[(steps > 0.5)], 1.0) and np.all(steps.max(axis=1) > 0.5)
     assert res.planning_time >= 0 and res.info["expansions"] > 0
