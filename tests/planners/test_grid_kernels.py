@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -43,7 +45,13 @@ def test_bucket_flood_declines_a_huge_cost_range():
     cost = np.ones((3, 3))
     cost[0, 0] = 1e6
     assert gs._bucket_flood(cost, 1, 1, False, 1.0).size == 0
-    want = _heap_flood(cost, 1, 1, False, 1.0)
+    # cost_to_go then floods on the heap; the field by hand (edge r * d * (C[a] + C[b]) / 2):
+    # 1 to the four sides, sqrt 2 to the free corners, and the dear corner (0, 0) reached
+    # from a side, 1 + (1 + 1e6) / 2, cheaper than the diagonal sqrt 2 * (1 + 1e6) / 2.
+    s2 = math.sqrt(2.0)
+    want = np.array([[1.0 + (1.0 + 1e6) / 2, 1.0, s2],
+                     [1.0, 0.0, 1.0],
+                     [s2, 1.0, s2]])
     assert np.array_equal(gs.cost_to_go(cost, 1, 1, False, 1.0), want)
 
 
