@@ -352,6 +352,11 @@ def test_proof_methods_with_a_sampling_follower(method):
     assert res.tau_first <= res.tau_opt <= res.tau_term
 
 
+# Regression snapshot: tau_first, tau_opt, tau_term (s) of README command 1 (path_aware,
+# seed 0, the default scene) as this code printed them, not an independent reference.
+SNAPSHOT_DEFAULT_SCENE_TAUS = (79.0, 115.0, 235.0)
+
+
 def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
     """The default ("hold" with grid A*) makes far fewer optimistic re-plans than
     re-planning at every changing frame, and here flies the same episode to the same
@@ -360,7 +365,9 @@ def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
     frame = sp.scout(scene, method="path_aware", seed=0, replan="frame")
     hold = sp.scout(scene, method="path_aware", seed=0)
     for r in (frame, hold):
-        assert (r.tau_first, r.tau_opt, r.tau_term) == (79.0, 115.0, 235.0)
+        # Regression snapshot of this code's output (README command 1), not an independent
+        # reference; what is checked independently here is that both modes agree.
+        assert (r.tau_first, r.tau_opt, r.tau_term) == SNAPSHOT_DEFAULT_SCENE_TAUS
     assert np.array_equal(frame.scout_path, hold.scout_path)
     assert hold.follower_cost == frame.follower_cost
     assert frame.timings["held_paths"] == 0 < hold.timings["held_paths"]

@@ -18,6 +18,9 @@ from scoutplan.maps import GridMap
 from scoutplan.planners.grid_astar import GridAStar
 
 SQRT2 = math.sqrt(2.0)
+# Regression snapshot: grid A*'s optimum on map_112 (native resolution) as this code
+# printed it, not an independent reference.
+SNAPSHOT_MAP_112_GRID_OPTIMUM = 2597.16168
 
 
 def _mcp_cost(m: GridMap, si: int, sj: int, gi: int, gj: int) -> float:
@@ -191,7 +194,9 @@ def test_map_112_optimum_between_the_authors_rrtstar_and_grid_graph(maps_dir):
     # A true 8-connected optimum lies below their partial-diagonal grid graph, and above
     # their (near-continuous) RRT* optimum. A flipped map gives 2804.8: outside.
     assert rrt < res.cost < prm
-    assert res.cost == pytest.approx(2597.16168, rel=1e-8)
+    # Regression snapshot of this code's output (recorded from grid A* itself), not an
+    # independent reference: the bracket above and the scipy/MovingAI tests are those.
+    assert res.cost == pytest.approx(SNAPSHOT_MAP_112_GRID_OPTIMUM, rel=1e-8)
 
 
 def test_map_112_at_the_papers_resolution_scales_by_eight(maps_dir):
