@@ -38,6 +38,7 @@ from .maps import GridMap, path_cells, path_cost
 from .policy import PolicyError, ScoutPolicy, ScoutState, list_methods, make_policy, register_method
 from .results_io import load_runs
 from .scenes import Scene, list_scene_kinds, load_scene, make_scene
+from .sweep import run_sweep
 
 __version__ = "0.1.0"
 
@@ -81,6 +82,7 @@ __all__ = [
     "path_cost",
     "read_ros_occupancy",
     "register_follower",
+    "run_sweep",
     "register_method",
     "save_npz",
     "scout",

@@ -6,16 +6,18 @@ import copy
 import dataclasses
 import enum
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ._text import did_you_mean
 from .compact import encode_path_snapshots, thin_history
-from .errors import PlanningError
+from .errors import OutputError, PlanningError, ScoutplanError
 from .followers import FollowerPlanner, make_follower
 from .knowledge import PartialMap
 from .policy import (
@@ -190,6 +192,70 @@ class EpisodeResult:
     follower_settings: dict[str, Any] = field(default_factory=dict)
     non_default_options: dict[str, dict[str, Any]] = field(default_factory=dict)
     reproducible: bool = True
+
+    def save(self, path: str | os.PathLike[str], *, arrays: bool = True) -> Path:
+        """Write the result as the JSON record ``scoutplan run`` writes (with this code's
+        provenance), atomically: no partial file is ever left.
+
+        Parameters
+        ----------
+        path : path
+            A ``.json`` file; its folder is created.
+        arrays : bool
+            Include the paths, frames and snapshots (default; ``plot`` and ``animate``
+            need them).
+
+        Returns
+        -------
+        Path
+            The written file.
+
+        Raises
+        ------
+        OutputError
+            If the file cannot be written (one line naming it).
+        """
+        from .provenance import provenance
+        from .results_io import to_jsonable, write_json_atomic
+
+        out = Path(path)
+        if out.suffix.lower() != ".json":
+            raise OutputError(f"cannot write {out}: give a file ending in .json")
+        record = {**self.to_dict(arrays=arrays), **provenance()}
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            return write_json_atomic(out, to_jsonable(record))
+        except OSError as e:
+            raise OutputError(f"cannot write {out}: {e.strerror or e}") from None
+
+    def plot(self, path: str | os.PathLike[str], scene: Scene | None = None) -> Path:
+        """Draw the episode over its scene as a PNG (the picture of ``scoutplan run
+        --plot``): cost map, explored area, scout flight, optimistic and feasible paths,
+        and a title with the verdict, the three taus and the non-default options.
+
+        Parameters
+        ----------
+        path : path
+            The PNG file; its folder is created.
+        scene : Scene, optional
+            The scene the episode ran on; by default rebuilt from :attr:`scene` (a spec
+            such as ``"mars:3"``), so pass it for a scene built in Python.
+
+        Returns
+        -------
+        Path
+            The written file.
+        """
+        from .plotting import plot_episode
+        from .scenes import load_scene
+
+        if scene is None:
+            try:
+                scene = load_scene(self.scene)
+            except ScoutplanError as e:
+                raise PlanningError(f"cannot rebuild scene {self.scene!r} to plot it ({e}); "
+                                    "pass scene=") from None
+        return plot_episode(self.to_dict(arrays=True), scene, path)
 
     @property
     def cost_ratio_to_exact(self) -> float | None:

@@ -620,7 +620,8 @@ def _fmt_t(v: Any) -> str:
     return "-" if v is None else f"{float(v):.1f}s"
 
 
-def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.PathLike[str],
+def run_sweep(config: SweepConfig | Mapping[str, Any] | str | os.PathLike[str],
+              out_dir: str | os.PathLike[str],
               *, jobs: int | None = None, scheduler: str | None = None,
               progress: Progress | None = None, run_timeout: float | None = None,
               retry_failed: bool = True, warn: Progress | None = None) -> SweepSummary:
@@ -628,8 +629,13 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
 
     Parameters
     ----------
-    config : SweepConfig or path
-        A validated config, or the path of its YAML file.
+    config : SweepConfig, mapping or path
+        A validated config, a config as a dict (the YAML's keys: ``scenes``,
+        ``methods``, ``followers``, ``seeds``, ...; relative folders are read from the
+        working folder), or the path of its YAML file. Followers and methods registered
+        in this process only (``register_follower``, ``register_method``) are known to
+        runs in this process: give ``jobs=1`` for them (worker processes and Dask
+        workers know what they can import: names, entry points, import paths).
     out_dir : path
         Result folder; created if missing. Finished runs already in it are skipped.
     jobs : int, optional
@@ -664,7 +670,12 @@ def run_sweep(config: SweepConfig | str | os.PathLike[str], out_dir: str | os.Pa
     """
     from .resume import check_inputs, check_provenance, scene_inputs
 
-    cfg = config if isinstance(config, SweepConfig) else load_config(config)
+    if isinstance(config, SweepConfig):
+        cfg = config
+    elif isinstance(config, Mapping):
+        cfg = validate_config(dict(config), base_dir=Path.cwd(), where="config")
+    else:
+        cfg = load_config(config)
     say: Progress = progress or (lambda _line: None)
     tell: Progress = warn or (lambda _line: None)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):

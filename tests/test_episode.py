@@ -410,3 +410,51 @@ def test_auto_replanning_is_hold_on_small_maps_and_step_on_large_ones(monkeypatc
     assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["hold"]
     monkeypatch.setattr(sp.episode, "AUTO_STEP_CELLS", scene.grid.cost.size - 1)
     assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["step"]
+
+
+def test_a_result_saves_and_plots_from_python(tmp_path):
+    """Issue 31: one call each to save and to plot an EpisodeResult."""
+    scene = sp.load_scene("mars:2?size=64x48&resolution=2")
+    res = sp.scout(scene, seed=0)
+    saved = res.save(tmp_path / "sub" / "run.json")
+    d = json.loads(saved.read_text())
+    assert d["status"] == res.status.name and d["tau_term"] == res.tau_term
+    assert d["follower_path"] == res.follower_path.tolist() and "scoutplan_version" in d
+    from scoutplan.results_io import load_result
+
+    assert load_result(saved)["seed"] == 0  # what `scoutplan plot` and `animate` read
+    png = res.plot(tmp_path / "run.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(sp.OutputError, match=r"\.json"):
+        res.save(tmp_path / "run.csv")
+    built = sp.Scene("mine", scene.grid, scene.start, scene.goal)
+    mine = sp.scout(built, seed=0)
+    with pytest.raises(sp.PlanningError, match="pass scene="):
+        mine.plot(tmp_path / "mine.png")
+    assert mine.plot(tmp_path / "mine.png", scene=built).is_file()
+
+
+def test_a_sweep_runs_from_python_with_a_follower_registered_in_python(tmp_path):
+    """Issue 31: a sweep from a config dict, in this process, so that a follower
+    registered here (not importable by a worker) can be swept."""
+
+    class Registered(sp.FollowerPlanner):
+        name = "registered_here"
+        capabilities = sp.Capabilities(optimal=True, complete=True, deterministic=True)
+
+        def __init__(self) -> None:
+            self.inner = sp.make_follower("grid_astar")
+
+        def _plan(self, grid, start, goal):
+            r = self.inner.plan(grid, start, goal)
+            return (r.path if r.found else None), {}
+
+    sp.register_follower("registered_here", Registered, overwrite=True)
+    summary = sp.run_sweep({"scenes": ["box:open"], "methods": ["path_aware"],
+                            "followers": {"mine": {"plugin": "registered_here"}},
+                            "seeds": [0, 1]}, tmp_path / "out", jobs=1)
+    assert summary.ok and summary.done == 2
+    runs = sp.load_runs(tmp_path / "out")
+    ref = sp.scout(sp.load_scene("box:open"), seed=0)
+    assert sorted(r["status"] for r in runs) == ["OPTIMAL", "OPTIMAL"]
+    assert {r["follower_cost"] for r in runs} == {ref.follower_cost}
