@@ -21,15 +21,25 @@ of an episode draw other samples, and runs in a fresh process seeded with that `
 (OMPL rejects seed 0). Hence, with ``guard="subprocess"`` (the default):
 
 * the same options and the same seed give the same sequence of OMPL results in any
-  process, as long as the *iteration* budget is what stops the planner (a
-  ``time_limit`` that binds first makes the result depend on machine speed); a fresh
-  instance's first call replays a plan by its ``info["seed"]``;
+  process, as long as the *iteration* budget is what stops the planner (the default:
+  a ``time_limit`` is opt-in, and one that binds first makes the result depend on
+  machine speed); a fresh instance's first call replays a plan by its ``info["seed"]``;
 * ``seed=None`` draws a fresh seed per call and reports it in ``info["seed"]``, so any
   result can be replayed.
 
 With ``guard="inline"`` (no process, for debugging and profiling) OMPL's generator is
 seeded once per process, at the first OMPL call; a sequence of calls is then reproducible
 only as a whole, from a fresh process.
+
+Clocks
+------
+The only clock reads that can change an answer are the opt-in ``time_limit`` and the
+guard timeout (:mod:`~scoutplan.planners.ompl_guard`), which kills a call that runs
+longer than ``guard_timeout`` (default 600 s without a time limit: an iteration-budgeted
+call takes seconds, so only a hang reaches it). Everything else that reads a clock
+(``solve_time``, ``trace``, ``worker_time`` in ``info``) only reports. So
+:attr:`OMPLFollower.reproducible` is False while a ``time_limit`` is set, and from the
+first call the guard cut short (``info["guard"] == "timeout"``) on.
 """
 
 from __future__ import annotations
@@ -79,6 +89,16 @@ class OMPLFollower(FollowerPlanner):
     options_class: ClassVar[type[OMPLOptions]] = OMPLOptions
 
     _calls: int = 0
+    # Set when the guard timeout cut a call short: from then on the answers depend on
+    # how fast the machine was (see reproducible).
+    _timed_out: bool = False
+
+    @property
+    def reproducible(self) -> bool:
+        """False while a wall-clock ``time_limit`` is set, or once the guard timeout has
+        cut a call of this instance short; True otherwise (iteration budgets only: one
+        seed gives one sequence of answers on any machine under any load)."""
+        return self.options.time_limit is None and not self._timed_out
 
     def _call_seed(self) -> int:
         """This call's seed (reported in ``info``): ``call_seed(seed, k)`` for the
@@ -97,11 +117,12 @@ class OMPLFollower(FollowerPlanner):
             inline_seed(int(payload["seed"]))
         return run_guarded(target, (dict(payload),), o.effective_guard_timeout, o.guard)
 
-    @staticmethod
-    def _failure(outcome: GuardOutcome) -> tuple[None, dict[str, Any]]:
+    def _failure(self, outcome: GuardOutcome) -> tuple[None, dict[str, Any]]:
         """NOT_FOUND info for a timeout or crash; raise for a Python error."""
         if outcome.status == "error":
             raise OMPLWorkerError(f"the OMPL stage raised:\n{outcome.detail}")
+        if outcome.status == "timeout":
+            self._timed_out = True
         info: dict[str, Any] = {
             "reason": f"OMPL stage {outcome.status}: {outcome.detail}",
             "guard": outcome.status,

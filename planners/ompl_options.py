@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -20,7 +20,6 @@ MAX_SEED = 2**32 - 2  # OMPL seeds are uint_fast32_t and must be non-zero: seed 
 def ompl_seed(seed: int) -> int:
     """The OMPL generator seed used for ``seed``: ``seed + 1`` (OMPL rejects 0)."""
     return int(seed) + 1
-
 
 
 def check_number(name: str, v: Any, *, low: float, low_open: bool, none_ok: bool) -> None:
@@ -59,12 +58,14 @@ class OMPLOptions:
     Attributes
     ----------
     time_limit : float or None
-        Wall-clock budget of the OMPL stage, seconds (> 0). Default: 1.0 when
-        ``iterations`` is not given either, otherwise no time limit.
+        Opt-in wall-clock budget of the OMPL stage, seconds (> 0). Default None: no
+        clock. A time limit makes the answers depend on the machine's speed and load
+        (the follower's ``reproducible`` is then False).
     iterations : int or None
         Iteration budget (>= 1): planner iterations for RRT*, roadmap milestones for
-        PRM*. With both budgets the planner stops at whichever comes first. Results are
-        reproducible under a seed when this budget is what stops the planner.
+        PRM*. With both budgets the planner stops at whichever comes first. Default:
+        the planner's :attr:`default_iterations` when neither budget is given, so that
+        the defaults are reproducible (one seed, one answer, on any machine).
     seed : int or None
         0 <= seed < 2**32 - 1. The ``k``-th OMPL stage of an instance uses
         ``scoutplan.planners.seeds.call_seed(seed, k)`` (``seed`` itself for the first),
@@ -80,8 +81,12 @@ class OMPLOptions:
     guard_timeout : float or None
         Seconds after which a running OMPL stage is killed and the plan returns
         NOT_FOUND with ``info["guard"] == "timeout"``. Default: ``2 * time_limit + 30``,
-        or 600 without a time limit.
+        or 600 without a time limit (far above any iteration-budgeted call, so it only
+        catches hangs; a follower that was cut by it says so in ``reproducible``).
     """
+
+    #: The iteration budget when neither ``iterations`` nor ``time_limit`` is given.
+    default_iterations: ClassVar[int] = 2000
 
     time_limit: float | None = None
     iterations: int | None = None
@@ -99,7 +104,7 @@ class OMPLOptions:
             raise PlanningError(f"guard must be one of {GUARD_MODES}, got {self.guard!r}")
         check_number("guard_timeout", self.guard_timeout, low=0.0, low_open=True, none_ok=True)
         if self.time_limit is None and self.iterations is None:
-            object.__setattr__(self, "time_limit", 1.0)
+            object.__setattr__(self, "iterations", int(self.default_iterations))
         if self.iterations is not None:
             object.__setattr__(self, "iterations", int(self.iterations))
         if self.time_limit is not None:

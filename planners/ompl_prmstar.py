@@ -47,7 +47,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -119,11 +119,15 @@ class PRMStarOptions(OMPLOptions):
     Attributes
     ----------
     time_limit : float or None
-        Seconds to build a roadmap: OMPL grows it until the elapsed time plus the
-        predicted time to join, index and weight it reaches ``time_limit``.
-        Only calls that build a roadmap spend it; calls that reuse one do not.
+        Opt-in: seconds to build a roadmap: OMPL grows it until the elapsed time plus
+        the predicted time to join, index and weight it reaches ``time_limit``.
+        Only calls that build a roadmap spend it; calls that reuse one do not. How big
+        the roadmap gets then depends on the machine's speed and load (``reproducible``
+        is False). Default None.
     iterations : int or None
-        Milestones of a new roadmap (a deterministic budget).
+        Milestones of a new roadmap (a deterministic budget). Default 16000
+        (:attr:`default_iterations`) when neither budget is given: one roadmap per
+        episode, the budget of the follower study.
     reuse : bool
         Keep the roadmap between calls on maps of the same geometry (shape, resolution,
         origin) and re-weight only the edges whose cells changed; with an iteration
@@ -143,6 +147,8 @@ class PRMStarOptions(OMPLOptions):
         maps stays incremental; when the cache is full the new map takes the closest
         one's place. Default 3.
     """
+
+    default_iterations: ClassVar[int] = 16_000
 
     reuse: bool = True
     max_milestones: int = 60_000

@@ -6,32 +6,55 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
+from scipy import ndimage
 
 from scoutplan.followers import Capabilities
-from scoutplan.maps import GridMap
+from scoutplan.maps import GridMap, path_cost
 
 from .ompl_base import OMPLFollower
-from .ompl_options import OMPLOptions, check_bool, check_number, ompl_seed
+from .ompl_kernels import shortcut_path
+from .ompl_options import OMPLOptions, check_bool, check_int, check_number, ompl_seed
 from .ompl_problem import make_map_problem, ompl_modules
 
 __all__ = ["OMPLRRTStar", "RRTStarOptions"]
 
-# How often (s) the termination condition samples the best cost for info["trace"].
+# How often (s) the termination condition samples the best cost for info["trace"]
+# (a report only: the clock never decides when the planner stops without a time_limit).
 _TRACE_PERIOD = 0.01
+# Earlier answers kept as candidates (the optimistic and feasible maps of an episode
+# take turns, so one per kind of map and a spare).
+_ANSWERS = 4
+# OMPL's raw path dearer than this times the best earlier answer is not shortcut (it
+# cannot catch up; shortcutting lowered raw RRT* paths by a few per cent).
+_SHORTCUT_GAIN = 1.1
+# Longest shortcut jump, in points 2 cells apart (as planners/rrtstar.py).
+_SHORTCUT_WINDOW = 16
 
 
 @dataclass(frozen=True)
 class RRTStarOptions(OMPLOptions):
     """Options of :class:`OMPLRRTStar`; names follow OMPL's RRTstar parameters.
 
-    Inherits ``time_limit`` (s), ``iterations``, ``seed``, ``simplify``, ``guard`` and
-    ``guard_timeout`` from :class:`~scoutplan.planners.ompl_options.OMPLOptions`.
+    Inherits ``time_limit`` (s, opt-in), ``iterations``, ``seed``, ``simplify``,
+    ``guard`` and ``guard_timeout`` from
+    :class:`~scoutplan.planners.ompl_options.OMPLOptions`. The default budget is
+    ``iterations=DEFAULT`` per call (:attr:`default_iterations`), no clock.
 
     Attributes
     ----------
+    persist : int
+        While no path is known (none from OMPL, no earlier answer valid on this map),
+        the same OMPL tree grows for up to ``persist`` more rounds of ``iterations``
+        (>= 0). Default 7: a first plan gets up to 8x the per-call budget, the later
+        ones, which start from a known path, the budget itself.
+    reuse : bool
+        Keep the last answers (up to 4, on maps of the same geometry, start and goal) as
+        candidates: each is re-scored on the new map and the cheapest valid one competes
+        with OMPL's new path. OMPL's tree itself is not kept: every call runs in a fresh
+        worker process (see Notes of :class:`OMPLRRTStar`). Default True.
     range : float or None
         Longest motion added to the tree, metres (> 0). None: OMPL's default, 20% of the
         diagonal of the map's bounds.
@@ -54,6 +77,10 @@ class RRTStarOptions(OMPLOptions):
         heuristic). Default False (plain RRT*).
     """
 
+    default_iterations: ClassVar[int] = 2000
+
+    persist: int = 7
+    reuse: bool = True
     range: float | None = None
     goal_bias: float = 0.05
     rewire_factor: float = 1.1
@@ -63,6 +90,8 @@ class RRTStarOptions(OMPLOptions):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        check_int("persist", self.persist, low=0, none_ok=False)
+        check_bool("reuse", self.reuse)
         check_number("range", self.range, low=0.0, low_open=True, none_ok=True)
         check_number("goal_bias", self.goal_bias, low=0.0, low_open=False, none_ok=False)
         if self.goal_bias > 1.0:
@@ -109,11 +138,48 @@ class OMPLRRTStar(OMPLFollower):
 
     def __init__(self, **options: Any) -> None:
         self.options: RRTStarOptions = RRTStarOptions(**options)
+        # (geometry, start, goal) the kept answers are for, and the answers, newest first.
+        self._answers_key: tuple[Any, ...] | None = None
+        self._answers: list[np.ndarray] = []
+
+    def clear(self) -> None:
+        """Forget the kept answers (the call count goes on)."""
+        self._answers_key = None
+        self._answers = []
+
+    def _earlier_answer(self, grid: GridMap, start: tuple[float, float],
+                        goal: tuple[float, float]) -> tuple[np.ndarray | None, float]:
+        """The cheapest kept answer on ``grid`` and its cost (None, inf if none is valid)."""
+        key = ((grid.shape, grid.resolution, grid.origin), start, goal)
+        if not self.options.reuse or self._answers_key != key:
+            self._answers_key = key
+            self._answers = []
+            return None, math.inf
+        best, best_c = None, math.inf
+        for p in self._answers:
+            c = path_cost(grid, p)
+            if c < best_c:
+                best, best_c = p, c
+        return best, best_c
+
+    def _keep(self, path: np.ndarray) -> None:
+        if not self.options.reuse:
+            return
+        rest = [p for p in self._answers if p is not path]
+        self._answers = [path, *rest][:_ANSWERS]
 
     def _plan(
         self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float]
     ) -> tuple[np.ndarray | None, Mapping[str, Any]]:
         seed = self._call_seed()
+        if _disconnected(grid, start, goal):
+            # No chain of traversable cells, even corner to corner, joins them: no finite
+            # straight motion does either (a proof), so spend no budget (an episode's
+            # feasible map stays like this until the scout has seen a way through).
+            return None, {"seed": seed, "iterations": 0,
+                          "reason": "start and goal are not connected by traversable cells"}
+        last, last_cost = self._earlier_answer(grid, start, goal)
+        known = math.isfinite(last_cost)
         payload = {
             "cost": grid.cost,
             "traversable": grid.traversable,
@@ -124,10 +190,14 @@ class OMPLRRTStar(OMPLFollower):
             "seed": seed,
             "seed_in_worker": self.options.guard == "subprocess",
             "options": self.options.as_dict(),
+            # With a path at hand, one round; else grow until a path or persist rounds.
+            "rounds": 1 if known else 1 + self.options.persist,
         }
         outcome = self._guarded("scoutplan.planners.ompl_rrtstar:rrtstar_job", payload)
         if not outcome.ok:
             path, info = self._failure(outcome)
+            if known:  # the earlier answer is still a valid path on this map
+                return last.copy(), {**info, "seed": seed, "source": "last"}
             return path, {**info, "seed": seed}
         res = outcome.value
         info: dict[str, Any] = {
@@ -140,16 +210,48 @@ class OMPLRRTStar(OMPLFollower):
             "range": res["range"],
             "trace": res["trace"],
             "worker_time": outcome.seconds,
+            "last_cost": last_cost if known else None,
         }
         if outcome.log:
             info["ompl_log"] = outcome.log
-        if res["path"] is None:
+        path, source = self._choose(grid, res["path"], last, last_cost)
+        if path is None:
             info["reason"] = (
-                f"no path found within the budget ({res['iterations']} iterations, "
-                f"{res['solve_time']:.3g} s)"
+                f"no path found within the budget ({res['iterations']} iterations)"
             )
             return None, info
-        return self._finish_path(grid, res["path"]), info
+        info["source"] = source
+        self._keep(path)
+        return path.copy(), info
+
+    def _choose(self, grid: GridMap, raw: np.ndarray | None, last: np.ndarray | None,
+                last_cost: float) -> tuple[np.ndarray | None, str]:
+        """The cheaper of OMPL's path (shortcut) and the earlier answer; OMPL's on a tie."""
+        if raw is not None:
+            raw_cost = path_cost(grid, raw)
+            if raw_cost <= _SHORTCUT_GAIN * last_cost:
+                p = self._finish_path(grid, raw)
+                if path_cost(grid, p) <= last_cost:
+                    return p, "ompl"
+        if last is not None and math.isfinite(last_cost):
+            return last, "last"
+        return None, ""
+
+    def _finish_path(self, grid: GridMap, path: np.ndarray) -> np.ndarray:
+        if not self.options.simplify:
+            return path
+        return shortcut_path(grid, path, window=_SHORTCUT_WINDOW)
+
+
+def _disconnected(grid: GridMap, start: tuple[float, float], goal: tuple[float, float]) -> bool:
+    """True if no 8-connected chain of traversable cells joins the start and goal cells.
+
+    A finite-cost straight motion runs through traversable cells that join edge to edge
+    or corner to corner, so a path of them is such a chain: without one, none exists.
+    """
+    labels, _ = ndimage.label(grid.traversable, structure=np.ones((3, 3), dtype=bool))
+    a = labels[grid.cell_of(*start)]
+    return a == 0 or a != labels[grid.cell_of(*goal)]
 
 
 def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
@@ -171,12 +273,16 @@ def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
     planner.setDelayCC(bool(o["delay_collision_checking"]))
     planner.setup()
 
-    max_iter = o["iterations"] if o["iterations"] is not None else math.inf
+    per_round = o["iterations"] if o["iterations"] is not None else math.inf
+    rounds = int(p.get("rounds", 1))
     limit = o["time_limit"] if o["time_limit"] is not None else math.inf
     trace: list[list[float]] = []
     t0 = time.perf_counter()
     deadline = t0 + limit
     next_sample = [t0]
+    # The iteration count of the next round's end: the stop is decided by iteration
+    # counts and the tree alone (never by the clock unless a time_limit is set).
+    round_end = [per_round]
 
     def done() -> bool:
         now = time.perf_counter()
@@ -185,7 +291,17 @@ def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
             c = planner.bestCost().value()
             if math.isfinite(c) and (not trace or c < trace[-1][1]):
                 trace.append([now - t0, c])
-        return now >= deadline or planner.numIterations() >= max_iter
+        if now >= deadline:
+            return True
+        n = planner.numIterations()
+        if n < round_end[0]:
+            return False
+        # (RRTstar hands its path to the problem definition only when solve returns; its
+        # best cost is finite as soon as the tree reaches the goal.)
+        if n >= per_round * rounds or math.isfinite(planner.bestCost().value()):
+            return True
+        round_end[0] += per_round
+        return False
 
     planner.solve(ob.PlannerTerminationCondition(done))
     solve_time = time.perf_counter() - t0

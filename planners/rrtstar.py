@@ -80,8 +80,9 @@ class RRTStarTreeOptions:
         episode's calls; a one-off plan on a 640x480 map wants a few 10^4).
         Deterministic under a seed.
     time_limit : float or None
-        Optional wall-clock cap per call, seconds (> 0); checked every 1000 samples.
-        A binding time limit makes results depend on machine speed.
+        Opt-in wall-clock cap per call, seconds (> 0); checked every 1000 samples.
+        Default None. A binding time limit makes results depend on machine speed
+        (``reproducible`` is False while one is set).
     persist : int
         While no path is known after ``iterations`` samples, keep sampling for up to
         ``persist`` more rounds of ``iterations`` (>= 0). Default 4.
@@ -647,6 +648,13 @@ class RRTStar(FollowerPlanner):
     def clear(self) -> None:
         """Forget the trees and the last answers (the call count goes on)."""
         self._memory = None
+
+    @property
+    def reproducible(self) -> bool:
+        """False while a wall-clock ``time_limit`` is set (it is checked between chunks
+        of samples, so where a call stops depends on the machine); True with the
+        default sample budget, the only clock reads then being ``grow_time`` in info."""
+        return self.options.time_limit is None
 
     def _seed(self) -> int:
         k = self._calls

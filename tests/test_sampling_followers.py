@@ -137,3 +137,41 @@ def test_bad_follower_option_exits_2_with_one_line(capsys, tmp_path, follower, o
     assert code == 2
     assert len(err) == 1 and fragment in err[0], err
     assert not out.exists()
+
+
+# -- reproducible defaults (issue 30) -----------------------------------------------------
+_SAMPLING = ["rrtstar", "ompl_rrtstar", "ompl_prmstar"]
+
+
+def _episode_json(follower: str) -> dict:
+    res = sp.scout(sp.load_scene("mars:3?size=96x72"), follower=follower, seed=0)
+    d = res.to_dict(arrays=True)
+    d.pop("wall_time_s")
+    d.pop("timings")
+    return d
+
+
+@pytest.mark.parametrize("follower", _SAMPLING)
+def test_default_budgets_are_counts_and_one_seed_gives_one_path(follower):
+    scene = sp.load_scene("mars:5?size=64x48")
+    made = [sp.make_follower(follower, seed=3) for _ in range(2)]
+    assert all(f.reproducible for f in made)
+    assert getattr(made[0].options, "time_limit", None) is None
+    runs = [[f.plan(scene.grid, scene.start, scene.goal) for _ in range(2)] for f in made]
+    for a, b in zip(*runs):
+        assert a.found and b.found
+        np.testing.assert_array_equal(a.path, b.path)
+        assert a.cost == b.cost
+
+
+@pytest.mark.parametrize("follower", _SAMPLING)
+def test_default_episode_is_the_same_under_a_cpu_hog(follower):
+    calm = _episode_json(follower)
+    hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        busy = _episode_json(follower)
+    finally:
+        hog.kill()
+        hog.wait()
+    assert calm == busy
+    assert calm["status"] == "OPTIMAL" and calm["follower_path"]

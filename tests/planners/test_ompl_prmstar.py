@@ -75,7 +75,10 @@ def test_bad_options_raise_planning_error(bad):
 
 def test_defaults():
     o = PRMStarOptions()
-    assert o.time_limit == 1.0 and o.reuse and o.simplify and o.guard == "subprocess"
+    assert o.time_limit is None and o.iterations == PRMStarOptions.default_iterations == 16000
+    assert o.reuse and o.simplify and o.guard == "subprocess"
+    assert sp.make_follower("ompl_prmstar").reproducible
+    assert not sp.make_follower("ompl_prmstar", time_limit=0.3).reproducible
 
 
 # -- the roadmap ------------------------------------------------------------------------

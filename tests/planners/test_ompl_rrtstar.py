@@ -99,12 +99,18 @@ def test_unknown_option_raises_planning_error():
         sp.make_follower("ompl_rrtstar", rewire=1.0)
 
 
-def test_budget_defaults():
-    assert RRTStarOptions().time_limit == 1.0
+def test_budget_defaults_are_iteration_counts():
+    o = RRTStarOptions()
+    assert o.time_limit is None and o.iterations == RRTStarOptions.default_iterations == 2000
+    assert (o.persist, o.reuse) == (7, True)
     o = RRTStarOptions(iterations=10)
     assert o.time_limit is None and o.effective_guard_timeout == 600.0
-    assert RRTStarOptions(time_limit=2.0).effective_guard_timeout == 34.0
-    assert isinstance(sp.make_follower("ompl_rrtstar"), OMPLRRTStar)
+    timed = RRTStarOptions(time_limit=2.0)
+    assert timed.iterations is None and timed.effective_guard_timeout == 34.0
+    f = sp.make_follower("ompl_rrtstar")
+    assert isinstance(f, OMPLRRTStar) and f.reproducible
+    assert not sp.make_follower("ompl_rrtstar", time_limit=2.0).reproducible
+    assert not sp.make_follower("ompl_rrtstar", iterations=5, time_limit=2.0).reproducible
 
 
 # -- planning ---------------------------------------------------------------------------
@@ -186,14 +192,41 @@ def test_same_seed_same_path_in_a_fresh_process_and_quiet_output():
     assert p.stderr == ""
 
 
-def test_walled_off_goal_is_not_found_with_a_reason():
+def test_walled_off_goal_is_not_found_without_spending_the_budget():
     m, start, goal = _map()
     trav = m.traversable.copy()
     trav[:, m.shape[1] // 2] = False
     r = sp.make_follower("ompl_rrtstar", iterations=500, seed=0).plan(
         m.replace(traversable=trav), start, goal
     )
-    assert not r.found and "no path" in r.info["reason"] and r.info["iterations"] == 500
+    assert not r.found and "not connected" in r.info["reason"] and r.info["iterations"] == 0
+
+
+def test_without_a_path_the_tree_grows_for_persist_more_rounds():
+    # A one-cell gap at the far end of the wall: connected, but 40 iterations per round
+    # do not find the way round (seeded, so the same every time).
+    m, start, goal = _map()
+    for persist in (0, 2):
+        f = sp.make_follower("ompl_rrtstar", iterations=40, persist=persist, seed=0)
+        r = f.plan(m, start, goal)
+        assert not r.found and "no path" in r.info["reason"]
+        assert r.info["iterations"] == 40 * (1 + persist)
+
+
+def test_an_earlier_answer_competes_and_the_cost_never_rises_on_one_map():
+    m, start, goal = _map()
+    f = sp.make_follower("ompl_rrtstar", iterations=1500, seed=2)
+    costs = []
+    for _ in range(4):
+        r = f.plan(m, start, goal)
+        assert r.found and r.info["source"] in ("ompl", "last")
+        costs.append(r.cost)
+    assert costs == sorted(costs, reverse=True)
+    # Without reuse each call stands alone (and call 0 is the same plan either way).
+    g = sp.make_follower("ompl_rrtstar", iterations=1500, seed=2, reuse=False)
+    alone = [g.plan(m, start, goal) for _ in range(4)]
+    assert alone[0].cost == costs[0]
+    assert all(a.info["source"] == "ompl" and a.info["last_cost"] is None for a in alone)
 
 
 def test_disc_demo_small_and_loose():
@@ -238,8 +271,15 @@ def test_a_stalled_plan_returns_not_found_at_the_guard_timeout():
     r = _bounded(lambda: f.plan(m, start, goal))
     assert not r.found and r.info["guard"] == "timeout"
     assert "timeout" in r.info["reason"]
+    assert not f.reproducible
+    # An iteration budget cut short by the guard: the record says it is not reproducible.
+    cut = sp.make_follower("ompl_rrtstar", iterations=10**9, guard_timeout=0.5, seed=0)
+    assert cut.reproducible
+    r = _bounded(lambda: cut.plan(m, start, goal))
+    assert r.info["guard"] == "timeout" and not cut.reproducible
     # The next call gets a working worker again.
-    ok = sp.make_follower("ompl_rrtstar", iterations=300, seed=0).plan(m, start, goal)
+    ok = sp.make_follower("ompl_rrtstar", iterations=300, persist=0, seed=0).plan(
+        m, start, goal)
     assert ok.info["iterations"] == 300
 
 

@@ -170,3 +170,5 @@ def test_no_reuse_plans_from_scratch():
 def test_defaults():
     o = RRTStarTreeOptions()
     assert (o.iterations, o.informed, o.reuse, o.goal_bias) == (1000, True, True, 0.05)
+    assert o.time_limit is None and sp.make_follower("rrtstar").reproducible
+    assert not sp.make_follower("rrtstar", time_limit=1.0).reproducible
