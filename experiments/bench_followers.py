@@ -43,7 +43,7 @@ import scoutplan as sp
 HERE = Path(__file__).resolve().parent
 DEFAULT_MAPS = HERE.parent.parent / "shared" / "data" / "scouting-ipp-maps"
 DEFAULT_FOLLOWERS = ["astar=grid_astar", "rrtstar=rrtstar,iterations=1000",
-                     "prmstar=ompl_prmstar,iterations=16000"]
+                     "prmstar=ompl_prmstar,iterations=16000", "ompl_rrtstar=ompl_rrtstar"]
 
 _STATUSES = [s.name for s in sp.EpisodeStatus]
 # Run properties of the benchmark log: (name as Planner Arena shows it, type, getter).

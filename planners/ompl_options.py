@@ -86,7 +86,7 @@ class OMPLOptions:
     """
 
     #: The iteration budget when neither ``iterations`` nor ``time_limit`` is given.
-    default_iterations: ClassVar[int] = 2000
+    default_iterations: ClassVar[int] = 4000
 
     time_limit: float | None = None
     iterations: int | None = None

@@ -1,4 +1,27 @@
-"""RRT* on the cost map through OMPL (registered as ``ompl_rrtstar``)."""
+"""RRT* on the cost map through OMPL (registered as ``ompl_rrtstar``).
+
+Inside a scouting episode
+-------------------------
+The default budget is an iteration count per call (``iterations=4000``, no clock), so
+one seed gives one episode on any machine under any load. What a call costs, measured
+(issue 30; 2 loaded cores, ``experiments/bench_followers.py`` has the in-episode figures):
+
+* OMPL's RRT* calls back into Python for every motion it checks or costs (about 36
+  motion-cost callbacks per added vertex with the radius rewiring): on an all-free
+  640 x 480 map 260 µs per iteration with the Python objective against 50 µs with
+  OMPL's C++ path-length objective, i.e. ~80 % of a solve is the callbacks. States are
+  in cell units so that each callback hands them to the compiled
+  :func:`~scoutplan.maps.segment_cost` as they are (4.7 -> 2.6 µs per callback).
+  The bindings offer no way to install a compiled objective or validity checker, nor a
+  state sampler, nor to insert states into a tree.
+* Every call grows a fresh tree in a fresh worker (OMPL's RRTstar cannot re-cost its
+  tree when cells change, and the guard forks a worker per call). What is kept between
+  calls is the answers: the last few are re-scored on the new map and the cheapest
+  valid one competes with OMPL's new path (``reuse``), and a tree that has no path yet
+  keeps growing for up to ``persist`` more rounds.
+* A map whose start and goal cells no chain of traversable cells joins (an episode's
+  feasible map before the scout has seen a way through) is answered without OMPL.
+"""
 
 from __future__ import annotations
 
@@ -46,10 +69,10 @@ class RRTStarOptions(OMPLOptions):
     Attributes
     ----------
     persist : int
-        While no path is known (none from OMPL, no earlier answer valid on this map),
-        the same OMPL tree grows for up to ``persist`` more rounds of ``iterations``
-        (>= 0). Default 7: a first plan gets up to 8x the per-call budget, the later
-        ones, which start from a known path, the budget itself.
+        While OMPL's tree has no path, it grows for up to ``persist`` more rounds of
+        ``iterations`` (>= 0), also when an earlier answer is at hand (which may be an
+        old, dear path). Default 7: a call stops at the end of the first round in which
+        its tree reached the goal, after at most 8x ``iterations``.
     reuse : bool
         Keep the last answers (up to 4, on maps of the same geometry, start and goal) as
         candidates: each is re-scored on the new map and the cheapest valid one competes
@@ -77,7 +100,7 @@ class RRTStarOptions(OMPLOptions):
         heuristic). Default False (plain RRT*).
     """
 
-    default_iterations: ClassVar[int] = 2000
+    default_iterations: ClassVar[int] = 4000
 
     persist: int = 7
     reuse: bool = True
@@ -115,9 +138,12 @@ class OMPLRRTStar(OMPLFollower):
     result reports (before the optional shortcutting, which only lowers it).
 
     Every call runs OMPL in a fresh worker process (see :mod:`scoutplan.planners.ompl_guard`):
-    a hang or crash returns NOT_FOUND with ``info["guard"]``, and the same seed with an
-    iteration budget gives the same path in any process. Asymptotically optimal, not
-    complete: NOT_FOUND means no path was found within the budget.
+    a hang or crash returns NOT_FOUND with ``info["guard"]`` (or the earlier answer, if
+    one is valid on the map), and the same seed with an iteration budget (the default)
+    gives the same sequence of paths in any process. The cheaper of OMPL's path and the
+    earlier answers is returned (see ``reuse``), so on one map the cost never rises from
+    call to call. Asymptotically optimal, not complete: NOT_FOUND means no path was
+    found within the budget, or start and goal are not joined by traversable cells.
 
     Parameters
     ----------
@@ -129,7 +155,9 @@ class OMPLRRTStar(OMPLFollower):
     ``info`` holds ``seed``, ``iterations``, ``tree_size`` (vertices of the final tree),
     ``solve_time`` (s), ``ompl_cost`` (the cost
     of OMPL's path, before shortcutting), ``first_solution_time`` (s, or None) and
-    ``trace``: ``[[t, best_cost], ...]`` whenever the best cost improved.
+    ``trace``: ``[[t, best_cost], ...]`` whenever the best cost improved (the times
+    are reports only), ``last_cost`` (the best earlier answer's cost on this map, or
+    None) and ``source`` ("ompl" or "last": which candidate was returned).
     """
 
     name = "ompl_rrtstar"
@@ -190,8 +218,11 @@ class OMPLRRTStar(OMPLFollower):
             "seed": seed,
             "seed_in_worker": self.options.guard == "subprocess",
             "options": self.options.as_dict(),
-            # With a path at hand, one round; else grow until a path or persist rounds.
-            "rounds": 1 if known else 1 + self.options.persist,
+            # Grow until OMPL's own tree has a path, for at most 1 + persist rounds, even
+            # with an earlier answer at hand: that answer may be an old, dear path that
+            # only wins because a small tree found none (seen on mars:1, where it then
+            # ended the episode OPTIMAL at 1.56x the exact optimum).
+            "rounds": 1 + self.options.persist,
         }
         outcome = self._guarded("scoutplan.planners.ompl_rrtstar:rrtstar_job", payload)
         if not outcome.ok:
@@ -260,13 +291,17 @@ def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
     if p["seed_in_worker"]:
         ou.RNG.setSeed(ompl_seed(p["seed"]))
     o = p["options"]
+    # States in cell units: the callbacks hand them to segment_cost as they are.
     prob = make_map_problem(
-        p["cost"], p["traversable"], p["resolution"], p["origin"], p["start"], p["goal"]
+        p["cost"], p["traversable"], p["resolution"], p["origin"], p["start"], p["goal"],
+        cell_units=True,
     )
+    r = float(p["resolution"])
+    ox, oy = (float(v) for v in p["origin"])
     planner = og.InformedRRTstar(prob.si) if o["informed"] else og.RRTstar(prob.si)
     planner.setProblemDefinition(prob.pdef)
     if o["range"] is not None:
-        planner.setRange(float(o["range"]))
+        planner.setRange(float(o["range"]) / r)
     planner.setGoalBias(float(o["goal_bias"]))
     planner.setRewireFactor(float(o["rewire_factor"]))
     planner.setKNearest(bool(o["use_k_nearest"]))
@@ -318,8 +353,10 @@ def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
         path = np.empty((n, 2))
         for i in range(n):
             s = sol.getState(i)
-            path[i, 0] = s[0]
-            path[i, 1] = s[1]
+            path[i, 0] = ox + s[0] * r
+            path[i, 1] = oy + s[1] * r
+        path[0] = p["start"]  # the ends exactly, not through the cell-unit round trip
+        path[-1] = p["goal"]
     return {
         "path": path,
         "iterations": int(planner.numIterations()),
@@ -327,6 +364,6 @@ def rrtstar_job(p: dict[str, Any]) -> dict[str, Any]:
         "solve_time": solve_time,
         "best_cost": best if path is not None else math.inf,
         "first_solution_time": trace[0][0] if trace else None,
-        "range": float(planner.getRange()),
+        "range": float(planner.getRange()) * r,
         "trace": trace,
     }

@@ -158,7 +158,7 @@ def test_default_budgets_are_counts_and_one_seed_gives_one_path(follower):
     assert all(f.reproducible for f in made)
     assert getattr(made[0].options, "time_limit", None) is None
     runs = [[f.plan(scene.grid, scene.start, scene.goal) for _ in range(2)] for f in made]
-    for a, b in zip(*runs):
+    for a, b in zip(*runs, strict=True):
         assert a.found and b.found
         np.testing.assert_array_equal(a.path, b.path)
         assert a.cost == b.cost

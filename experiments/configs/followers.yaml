@@ -4,10 +4,10 @@
 # Budgets are sample counts, not seconds, so that one seed gives one result anywhere:
 #   rrtstar: 1000 new samples per call into trees kept across the episode
 #            (planners/rrtstar.py); re-planned at the scout's planning steps;
-#   prmstar: one roadmap of 16000 milestones per episode, re-weighted per call.
-# OMPL's own RRT* (ompl_rrtstar) is not here: with Python callbacks it reaches a few
-# thousand iterations a second and did not leave map_112's start corner within 4000
-# iterations (issue 8's note), so an episode with it does not end in reasonable time.
+#   prmstar: one roadmap of 16000 milestones per episode, re-weighted per call;
+#   ompl_rrtstar: OMPL's own RRT* with its defaults (issue 30): a fresh tree of 4000
+#            iterations per call (growing on by rounds of 4000, at most 8, until it has a
+#            path), competing with its earlier answers re-scored on the new map.
 scenes:
   - paper:map_102
   - paper:map_112
@@ -20,6 +20,7 @@ followers:
   astar: {plugin: grid_astar}
   rrtstar: {plugin: rrtstar, iterations: 1000}
   prmstar: {plugin: ompl_prmstar, iterations: 16000}
+  ompl_rrtstar: {plugin: ompl_rrtstar, iterations: 4000}
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 budget: 1500
 # Sweep figures need only each run's history: leave paths and frames out of the files.

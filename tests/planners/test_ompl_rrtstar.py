@@ -101,7 +101,7 @@ def test_unknown_option_raises_planning_error():
 
 def test_budget_defaults_are_iteration_counts():
     o = RRTStarOptions()
-    assert o.time_limit is None and o.iterations == RRTStarOptions.default_iterations == 2000
+    assert o.time_limit is None and o.iterations == RRTStarOptions.default_iterations == 4000
     assert (o.persist, o.reuse) == (7, True)
     o = RRTStarOptions(iterations=10)
     assert o.time_limit is None and o.effective_guard_timeout == 600.0
