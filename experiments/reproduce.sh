@@ -101,6 +101,8 @@ if [[ $part == all || $part == bench ]]; then
   $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench_scout.txt
   $PY experiments/bench_followers.py --maps-dir $MAPS \
     --out results/bench_followers.txt --log results/bench_followers.log
+  $PY experiments/bench_followers.py --maps-dir $MAPS \
+    --scene "mars:1?gradient=medium&obstacles=0.23" --out results/bench_followers_mars1.txt
   $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation_scout.txt
   $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
   $PY experiments/plot_convergence.py results/ompl_bench.json
