@@ -49,7 +49,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(REPO))
 
-from scoutplan.maps import GridMap  # noqa: E402
+from scoutplan.maps.grid import GridMap  # noqa: E402
 from scoutplan.planners.grid_astar import GridAStar  # noqa: E402
 
 SIZES = [(640, 480), (1280, 960), (2560, 1920)]  # width x height, as the paper writes them

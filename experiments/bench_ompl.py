@@ -42,7 +42,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import scoutplan as sp  # noqa: E402
-from scoutplan.mapio import load_authors_map  # noqa: E402
+from scoutplan.maps.io import load_authors_map  # noqa: E402
 from scoutplan.planners import ompl_base  # noqa: E402
 
 DEFAULT_MAPS = REPO.parent / "shared" / "data" / "scouting-ipp-maps"

@@ -15,7 +15,7 @@ those waits).
 verdicts keep their guarantees, and come at the end of the flight in which they became
 possible), recorded as code ``step``; ``--replan hold`` with per-frame re-planning
 (code ``hold``). The default, ``replan="auto"``, is "step" on maps of more than
-``scoutplan.episode.AUTO_STEP_CELLS`` cells (2**21: so at 2560 x 1920) and "hold" on
+``scoutplan.core.episode.AUTO_STEP_CELLS`` cells (2**21: so at 2560 x 1920) and "hold" on
 smaller ones; each record of this checkout notes the mode it ran (``replan``). The
 printout gives the speed-up of a run re-planned per step over the per-frame run of the
 same size and seed (code ``hold``, else ``new`` or ``ref`` when they re-planned per
@@ -64,7 +64,7 @@ def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
     scene = sp.load_scene(f"mars:1?size={size}")
     opts = {} if replan == "auto" else {"replan": replan}  # the ref may predate the option
     try:  # the mode "auto" resolves to (a ref may predate replan_mode: then per frame)
-        from scoutplan.episode import replan_mode
+        from scoutplan.core.episode import replan_mode
         mode = replan_mode(replan, True, scene.grid.cost.size)
     except ImportError:
         mode = "hold" if replan == "auto" else replan

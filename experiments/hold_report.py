@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import load_runs, write_text_atomic
+from scoutplan.runs.results_io import load_runs, write_text_atomic
 
 # The fields that tell two episodes apart without per-run arrays (the thinned history is
 # no use: it keeps an entry where the lower bound changed, and "hold" records fewer).

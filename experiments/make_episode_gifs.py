@@ -15,10 +15,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from scoutplan.animation import animate_episode, plot_bounds
 from scoutplan.cli import main as scoutplan
-from scoutplan.plotting import plot_episode
-from scoutplan.results_io import load_result
+from scoutplan.pictures.animation import animate_episode, plot_bounds
+from scoutplan.pictures.plotting import plot_episode
+from scoutplan.runs.results_io import load_result
 from scoutplan.scenes import load_scene
 
 MAPS = ("map_102", "map_112", "map_115", "map_116", "map_122")

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import load_runs, write_text_atomic
+from scoutplan.runs.results_io import load_runs, write_text_atomic
 
 KEYS = [("tau_first", "τ1 [s]"), ("tau_opt", "τ* [s]"), ("tau_term", "τ∞ [s]"),
         ("coverage", "coverage")]

@@ -39,8 +39,8 @@ from typing import Any
 import numpy as np
 
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import atomic_output, write_text_atomic
-from scoutplan.sweep import load_runs
+from scoutplan.runs.results_io import atomic_output, write_text_atomic
+from scoutplan.runs.sweep import load_runs
 
 Run = dict[str, Any]
 
@@ -332,7 +332,7 @@ def cmd_gradients(runs: Sequence[Run], out: Path) -> Path:
     from matplotlib import colormaps
     from matplotlib.figure import Figure
 
-    from scoutplan.plotting import _curves
+    from scoutplan.pictures.plotting import _curves
 
     fams = (("authors' maps", {"paper:map_102": "2×", "paper:map_112": "4×",
                                "paper:map_122": "8×"}),

@@ -36,7 +36,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 import scoutplan as sp
-from scoutplan.sweep import load_runs
+from scoutplan.runs.sweep import load_runs
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_MAPS = HERE.parent.parent / "shared" / "data" / "scouting-ipp-maps"

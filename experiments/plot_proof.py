@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
-from scoutplan.plotting import explored_mask
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.pictures.plotting import explored_mask
 from scoutplan.scout.proof import BoundFields, threat_set
 
 HERE = Path(__file__).resolve().parent

@@ -38,9 +38,9 @@ from typing import NamedTuple
 import numpy as np
 
 import scoutplan as sp
-from scoutplan.episode import make_config
-from scoutplan.knowledge import PartialMap
-from scoutplan.results_io import PACKED, atomic_output, load_runs, write_text_atomic
+from scoutplan.core.episode import make_config
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.runs.results_io import PACKED, atomic_output, load_runs, write_text_atomic
 from scoutplan.scout.proof import (
     footprint_proof_set,
     proof_lower_bound,

@@ -2,7 +2,7 @@
 
 Each ``DIR/runs/*.json`` loses ``follower_path``, ``optimistic_path``, ``scout_path``,
 ``frames`` and ``path_snapshots``, its history is thinned as a sweep without arrays
-writes it (:func:`scoutplan.compact.thin_history`: UB, LB and mode exact, coverage within
+writes it (:func:`scoutplan.core.compact.thin_history`: UB, LB and mode exact, coverage within
 0.5 %), and it is marked ``"arrays": false``; ``DIR/config.json`` gets ``arrays: false``
 so that re-running the sweep command completes the folder in the same form. Every
 scalar of a record stays as it was. Files are rewritten atomically; running the script
@@ -18,8 +18,8 @@ import json
 import sys
 from pathlib import Path
 
-from scoutplan.compact import thin_history
-from scoutplan.results_io import write_json_atomic
+from scoutplan.core.compact import thin_history
+from scoutplan.runs.results_io import write_json_atomic
 
 ARRAY_KEYS = ("follower_path", "optimistic_path", "scout_path", "frames", "path_snapshots")
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
-from scoutplan.maps import GridMap, Lineage, differing_cells, path_cost
+from scoutplan.maps.grid import GridMap, Lineage, differing_cells, path_cost
 
 from ._field_repair import flood_with_state, repair_field_in
 from ._grid_search import (

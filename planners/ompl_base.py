@@ -4,7 +4,7 @@
 OMPL stage and path simplification. The machinery it uses has a module each:
 
 * :mod:`~scoutplan.planners.ompl_kernels`: the cost kernels (numba) built on
-  :func:`scoutplan.maps.segment_cost`, the exact line integral of the cost along a
+  :func:`scoutplan.maps.grid.segment_cost`, the exact line integral of the cost along a
   straight segment, and cost-aware path shortcutting;
 * :mod:`~scoutplan.planners.ompl_problem`: the OMPL state space, validity checker,
   motion validator and line-integral objective for a map (built inside the worker);
@@ -52,7 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from scoutplan.followers import FollowerPlanner
-from scoutplan.maps import GridMap
+from scoutplan.maps.grid import GridMap
 
 from .ompl_guard import GUARD_MODES, GuardOutcome, OMPLWorkerError, run_guarded
 from .ompl_kernels import edge_costs, point_costs, segment_cost, shortcut_path

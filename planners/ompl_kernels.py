@@ -1,7 +1,7 @@
 """Cost kernels of the OMPL followers (numba) and cost-aware path shortcutting.
 
 The one definition of "motion cost" and "motion validity" (a motion is valid iff its
-cost is finite) used by both OMPL planners is :func:`scoutplan.maps.segment_cost`, the
+cost is finite) used by both OMPL planners is :func:`scoutplan.maps.grid.segment_cost`, the
 exact line integral of the piecewise-constant cost along one straight segment (the
 same integral :func:`scoutplan.path_cost` sums). This module batches it for roadmap
 edges (:func:`edge_costs`, :func:`point_costs`) and uses it to shortcut paths
@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from scoutplan.maps import _BORDER_EPS, GridMap, path_cost, segment_cost
+from scoutplan.maps.grid import _BORDER_EPS, GridMap, path_cost, segment_cost
 
 __all__ = ["edge_costs", "point_costs", "segment_cost", "shortcut_path", "warm_kernels"]
 

@@ -53,7 +53,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from scoutplan.followers import Capabilities
-from scoutplan.maps import _BORDER_EPS, GridMap
+from scoutplan.maps.grid import _BORDER_EPS, GridMap
 
 from .ompl_base import OMPLFollower
 from .ompl_kernels import point_costs, segment_cost, shortcut_path

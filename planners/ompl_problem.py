@@ -3,7 +3,7 @@
 Built lazily inside the worker process (see :mod:`scoutplan.planners.ompl_guard`) so that
 merely importing a planner does not import OMPL: a 2D real-vector state space over the
 map's world bounds, a state validity checker on the traversable mask, a motion validator
-that checks a whole motion with one compiled :func:`~scoutplan.maps.segment_cost` call,
+that checks a whole motion with one compiled :func:`~scoutplan.maps.grid.segment_cost` call,
 and an optimization objective whose ``motionCost`` is that same integral, with the
 admissible cost-to-go heuristic ``distance * c_min``.
 """
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from scoutplan.maps import _BORDER_EPS, segment_cost
+from scoutplan.maps.grid import _BORDER_EPS, segment_cost
 
 from .ompl_options import ompl_seed
 

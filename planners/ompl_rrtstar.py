@@ -11,7 +11,7 @@ one seed gives one episode on any machine under any load. What a call costs, mea
   640 x 480 map 260 µs per iteration with the Python objective against 50 µs with
   OMPL's C++ path-length objective, i.e. ~80 % of a solve is the callbacks. States are
   in cell units so that each callback hands them to the compiled
-  :func:`~scoutplan.maps.segment_cost` as they are (4.7 -> 2.6 µs per callback).
+  :func:`~scoutplan.maps.grid.segment_cost` as they are (4.7 -> 2.6 µs per callback).
   The bindings offer no way to install a compiled objective or validity checker, nor a
   state sampler, nor to insert states into a tree.
 * Every call grows a fresh tree in a fresh worker (OMPL's RRTstar cannot re-cost its
@@ -35,7 +35,7 @@ import numpy as np
 from scipy import ndimage
 
 from scoutplan.followers import Capabilities
-from scoutplan.maps import GridMap, path_cost
+from scoutplan.maps.grid import GridMap, path_cost
 
 from .ompl_base import OMPLFollower
 from .ompl_kernels import shortcut_path

@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from scoutplan.maps import segment_cost
+from scoutplan.maps.grid import segment_cost
 
 __all__ = [
     "K_PRM",
@@ -186,7 +186,7 @@ def edge_weights(
     reads, :func:`segment_blocks`) are all uniform at one cost ``c`` costs ``c`` times its
     length: the integral itself, without walking its cells (most edges over a scout's
     unknown ground, which is uniform at c_min or c_max). Otherwise
-    :func:`~scoutplan.maps.segment_cost`, the integral ``path_cost`` sums. Either way the
+    :func:`~scoutplan.maps.grid.segment_cost`, the integral ``path_cost`` sums. Either way the
     weight is a function of the cells under the edge's blocks alone, so re-weighting the
     edges over changed blocks gives what weighting all would.
     """

@@ -45,7 +45,7 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
-from scoutplan.maps import _BORDER_EPS, GridMap, path_cost, segment_cost
+from scoutplan.maps.grid import _BORDER_EPS, GridMap, path_cost, segment_cost
 
 from .ompl_kernels import shortcut_path
 from .ompl_options import MAX_SEED
@@ -613,7 +613,7 @@ class RRTStar(FollowerPlanner):
     """RRT* (Karaman & Frazzoli 2011) with a tree kept and repaired between calls.
 
     Motions are straight segments; a motion is valid iff the line integral of the cost
-    along it (:func:`scoutplan.maps.segment_cost`, the function behind
+    along it (:func:`scoutplan.maps.grid.segment_cost`, the function behind
     :func:`scoutplan.path_cost`) is finite, and its cost is that integral. See the module
     docstring for the reuse, the informed sampling and the seeds. Asymptotically optimal,
     not complete: NOT_FOUND means no path was found within the budget.

@@ -3,7 +3,7 @@
 The whole public API is re-exported here; see ``__all__``.
 """
 
-from .episode import (
+from scoutplan.core.episode import (
     EpisodeResult,
     EpisodeStatus,
     ScoutConfig,
@@ -12,7 +12,7 @@ from .episode import (
     scout,
     start_episode,
 )
-from .errors import (
+from scoutplan.errors import (
     ConfigError,
     CostBoundError,
     FollowerOutputError,
@@ -24,7 +24,7 @@ from .errors import (
     ScoutplanError,
     UnknownNameError,
 )
-from .followers import (
+from scoutplan.followers import (
     Capabilities,
     FollowerPlanner,
     PlanResult,
@@ -33,12 +33,19 @@ from .followers import (
     make_follower,
     register_follower,
 )
-from .mapio import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
-from .maps import GridMap, path_cells, path_cost
-from .policy import PolicyError, ScoutPolicy, ScoutState, list_methods, make_policy, register_method
-from .results_io import load_runs
-from .scenes import Scene, list_scene_kinds, load_scene, make_scene
-from .sweep import run_sweep
+from scoutplan.maps.grid import GridMap, path_cells, path_cost
+from scoutplan.maps.io import AuthorsMap, load_authors_map, load_map, read_ros_occupancy, save_npz
+from scoutplan.runs.results_io import load_runs
+from scoutplan.runs.sweep import run_sweep
+from scoutplan.scenes import Scene, list_scene_kinds, load_scene, make_scene
+from scoutplan.scout.policy import (
+    PolicyError,
+    ScoutPolicy,
+    ScoutState,
+    list_methods,
+    make_policy,
+    register_method,
+)
 
 __version__ = "0.1.0"
 

@@ -20,8 +20,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from ._text import one_line
-from .errors import OutputError, ScoutplanError
+from scoutplan._text import one_line
+from scoutplan.errors import OutputError, ScoutplanError
 
 __all__ = ["main"]
 
@@ -208,10 +208,10 @@ def _build_parser() -> _Parser:
 
 # -- commands ---------------------------------------------------------------------------
 def _cmd_run(a: argparse.Namespace) -> int:
-    from .episode import scout
-    from .provenance import provenance
-    from .results_io import to_jsonable, write_json_atomic
-    from .scenes import load_scene
+    from scoutplan.core.episode import scout
+    from scoutplan.runs.provenance import provenance
+    from scoutplan.runs.results_io import to_jsonable, write_json_atomic
+    from scoutplan.scenes import load_scene
 
     out = Path(a.out)
     if out.exists() and out.is_dir():
@@ -276,7 +276,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
     if a.plot:
         if a.no_arrays:
             say("--plot needs the arrays; drawing without paths and explored area")
-        from .plotting import plot_episode
+        from scoutplan.pictures.plotting import plot_episode
 
         png = _writing(a.plot, lambda: plot_episode(record, scene, a.plot))
         say(f"episode drawn -> {png}")
@@ -320,8 +320,8 @@ def _footprint_note(scene: Any, method: str, scout_options: dict[str, Any]) -> s
     """A one-line note when the camera's first frame, at the start, already sees most of
     the map (a 19 m ROS map under the 40 m footprint): the episode is then decided before
     the scout flies, and its taus say nothing about scouting. None otherwise."""
-    from .episode import make_config
-    from .scout.gains import method_scout_options
+    from scoutplan.core.episode import make_config
+    from scoutplan.scout.gains import method_scout_options
 
     camera = make_config(**method_scout_options(method, scout_options)).camera
     grid = scene.grid
@@ -354,9 +354,9 @@ def _check_run_names(method: str, follower: str, follower_options: dict[str, Any
                      scout_options: dict[str, Any]) -> None:
     """Fail fast on a bad method, follower or option, before any scene is built (a
     plug-in method is imported and built here: one that cannot be is one line, exit 2)."""
-    from .episode import make_config
-    from .followers import make_follower
-    from .policy import make_policy, split_options
+    from scoutplan.core.episode import make_config
+    from scoutplan.followers import make_follower
+    from scoutplan.scout.policy import make_policy, split_options
 
     own, rest = split_options(method, scout_options)
     make_policy(method, **own)
@@ -365,7 +365,7 @@ def _check_run_names(method: str, follower: str, follower_options: dict[str, Any
 
 
 def _cmd_sweep(a: argparse.Namespace) -> int:
-    from .sweep import SweepWorkerError, load_config, run_sweep
+    from scoutplan.runs.sweep import SweepWorkerError, load_config, run_sweep
 
     cfg = load_config(a.config)
     try:
@@ -387,7 +387,7 @@ def _cmd_sweep(a: argparse.Namespace) -> int:
 
 
 def _cmd_plot(a: argparse.Namespace) -> int:
-    from .plotting import plot_episode, plot_results
+    from scoutplan.pictures.plotting import plot_episode, plot_results
 
     src = Path(a.source)
     if src.is_dir():
@@ -397,9 +397,9 @@ def _cmd_plot(a: argparse.Namespace) -> int:
         return EXIT_OK
     if not src.is_file():
         raise _UsageError(f"no such result folder or file {src}")
-    from .animation import plot_bounds
-    from .results_io import load_result
-    from .scenes import load_scene
+    from scoutplan.pictures.animation import plot_bounds
+    from scoutplan.runs.results_io import load_result
+    from scoutplan.scenes import load_scene
 
     record = load_result(src)
 
@@ -413,9 +413,9 @@ def _cmd_plot(a: argparse.Namespace) -> int:
 
 
 def _cmd_animate(a: argparse.Namespace) -> int:
-    from .animation import animate_episode, check_request
-    from .results_io import load_result
-    from .scenes import load_scene
+    from scoutplan.pictures.animation import animate_episode, check_request
+    from scoutplan.runs.results_io import load_result
+    from scoutplan.scenes import load_scene
 
     record = load_result(a.result)
     check_request(record, a.out)  # before the scene is built or anything is drawn
@@ -437,7 +437,7 @@ def _cmd_animate(a: argparse.Namespace) -> int:
 
 
 def _cmd_export(a: argparse.Namespace) -> int:
-    from .export import export_runs
+    from scoutplan.runs.export import export_runs
 
     src = Path(a.source)
     if not src.exists():
@@ -449,7 +449,7 @@ def _cmd_export(a: argparse.Namespace) -> int:
 
 
 def _cmd_pack(a: argparse.Namespace) -> int:
-    from .sweep import pack_folder
+    from scoutplan.runs.sweep import pack_folder
 
     n, before, after = pack_folder(a.folder)
     print(f"{n} runs -> {Path(a.folder) / 'runs.jsonl.gz'} "
@@ -458,7 +458,7 @@ def _cmd_pack(a: argparse.Namespace) -> int:
 
 
 def _cmd_data(a: argparse.Namespace) -> int:
-    from . import data
+    from scoutplan.maps import data
 
     dest = Path(a.dir) if a.dir else data.maps_cache_dir()
     data.files_of(a.names or None)  # an unknown name fails before any download
@@ -470,11 +470,11 @@ def _cmd_data(a: argparse.Namespace) -> int:
 
 
 def _cmd_list(a: argparse.Namespace) -> int:
-    from . import describe
+    from scoutplan import describe
 
     if a.what == "followers":
         if a.names:
-            from .followers import list_followers
+            from scoutplan.followers import list_followers
 
             names = list_followers()
         else:
@@ -483,7 +483,7 @@ def _cmd_list(a: argparse.Namespace) -> int:
                          "sweep config)")
     elif a.what == "methods":
         if a.names:
-            from .policy import list_methods
+            from scoutplan.scout.policy import list_methods
 
             names = list(list_methods())
         else:
@@ -496,8 +496,13 @@ def _cmd_list(a: argparse.Namespace) -> int:
                          "sweep's scout_options):")
             names.extend(describe.format_options(describe.describe_scout_options()))
     else:
-        from . import data
-        from .scenes import DEFAULT_SCENE, list_paper_maps, list_scene_kinds, scene_kind_help
+        from scoutplan.maps import data
+        from scoutplan.scenes import (
+            DEFAULT_SCENE,
+            list_paper_maps,
+            list_scene_kinds,
+            scene_kind_help,
+        )
 
         names = [scene_kind_help(k) for k in list_scene_kinds()]
         names.append(f"default  the built-in scene: {DEFAULT_SCENE}")

@@ -132,7 +132,7 @@ def _signature_options(factory: Callable[..., Any], instance: Any = None
 def describe_followers() -> list[PluginInfo]:
     """Every registered follower with its options (an options dataclass, else the
     factory's keyword arguments) and defaults."""
-    from .followers import _resolve, list_followers
+    from scoutplan.followers import _resolve, list_followers
 
     out = []
     for name in list_followers():
@@ -155,8 +155,8 @@ def describe_methods() -> list[PluginInfo]:
     gain (a preset such as ``path_aware_eq7`` shows its own values), and the registered
     and installed (entry point ``scoutplan.methods``) policy plug-ins with the options
     their factories take."""
-    from .policy import _POLICIES, _resolve, list_methods
-    from .scout.gains import _METHODS
+    from scoutplan.scout.gains import _METHODS
+    from scoutplan.scout.policy import _POLICIES, _resolve, list_methods
 
     out = []
     for name in list_methods():
@@ -191,7 +191,7 @@ def _describe_policy(name: str, resolve: Callable[[str], Any]) -> PluginInfo:
 def describe_scout_options() -> tuple[OptionInfo, ...]:
     """The flat scout options (``--scout-option KEY=VALUE``, a sweep's
     ``scout_options``), every method's, with their defaults."""
-    from .episode import _CONFIG_FIELDS, ScoutConfig
+    from scoutplan.core.episode import _CONFIG_FIELDS, ScoutConfig
 
     default = ScoutConfig()
     opts = []

@@ -21,9 +21,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ._text import did_you_mean
-from .errors import FollowerOutputError, PlanningError, UnknownNameError
-from .maps import GridMap, path_cells, path_cost
+from scoutplan._text import did_you_mean
+from scoutplan.errors import FollowerOutputError, PlanningError, UnknownNameError
+from scoutplan.maps.grid import GridMap, path_cells, path_cost
 
 __all__ = [
     "Capabilities",
@@ -245,7 +245,7 @@ class FollowerPlanner(abc.ABC):
         """Optional: a path of this follower's motion model on ``grid`` that keeps
         ``path`` where it is still valid and goes around where it is not, or None. The
         scout uses it to keep a cheap witness (see ``hold`` in
-        :class:`scoutplan.verdict.FollowerSide`) instead of re-planning; it need not be
+        :class:`scoutplan.core.verdict.FollowerSide`) instead of re-planning; it need not be
         optimal, only valid. The default repairs nothing."""
         return None
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from scoutplan.maps import GridMap
+from scoutplan.maps.grid import GridMap
 
 
 @st.composite

@@ -10,9 +10,9 @@ import pytest
 from PIL import Image
 
 import scoutplan as sp
-from scoutplan.animation import animate_episode, bounds_series, explored_at, plot_bounds
 from scoutplan.errors import ScoutplanError
-from scoutplan.results_io import to_jsonable
+from scoutplan.pictures.animation import animate_episode, bounds_series, explored_at, plot_bounds
+from scoutplan.runs.results_io import to_jsonable
 
 
 @pytest.fixture(scope="module")

@@ -175,12 +175,12 @@ def test_an_internal_error_exits_1_says_it_is_a_bug_and_leaves_no_file(
         capsys, tmp_path, monkeypatch, exc):
     # Only our typed input errors are bad input: a plain ValueError from deep inside
     # (an OMPL worker error, a numpy error) is a bug and must not pose as exit 2.
-    import scoutplan.episode
+    import scoutplan.core.episode
 
     def broken(*_a, **_k):
         raise exc
 
-    monkeypatch.setattr(scoutplan.episode, "scout", broken)
+    monkeypatch.setattr(scoutplan.core.episode, "scout", broken)
     monkeypatch.delenv("SCOUTPLAN_DEBUG", raising=False)
     out = tmp_path / "run.json"
     code, _, err = run_cli(capsys, "run", "--scene", TINY, "--out", str(out), "-q")
@@ -236,7 +236,7 @@ def test_run_records_what_ran(capsys, tmp_path):
 
 
 def test_the_plot_title_names_the_options_that_differ():
-    from scoutplan.plotting import _non_defaults
+    from scoutplan.pictures.plotting import _non_defaults
 
     assert _non_defaults({"non_default_options": {"follower": {"corner_cutting": True},
                                                   "scout": {"v_max": 3, "a_max": 1}}}) == (

@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from scoutplan import data
 from scoutplan.cli import main
+from scoutplan.maps import data
 
 TINY = "mars:2?size=64x48&resolution=2"
 REPO = Path(__file__).resolve().parents[1]

@@ -11,14 +11,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from scoutplan.compact import (
+from scoutplan.core.compact import (
     COVERAGE_STEP,
     decode_path_snapshots,
     encode_path_snapshots,
     simplify_path,
     thin_history,
 )
-from scoutplan.maps import path_cost
+from scoutplan.maps.grid import path_cost
 from scoutplan.scout.sensor import Camera
 
 

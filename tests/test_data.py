@@ -1,4 +1,4 @@
-"""``scoutplan.data``: the shipped registry, and the real pooch download code against a
+"""``scoutplan.maps.data``: the shipped registry, and the real pooch download code against a
 local HTTP server on 127.0.0.1 that serves ../shared/data's maps (one copy intact, one
 with a tampered file)."""
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from scoutplan import data
+from scoutplan.maps import data
 
 SHARED_MAPS = ("map_102", "map_112", "map_115", "map_116", "map_122")
 

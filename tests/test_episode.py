@@ -20,7 +20,7 @@ from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
 
 import scoutplan as sp
-from scoutplan.episode import EpisodeStatus
+from scoutplan.core.episode import EpisodeStatus
 
 PAPER_MAPS = ["map_102", "map_112", "map_115", "map_116", "map_122"]
 
@@ -420,7 +420,7 @@ def test_a_result_saves_and_plots_from_python(tmp_path):
     d = json.loads(saved.read_text())
     assert d["status"] == res.status.name and d["tau_term"] == res.tau_term
     assert d["follower_path"] == res.follower_path.tolist() and "scoutplan_version" in d
-    from scoutplan.results_io import load_result
+    from scoutplan.runs.results_io import load_result
 
     assert load_result(saved)["seed"] == 0  # what `scoutplan plot` and `animate` read
     png = res.plot(tmp_path / "run.png")

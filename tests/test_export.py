@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from scoutplan.errors import ScoutplanError
-from scoutplan.export import CONTRACT_COLUMNS, export_runs, flatten_record
+from scoutplan.runs.export import CONTRACT_COLUMNS, export_runs, flatten_record
 
 REPO = Path(__file__).resolve().parents[1]
 BOX = REPO / "results" / "sweeps" / "box"

@@ -25,7 +25,7 @@ from hypothesis.extra import numpy as hnp
 from PIL import Image
 
 from scoutplan.errors import ScoutplanError
-from scoutplan.mapio import load_authors_map, load_map
+from scoutplan.maps.io import load_authors_map, load_map
 from scoutplan.scenes import load_scene
 
 FUZZ = settings(max_examples=40, deadline=None,

@@ -9,12 +9,12 @@ from hypothesis import strategies as st
 from streams import reveal_episodes
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
-from scoutplan.maps import GridMap, path_cost
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.core.verdict import FollowerSide
+from scoutplan.maps.grid import GridMap, path_cost
 from scoutplan.planners import _grid_search as gs
 from scoutplan.planners.grid_astar import GridAStar
 from scoutplan.scout.gains import GainContext, make_gain, summed_area, unexplored_table
-from scoutplan.verdict import FollowerSide
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True)
 

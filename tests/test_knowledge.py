@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
-from scoutplan.maps import differing_cells
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.maps.grid import differing_cells
 from scoutplan.planners import _grid_search as gs
 from scoutplan.planners.grid_astar import GridAStar, _dominates
 

@@ -157,7 +157,7 @@ def test_an_incremental_follower_answers_a_scout_stream_as_a_fresh_one(seed, h, 
     segment with the window at c_min, then c_min maps, feasible maps in between): every
     answer is optimal (the fresh A*'s cost and scipy's) and a valid path."""
     import scoutplan as sp
-    from scoutplan.knowledge import PartialMap
+    from scoutplan.core.knowledge import PartialMap
     from scoutplan.planners.grid_astar import GridAStar
 
     rng = np.random.default_rng(seed)

@@ -12,7 +12,8 @@ from scipy import ndimage
 
 from scoutplan.errors import MapError
 from scoutplan.followers import make_follower
-from scoutplan.mapio import (
+from scoutplan.maps.grid import GridMap
+from scoutplan.maps.io import (
     AuthorsMap,
     load_authors_map,
     load_map,
@@ -20,7 +21,6 @@ from scoutplan.mapio import (
     read_ros_occupancy,
     save_npz,
 )
-from scoutplan.maps import GridMap
 
 # Nav2's own expectation for its test map (../shared/data/README.md), row 0 = bottom.
 NAV2_TESTMAP = np.array(

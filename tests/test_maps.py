@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from scoutplan.errors import MapError, PlanningError
-from scoutplan.maps import GridMap, path_cost
+from scoutplan.maps.grid import GridMap, path_cost
 
 SQRT2 = math.sqrt(2.0)
 

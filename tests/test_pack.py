@@ -10,8 +10,8 @@ import pytest
 
 from scoutplan.cli import main
 from scoutplan.errors import ResultFileError
-from scoutplan.results_io import PACKED, is_failed, load_runs, pack_runs, run_records
-from scoutplan.sweep import _Lock, pack_folder, run_key, run_sweep, validate_config
+from scoutplan.runs.results_io import PACKED, is_failed, load_runs, pack_runs, run_records
+from scoutplan.runs.sweep import _Lock, pack_folder, run_key, run_sweep, validate_config
 
 TINY = "mars:2?size=64x48&resolution=2"
 CONFIG = {"scenes": [TINY], "methods": ["path_aware", "goal_aware"],

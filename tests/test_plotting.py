@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from scoutplan.episode import scout
-from scoutplan.maps import GridMap
-from scoutplan.plotting import explored_mask, plot_episode, plot_results, summary_table
+from scoutplan.core.episode import scout
+from scoutplan.maps.grid import GridMap
+from scoutplan.pictures.plotting import explored_mask, plot_episode, plot_results, summary_table
 from scoutplan.scenes import Scene, load_scene
 
 TINY = "mars:2?size=64x48&resolution=2"

@@ -23,7 +23,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
-from scoutplan.episode import EpisodeStatus
+from scoutplan.core.episode import EpisodeStatus
 
 EXAMPLES = int(os.environ.get("SCOUTPLAN_POLICY_EXAMPLES", "40"))
 

@@ -19,7 +19,7 @@ import yaml
 import scoutplan as sp
 from scoutplan import policy as policy_mod
 from scoutplan.cli import main
-from scoutplan.sweep import load_runs, run_sweep
+from scoutplan.runs.sweep import load_runs, run_sweep
 
 SCENE = "mars:0?size=48x32&resolution=4"
 

@@ -13,10 +13,10 @@ from skimage.segmentation import flood
 
 import scoutplan as sp
 from scoutplan.cli import main
-from scoutplan.episode import make_config, reachable_cells
+from scoutplan.core.episode import make_config, reachable_cells
 from scoutplan.errors import PlanningError
+from scoutplan.runs.sweep import load_runs, run_sweep, validate_config
 from scoutplan.scout.presets import PRESETS, layer_options, list_presets
-from scoutplan.sweep import load_runs, run_sweep, validate_config
 
 TINY = "mars:2?size=64x48&resolution=2"
 
@@ -201,7 +201,7 @@ def test_reachable_cells_is_a_flood_fill(seed):
 def test_closed_box_reachable_coverage_counts_the_inside():
     """In the closed box the free space reachable from the start is the box's inside:
     the reachable coverage is the explored part of it, taken from the flown frames."""
-    from scoutplan.plotting import explored_mask
+    from scoutplan.pictures.plotting import explored_mask
 
     scene = sp.load_scene("box:closed?size=128x96&resolution=2.5")
     res = sp.scout(scene, seed=0)

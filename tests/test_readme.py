@@ -14,8 +14,8 @@ import yaml
 from conftest import REPO
 from reference import grid_line_integral
 
-from scoutplan import data
-from scoutplan.sweep import validate_config
+from scoutplan.maps import data
+from scoutplan.runs.sweep import validate_config
 
 
 def test_readme_python_blocks_run(shared_data, served, monkeypatch, tmp_path):

@@ -19,7 +19,7 @@ from scoutplan.followers import (
     make_follower,
     register_follower,
 )
-from scoutplan.maps import GridMap, path_cost
+from scoutplan.maps.grid import GridMap, path_cost
 from scoutplan.planners.grid_astar import GridAStar
 
 

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from streams import reveal_episodes
 
+from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
-from scoutplan.knowledge import PartialMap
-from scoutplan.maps import GridMap
+from scoutplan.maps.grid import GridMap
 from scoutplan.planners import _grid_search as gs
 from scoutplan.planners import _resume as rs
 from scoutplan.planners import grid_astar as ga

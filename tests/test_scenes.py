@@ -202,7 +202,7 @@ def test_paper_search_order(maps_dir: Path, monkeypatch, tmp_path):
     """--maps-dir, then $SCOUTPLAN_MAPS, then the (hash-checked) data cache."""
     import shutil
 
-    from scoutplan import data
+    from scoutplan.maps import data
 
     cache = tmp_path / "cache"
     monkeypatch.setenv("SCOUTPLAN_CACHE", str(cache))
@@ -359,7 +359,7 @@ def test_make_scene_rejects_unknown_kind_and_option():
 
 @pytest.mark.parametrize("keep", [0.5, 0.9, 30])
 def test_a_truncated_npz_is_a_one_line_scene_error(tmp_path, keep):
-    # One npz reader (scoutplan.mapio.read_npz) for file: and dem: scenes and load_map.
+    # One npz reader (scoutplan.maps.io.read_npz) for file: and dem: scenes and load_map.
     import scoutplan as sp
 
     grid = sp.GridMap(np.arange(1.0, 401.0).reshape(20, 20), resolution=1.0)

@@ -15,7 +15,7 @@ import yaml
 
 from scoutplan.cli import main
 from scoutplan.errors import SceneError
-from scoutplan.sweep import (
+from scoutplan.runs.sweep import (
     _Lock,
     load_config,
     load_runs,
@@ -119,7 +119,7 @@ def test_write_json_atomic(tmp_path):
 def test_a_half_written_result_never_matches_runs_glob(tmp_path):
     """A writer killed before the rename leaves a temporary file: it must not look like a
     finished run (``runs/*.json``)."""
-    from scoutplan.results_io import atomic_output
+    from scoutplan.runs.results_io import atomic_output
 
     with atomic_output(tmp_path / "r.json") as tmp:
         assert not Path(tmp).match("*.json")

@@ -15,7 +15,7 @@ import yaml
 
 from scoutplan.cli import main
 from scoutplan.errors import ScoutplanError
-from scoutplan.sweep import load_runs, run_key, run_sweep, validate_config
+from scoutplan.runs.sweep import load_runs, run_key, run_sweep, validate_config
 
 TINY = "mars:2?size=64x48&resolution=2"
 TIMEOUT = 8.0  # a tiny run takes well under a second; the hanging one never ends

@@ -19,9 +19,9 @@ import scoutplan as sp
 from scoutplan import episode
 from scoutplan.cli import main
 from scoutplan.errors import MapError, PlanningError
-from scoutplan.export import flatten_record
-from scoutplan.mapio import load_authors_map, load_map
-from scoutplan.results_io import to_jsonable
+from scoutplan.maps.io import load_authors_map, load_map
+from scoutplan.runs.export import flatten_record
+from scoutplan.runs.results_io import to_jsonable
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = "mars:2?size=64x48&resolution=2"
@@ -263,7 +263,7 @@ def test_dask_workers_without_the_clients_maps_folder(tmp_path, maps_dir, monkey
     """Old: the client found paper:map_112 through $SCOUTPLAN_MAPS, the workers (started
     without it, with an empty data cache) looked again and failed every paper run."""
     distributed = pytest.importorskip("dask.distributed")
-    from scoutplan.sweep import run_sweep, validate_config
+    from scoutplan.runs.sweep import run_sweep, validate_config
 
     assert "SCOUTPLAN_MAPS" not in os.environ  # conftest: not set, the cache is empty
     cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,

@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
-from scoutplan.verdict import FollowerSide, Mode, Verdict
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.core.verdict import FollowerSide, Mode, Verdict
 
 
 def _side(defer: bool) -> tuple[FollowerSide, PartialMap]:

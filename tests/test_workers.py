@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from scoutplan import workers
-from scoutplan.workers import BoundedPool, WorkerStartError, run_bounded
+from scoutplan.runs.workers import BoundedPool, WorkerStartError, run_bounded
 
 ACT = "misbehaving_tasks:act"
 

@@ -25,10 +25,10 @@ raises :class:`SceneError` with a one-line message.
 from __future__ import annotations
 
 # Importing a kind's module registers it.
-from . import box, dem, file, mars, paper, ros  # noqa: F401
-from .default import DEFAULT_SCENE
-from .paper import MAPS_ENV, list_paper_maps
-from .spec import (
+from scoutplan.scenes import box, dem, file, mars, paper, ros  # noqa: F401
+from scoutplan.scenes.default import DEFAULT_SCENE
+from scoutplan.scenes.paper import MAPS_ENV, list_paper_maps
+from scoutplan.scenes.spec import (
     C_MIN,
     GRADIENTS,
     Scene,

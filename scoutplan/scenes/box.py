@@ -4,10 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..maps import GridMap
-from .endpoints import check_endpoints
-from .mars import soil_costs
-from .spec import Scene, _choice, _gradient, _Option, _positive, _seed, _size, scene_kind
+from scoutplan.maps.grid import GridMap
+from scoutplan.scenes.endpoints import check_endpoints
+from scoutplan.scenes.mars import soil_costs
+from scoutplan.scenes.spec import (
+    Scene,
+    _choice,
+    _gradient,
+    _Option,
+    _positive,
+    _seed,
+    _size,
+    scene_kind,
+)
 
 __all__: list[str] = []
 

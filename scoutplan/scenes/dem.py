@@ -9,13 +9,23 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from .._text import one_line
-from ..errors import SceneError, ScoutplanError
-from ..limits import check_cells, max_cells, read_npy, scalar
-from ..mapio import read_npz
-from ..maps import GridMap
-from .endpoints import endpoints
-from .spec import C_MIN, Scene, _gradient, _Option, _path, _point, _positive, _text, scene_kind
+from scoutplan._text import one_line
+from scoutplan.errors import SceneError, ScoutplanError
+from scoutplan.maps.grid import GridMap
+from scoutplan.maps.io import read_npz
+from scoutplan.maps.limits import check_cells, max_cells, read_npy, scalar
+from scoutplan.scenes.endpoints import endpoints
+from scoutplan.scenes.spec import (
+    C_MIN,
+    Scene,
+    _gradient,
+    _Option,
+    _path,
+    _point,
+    _positive,
+    _text,
+    scene_kind,
+)
 
 __all__: list[str] = []
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from ..errors import SceneError
-from ..maps import GridMap
+from scoutplan.errors import SceneError
+from scoutplan.maps.grid import GridMap
 
 __all__ = ["check_endpoints", "corner_pair", "endpoints"]
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .._text import one_line
-from ..errors import SceneError
-from ..mapio import read_npz
-from ..maps import GridMap
-from .endpoints import check_endpoints
-from .spec import Scene, _Option, _path, _point, scene_kind
+from scoutplan._text import one_line
+from scoutplan.errors import SceneError
+from scoutplan.maps.grid import GridMap
+from scoutplan.maps.io import read_npz
+from scoutplan.scenes.endpoints import check_endpoints
+from scoutplan.scenes.spec import Scene, _Option, _path, _point, scene_kind
 
 __all__: list[str] = []
 

@@ -8,9 +8,9 @@ import numba
 import numpy as np
 from scipy import ndimage
 
-from ..errors import SceneError
-from ..maps import GridMap
-from .spec import (
+from scoutplan.errors import SceneError
+from scoutplan.maps.grid import GridMap
+from scoutplan.scenes.spec import (
     C_MIN,
     Scene,
     _bool,

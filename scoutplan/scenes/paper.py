@@ -5,11 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .._text import did_you_mean
-from ..errors import SceneError
-from ..mapio import load_authors_map
-from .endpoints import check_endpoints
-from .spec import Scene, _Option, _path, _positive, _text, scene_kind
+from scoutplan._text import did_you_mean
+from scoutplan.errors import SceneError
+from scoutplan.maps.io import load_authors_map
+from scoutplan.scenes.endpoints import check_endpoints
+from scoutplan.scenes.spec import Scene, _Option, _path, _positive, _text, scene_kind
 
 __all__ = ["MAPS_ENV", "find_paper_map", "list_paper_maps"]
 
@@ -35,7 +35,7 @@ def find_paper_map(name: str, maps_dir: str | os.PathLike[str] | None = None,
     """The folder that holds map ``name`` (``NAME.png`` and ``cfg/NAME.yaml``).
 
     Looks in ``maps_dir`` (``--maps-dir``), then ``$SCOUTPLAN_MAPS``, then the data
-    cache (:func:`scoutplan.data.maps_cache_dir`, where ``scoutplan data fetch`` puts
+    cache (:func:`scoutplan.maps.data.maps_cache_dir`, where ``scoutplan data fetch`` puts
     the maps; there the files must also match the shipped sha256 registry).
 
     Raises
@@ -45,7 +45,7 @@ def find_paper_map(name: str, maps_dir: str | os.PathLike[str] | None = None,
         hash, or a map found nowhere (naming the places looked in and, for a map of the
         registry, the command that fetches it).
     """
-    from .. import data
+    from scoutplan.maps import data
 
     where = spec or f"paper:{name}"
     looked: list[str] = []

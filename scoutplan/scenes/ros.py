@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import SceneError
-from ..mapio import load_map
-from ..maps import GridMap
-from .endpoints import endpoints
-from .spec import Scene, _Option, _path, _point, scene_kind
+from scoutplan.errors import SceneError
+from scoutplan.maps.grid import GridMap
+from scoutplan.maps.io import load_map
+from scoutplan.scenes.endpoints import endpoints
+from scoutplan.scenes.spec import Scene, _Option, _path, _point, scene_kind
 
 __all__: list[str] = []
 

@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from .._text import did_you_mean, one_line
-from ..errors import SceneError, ScoutplanError
-from ..maps import GridMap
-from .default import DEFAULT_SCENE, is_default
+from scoutplan._text import did_you_mean, one_line
+from scoutplan.errors import SceneError, ScoutplanError
+from scoutplan.maps.grid import GridMap
+from scoutplan.scenes.default import DEFAULT_SCENE, is_default
 
 __all__ = [
     "C_MIN",

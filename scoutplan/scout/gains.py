@@ -34,9 +34,9 @@ import numba
 import numpy as np
 from scipy import ndimage
 
-from .._text import did_you_mean
-from ..errors import PlanningError, UnknownNameError
-from ..knowledge import PartialMap
+from scoutplan._text import did_you_mean
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.errors import PlanningError, UnknownNameError
 
 __all__ = [
     "GainConfig",
@@ -482,7 +482,7 @@ _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)
 
 
 def _proof(name: str) -> GainStrategy:
-    from . import proof  # imports this module: load it on first use
+    from scoutplan.scout import proof  # imports this module: load it on first use
 
     return {"proof_aware": proof.ProofAware, "oracle": proof.Oracle}[name]()
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PlanningError
+from scoutplan.errors import PlanningError
 
 __all__ = ["MotionModel"]
 

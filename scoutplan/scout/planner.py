@@ -9,12 +9,12 @@ import time
 
 import numpy as np
 
-from ..knowledge import PartialMap
-from .gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
-from .lanes import Lanes
-from .motion import MotionModel
-from .sensor import Camera
-from .tree import ViewpointTree
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
+from scoutplan.scout.lanes import Lanes
+from scoutplan.scout.motion import MotionModel
+from scoutplan.scout.sensor import Camera
+from scoutplan.scout.tree import ViewpointTree
 
 __all__ = ["SegmentPlanner"]
 

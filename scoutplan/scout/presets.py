@@ -23,9 +23,9 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from ..errors import PlanningError
-from .gains import GainConfig
-from .tree import TreeConfig
+from scoutplan.errors import PlanningError
+from scoutplan.scout.gains import GainConfig
+from scoutplan.scout.tree import TreeConfig
 
 __all__ = ["PRESETS", "apply_preset", "layer_options", "list_presets"]
 

@@ -18,7 +18,7 @@ gives a set every scout must see and, from it, a lower bound on any scout's tau_
 The fields are exact on the 8-connected grid (the grid A* follower's metric, corners not
 cut). For a follower in the continuum (RRT*, PRM*) they are a heuristic: its paths can be
 a few per cent shorter than grid paths. The gain only guides the scout; the verdict and
-its guarantees stay the follower side's (:mod:`scoutplan.verdict`).
+its guarantees stay the follower side's (:mod:`scoutplan.core.verdict`).
 """
 
 from __future__ import annotations
@@ -30,15 +30,14 @@ from dataclasses import dataclass, replace
 import numba
 import numpy as np
 
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.errors import PlanningError
 from scoutplan.planners._grid_search import (
     cost_to_go,
     flood_from,
     walk_parents,
 )
-
-from ..errors import PlanningError
-from ..knowledge import PartialMap
-from .gains import GainContext, PathAware, Scorer, summed_area, window_sums
+from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
            "proof_lower_bound", "sufficient_set", "threat_set", "time_lower_bound"]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import PlanningError
+from scoutplan.errors import PlanningError
 
 __all__ = ["ROUTES", "TreeConfig", "ViewpointTree"]
 

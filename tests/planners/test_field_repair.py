@@ -19,8 +19,8 @@ from tests.planners.test_grid_kernels import cost_maps
 def random_partial_map(seed: int, h: int, w: int):
     """A partially known random map (costs 1-4, 15 % blocked, free opposite corners),
     nothing explored yet, and the corner cells' centres as start and goal."""
-    from scoutplan.knowledge import PartialMap
-    from scoutplan.maps import GridMap
+    from scoutplan.core.knowledge import PartialMap
+    from scoutplan.maps.grid import GridMap
 
     rng = np.random.default_rng(seed)
     truth_cost = rng.uniform(1.0, 4.0, (h, w))

@@ -13,8 +13,8 @@ from skimage.graph import MCP_Geometric
 
 from scoutplan.errors import PlanningError
 from scoutplan.followers import PlanStatus, make_follower
-from scoutplan.mapio import load_authors_map, load_map, read_movingai_scen
-from scoutplan.maps import GridMap
+from scoutplan.maps.grid import GridMap
+from scoutplan.maps.io import load_authors_map, load_map, read_movingai_scen
 from scoutplan.planners.grid_astar import GridAStar
 
 SQRT2 = math.sqrt(2.0)

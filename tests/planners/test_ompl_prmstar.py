@@ -20,7 +20,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
-from scoutplan.maps import _BORDER_EPS
+from scoutplan.maps.grid import _BORDER_EPS
 from scoutplan.planners.ompl_base import run_guarded, segment_cost
 from scoutplan.planners.ompl_prmstar import (
     OMPLPRMStar,

@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from scoutplan.maps import _BORDER_EPS, _path_cost_cells
+from scoutplan.maps.grid import _BORDER_EPS, _path_cost_cells
 from scoutplan.planners import ompl_base
 from scoutplan.planners.ompl_base import run_guarded, segment_cost, shortcut_path
 from scoutplan.planners.ompl_rrtstar import OMPLRRTStar, RRTStarOptions

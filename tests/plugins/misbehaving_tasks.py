@@ -1,4 +1,4 @@
-"""Test-only task functions for ``scoutplan.workers`` that misbehave on purpose; light
+"""Test-only task functions for ``scoutplan.runs.workers`` that misbehave on purpose; light
 (no numpy) so that a worker starts fast. Importable as ``misbehaving_tasks`` with
 ``tests/plugins`` on the path."""
 

@@ -155,7 +155,7 @@ def test_lanes_can_be_told_their_axis():
 def test_the_band_route_lays_its_lanes_along_the_start_goal_axis(start, goal, along_x):
     """The band lies around the line from start to goal; the lawnmower's lanes stay
     along the longer side whatever the placement."""
-    from scoutplan.knowledge import PartialMap
+    from scoutplan.core.knowledge import PartialMap
     from scoutplan.scout.gains import make_gain
     from scoutplan.scout.motion import MotionModel
     from scoutplan.scout.planner import SegmentPlanner

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
+from scoutplan.core.knowledge import PartialMap
 from scoutplan.scout.gains import GainContext, make_gain, summed_area, window_sums
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.sensor import Camera

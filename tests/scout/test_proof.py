@@ -13,7 +13,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
-from scoutplan.knowledge import PartialMap
+from scoutplan.core.knowledge import PartialMap
 from scoutplan.scout.gains import GainContext, make_gain
 from scoutplan.scout.proof import (
     BoundFields,

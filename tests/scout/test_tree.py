@@ -106,7 +106,7 @@ def test_attach_to_root_makes_a_straight_flight():
 def _planner(route: str, reveal_penalty: float):
     """A planner over a 200 x 100 m map (1 m cells), scout at (20, 50), nothing sampled."""
     import scoutplan as sp
-    from scoutplan.knowledge import PartialMap
+    from scoutplan.core.knowledge import PartialMap
     from scoutplan.scout.gains import make_gain
     from scoutplan.scout.planner import SegmentPlanner
     from scoutplan.scout.sensor import Camera

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from .errors import ScoutplanError
+from scoutplan.errors import ScoutplanError
 
 __all__ = [
     "AUTHORS_COMMIT",

@@ -15,7 +15,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .errors import MapError, PlanningError
+from scoutplan.errors import MapError, PlanningError
 
 __all__ = ["CellLog", "GridMap", "Lineage", "differing_cells", "path_cells", "path_cost"]
 

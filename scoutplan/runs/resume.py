@@ -19,8 +19,8 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from .errors import ConfigError, ScoutplanError
-from .provenance import file_digest, provenance, short
+from scoutplan.errors import ConfigError, ScoutplanError
+from scoutplan.runs.provenance import file_digest, provenance, short
 
 __all__ = ["check_inputs", "check_provenance", "scene_inputs"]
 
@@ -48,7 +48,7 @@ def check_provenance(out: Path, records: Iterable[Mapping[str, Any]], warn: Warn
 
 def scene_inputs(scenes: Iterable[str], maps_dir: str | None) -> dict[str, dict[str, str]]:
     """Scene spec -> {file name: sha256} of the files each file-reading scene reads."""
-    from .scenes import load_scene, parse_spec
+    from scoutplan.scenes import load_scene, parse_spec
 
     out: dict[str, dict[str, str]] = {}
     for spec in scenes:

@@ -41,11 +41,11 @@ from typing import Any
 
 import numpy as np
 
-from ._text import one_line
-from .errors import MapError
-from .limits import check_cells, max_cells, scalar
-from .limits import read_npz as _read_npz_checked
-from .maps import GridMap, check_resolution
+from scoutplan._text import one_line
+from scoutplan.errors import MapError
+from scoutplan.maps.grid import GridMap, check_resolution
+from scoutplan.maps.limits import check_cells, max_cells, scalar
+from scoutplan.maps.limits import read_npz as _read_npz_checked
 
 __all__ = [
     "AUTHORS_NATIVE_RESOLUTION",
@@ -624,7 +624,7 @@ def read_npz(path: PathLike) -> dict[str, np.ndarray]:
 
     The one npz reader of scoutplan: ``load_map`` and the ``file:`` and ``dem:`` scenes
     use it. Each member's header is checked before its data is read
-    (:func:`scoutplan.limits.read_npz`): a member claiming more cells than the limit, an
+    (:func:`scoutplan.maps.limits.read_npz`): a member claiming more cells than the limit, an
     object or string array, a truncated or corrupt archive end in a MapError.
 
     Raises

@@ -51,11 +51,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._text import did_you_mean, one_line
-from .errors import ConfigError, SceneError, ScoutplanError
-from .followers import is_import_path
-from .provenance import provenance
-from .results_io import (
+from scoutplan._text import did_you_mean, one_line
+from scoutplan.errors import ConfigError, SceneError, ScoutplanError
+from scoutplan.followers import is_import_path
+from scoutplan.runs.provenance import provenance
+from scoutplan.runs.results_io import (
     FAILED,
     is_failed,
     load_runs,
@@ -107,11 +107,11 @@ class SweepConfig:
     budget : float or None
         Scout seconds per episode.
     scout_options : dict
-        Flat scout options passed to :func:`scoutplan.episode.scout`.
+        Flat scout options passed to :func:`scoutplan.core.episode.scout`.
     arrays : bool
         Keep paths, frames, the scout trajectory, path snapshots and the full history in
         each run file (default False: a run file then holds the scalars and a thinned
-        history, a few kB, see :mod:`scoutplan.compact`).
+        history, a few kB, see :mod:`scoutplan.core.compact`).
     run_timeout_s : float or None
         Wall seconds per run; a run that overruns is stopped and recorded as failed.
     """
@@ -230,10 +230,10 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         With one line naming the bad key (and a "did you mean" for misspelt keys,
         methods and followers).
     """
-    from .episode import make_config
-    from .followers import list_followers, make_follower
-    from .scenes import load_scene
-    from .scout.presets import layer_options
+    from scoutplan.core.episode import make_config
+    from scoutplan.followers import list_followers, make_follower
+    from scoutplan.scenes import load_scene
+    from scoutplan.scout.presets import layer_options
 
     if not isinstance(raw, Mapping):
         raise _fail(where, "a sweep config must be a YAML mapping of scenes, methods, "
@@ -350,7 +350,7 @@ def _split_method_options(plugin: str, opts: dict[str, Any]
                           ) -> tuple[dict[str, Any], dict[str, Any]]:
     """A method's options as (its own, scout options); all scout options when a plug-in
     cannot be loaded (its runs will fail and say why)."""
-    from .policy import PolicyError, split_options
+    from scoutplan.scout.policy import PolicyError, split_options
 
     try:
         return split_options(plugin, opts)
@@ -366,7 +366,7 @@ def _methods(raw: Any, where: str) -> dict[str, dict[str, Any]]:
     if not isinstance(raw, Mapping) or not raw:
         raise _fail(where, "'methods' must be a non-empty list of method names or a "
                     "mapping of instance id -> {plugin: NAME, options...}")
-    from .policy import list_methods
+    from scoutplan.scout.policy import list_methods
 
     known = list_methods()
     out: dict[str, dict[str, Any]] = {}
@@ -440,7 +440,7 @@ class SweepSummary:
 
 @functools.lru_cache(maxsize=4)
 def _scene(spec: str, maps_dir: str | None) -> Any:
-    from .scenes import load_scene
+    from scoutplan.scenes import load_scene
 
     return load_scene(spec, maps_dir=maps_dir)
 
@@ -451,8 +451,8 @@ def run_one(task: dict[str, Any]) -> dict[str, Any]:
     Returns ``{"key", "record"}`` on success, ``{"key", "error"}`` on failure; never
     raises, so one bad run cannot stop the others.
     """
-    from .episode import scout
-    from .scout.presets import layer_options
+    from scoutplan.core.episode import scout
+    from scoutplan.scout.presets import layer_options
 
     key = task["key"]
     try:
@@ -487,7 +487,7 @@ def _scene_folders(scenes: tuple[str, ...], maps_dir: str | None) -> dict[str, s
 
     Baked into each task, so that the workers (a Dask cluster's, whose environment may lack
     the variable or the cache) do not look again and cannot find other files or none."""
-    from .scenes import load_scene, parse_spec
+    from scoutplan.scenes import load_scene, parse_spec
 
     out: dict[str, str] = {}
     for spec in scenes:
@@ -507,7 +507,7 @@ _WARM_SCENE = "mars:0?size=32x24&resolution=2"
 def warm_up() -> None:
     """Load (or compile) the numba kernels with one tiny episode, so that a worker's first
     run does not pay for them against its time bound."""
-    from .episode import scout
+    from scoutplan.core.episode import scout
 
     scout(_scene(_WARM_SCENE, None), method="path_aware", follower="grid_astar", seed=0)
     _scene.cache_clear()
@@ -516,16 +516,16 @@ def warm_up() -> None:
 def run_one_bounded(task: dict[str, Any], timeout: float) -> dict[str, Any]:
     """:func:`run_one` in a worker process of the calling thread, within ``timeout``
     seconds (the Dask path: the Dask worker's thread only waits)."""
-    from .workers import run_bounded
+    from scoutplan.runs.workers import run_bounded
 
     return _from_outcome(run_bounded(_TARGET, task, timeout, init=_INIT))
 
 
-_TARGET, _INIT = "scoutplan.sweep:run_one", "scoutplan.sweep:warm_up"
+_TARGET, _INIT = "scoutplan.runs.sweep:run_one", "scoutplan.runs.sweep:warm_up"
 
 
 def _from_outcome(o: Any) -> dict[str, Any]:
-    """A ``run_one``-style result from a :class:`~scoutplan.workers.TaskOutcome`."""
+    """A ``run_one``-style result from a :class:`~scoutplan.runs.workers.TaskOutcome`."""
     if o.ok:
         return o.value
     return {"key": o.task["key"], "failure": o.status, "error": o.error,
@@ -566,7 +566,7 @@ def _check_same_config(out: Path, cfg: SweepConfig) -> dict[str, Any] | None:
 
 def pack_folder(out_dir: str | os.PathLike[str]) -> tuple[int, int, int]:
     """Pack a sweep folder's run files into ``DIR/runs.jsonl.gz`` (see
-    :func:`scoutplan.results_io.pack_runs`), holding the sweep lock so that no sweep
+    :func:`scoutplan.runs.results_io.pack_runs`), holding the sweep lock so that no sweep
     writes the folder meanwhile.
 
     Raises
@@ -668,7 +668,7 @@ def run_sweep(config: SweepConfig | Mapping[str, Any] | str | os.PathLike[str],
         map files under the same scene names), a sweep already running on the folder,
         or a missing Dask.
     """
-    from .resume import check_inputs, check_provenance, scene_inputs
+    from scoutplan.runs.resume import check_inputs, check_provenance, scene_inputs
 
     if isinstance(config, SweepConfig):
         cfg = config
@@ -783,7 +783,7 @@ def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | Non
     """Results of ``run_one`` over ``tasks`` in completion order.
 
     In this process for one job without a time bound; otherwise in bounded worker
-    processes (:mod:`scoutplan.workers`), so that a crash or an overrun costs one run.
+    processes (:mod:`scoutplan.runs.workers`), so that a crash or an overrun costs one run.
     """
     if scheduler:
         yield from _execute_dask(tasks, jobs, scheduler, timeout)
@@ -794,7 +794,7 @@ def _execute(tasks: list[dict[str, Any]], jobs: int | None, scheduler: str | Non
         for t in tasks:
             yield run_one(t)
         return
-    from .workers import BoundedPool, WorkerStartError
+    from scoutplan.runs.workers import BoundedPool, WorkerStartError
 
     pool = BoundedPool(_TARGET, workers=n, timeout=timeout, init=_INIT)
     try:

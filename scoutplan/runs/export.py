@@ -27,8 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import ScoutplanError
-from .results_io import atomic_output
+from scoutplan.errors import ScoutplanError
+from scoutplan.runs.results_io import atomic_output
 
 __all__ = ["CONTRACT_COLUMNS", "ExportInfo", "export_runs", "flatten_record", "runs_table"]
 
@@ -159,7 +159,7 @@ def export_runs(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
             raise ScoutplanError("writing .parquet needs pyarrow (pip install pyarrow); "
                                  "write a .csv instead") from None
     if isinstance(source, (str, os.PathLike)):
-        from .results_io import load_result, load_runs
+        from scoutplan.runs.results_io import load_result, load_runs
 
         # One run's JSON (`scoutplan run --out`) is a table of one row.
         runs = [load_result(source)] if Path(source).is_file() else load_runs(source)

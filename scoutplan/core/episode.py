@@ -15,12 +15,16 @@ from typing import Any
 
 import numpy as np
 
-from ._text import did_you_mean
-from .compact import encode_path_snapshots, thin_history
-from .errors import OutputError, PlanningError, ScoutplanError
-from .followers import FollowerPlanner, make_follower
-from .knowledge import PartialMap
-from .policy import (
+from scoutplan._text import did_you_mean
+from scoutplan.core.compact import encode_path_snapshots, thin_history
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.core.verdict import FollowerSide, Verdict
+from scoutplan.errors import OutputError, PlanningError, ScoutplanError
+from scoutplan.followers import FollowerPlanner, make_follower
+from scoutplan.scenes import Scene
+from scoutplan.scout.gains import GainConfig
+from scoutplan.scout.motion import MotionModel
+from scoutplan.scout.policy import (
     GainPolicy,
     PolicyError,
     ScoutPolicy,
@@ -31,13 +35,9 @@ from .policy import (
     scout_defaults,
     split_options,
 )
-from .scenes import Scene
-from .scout.gains import GainConfig
-from .scout.motion import MotionModel
-from .scout.presets import apply_preset, list_presets
-from .scout.sensor import Camera
-from .scout.tree import TreeConfig
-from .verdict import FollowerSide, Verdict
+from scoutplan.scout.presets import apply_preset, list_presets
+from scoutplan.scout.sensor import Camera
+from scoutplan.scout.tree import TreeConfig
 
 __all__ = ["AUTO_STEP_CELLS", "EpisodeResult", "EpisodeStatus", "ScoutConfig", "ScoutEpisode",
            "make_config", "reachable_cells", "replan_mode", "scout", "scout_option_names",
@@ -215,8 +215,8 @@ class EpisodeResult:
         OutputError
             If the file cannot be written (one line naming it).
         """
-        from .provenance import provenance
-        from .results_io import to_jsonable, write_json_atomic
+        from scoutplan.runs.provenance import provenance
+        from scoutplan.runs.results_io import to_jsonable, write_json_atomic
 
         out = Path(path)
         if out.suffix.lower() != ".json":
@@ -246,8 +246,8 @@ class EpisodeResult:
         Path
             The written file.
         """
-        from .plotting import plot_episode
-        from .scenes import load_scene
+        from scoutplan.pictures.plotting import plot_episode
+        from scoutplan.scenes import load_scene
 
         if scene is None:
             try:
@@ -339,7 +339,7 @@ class ScoutConfig:
         The preset these settings started from (``"default"`` or ``"paper"``); explicit
         options given beside it may have changed some of its values.
     switch_rule : {"paper", "goal_seen"}
-        See :class:`scoutplan.verdict.FollowerSide`.
+        See :class:`scoutplan.core.verdict.FollowerSide`.
     c_min, c_max : float or None
         A-priori follower cost bounds, finite and > 0, ``c_min <= c_max``; None takes
         them from the true map (the paper assumes the range of C_F is known). Both
@@ -355,14 +355,14 @@ class ScoutConfig:
     defer_c_max : bool
         In c_max mode, re-plan the optimistic path once per flight segment, not at every
         frame, when the revealed cells leave it valid (see
-        :class:`scoutplan.verdict.FollowerSide`); c_min mode re-plans at every changing
+        :class:`scoutplan.core.verdict.FollowerSide`); c_min mode re-plans at every changing
         frame (with ``replan="hold"``, at every frame where the held path stops being a
         witness, which keeps its verdicts exact to the frame).
     replan : {"auto", "hold", "frame", "step"}
         When the follower re-plans. "frame": at every camera frame whose revealed cells
         change the optimistic path. "hold": likewise, except that a path still valid and
         cheaper than the feasible one is kept until the scout's next planning step (see
-        ``hold`` in :class:`scoutplan.verdict.FollowerSide`): with an exactly optimal
+        ``hold`` in :class:`scoutplan.core.verdict.FollowerSide`): with an exactly optimal
         follower, for the same flight, every verdict comes at the frame it does with
         "frame" (and the switch, exactly so without ``defer_c_max``), for about half the
         re-plans; the recorded lower bound between two re-plans is the last one
@@ -528,7 +528,7 @@ def scout(
         see :func:`scoutplan.list_methods`), a registered or installed one (entry point
         group ``scoutplan.methods``), an import path ``package.module:Name`` of a
         :class:`~scoutplan.ScoutPolicy` subclass or factory, or a policy instance (used
-        as it is: ``reset(scene, seed)`` is called first). See :mod:`scoutplan.policy`.
+        as it is: ``reset(scene, seed)`` is called first). See :mod:`scoutplan.scout.policy`.
     follower : str or FollowerPlanner
         A registered follower name (built with ``follower_options``), or an instance
         (deep-copied). One instance plans the optimistic and the feasible problems (what
@@ -602,7 +602,7 @@ def _policy_and_config(method: Any, config: ScoutConfig | None, options: dict[st
 
 
 def _is_gain(method: str) -> bool:
-    from .scout.gains import _METHODS
+    from scoutplan.scout.gains import _METHODS
 
     return method in _METHODS
 

@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from ._text import one_line
-from .errors import ResultFileError
+from scoutplan._text import one_line
+from scoutplan.errors import ResultFileError
 
 __all__ = [
     "FAILED",

@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from .errors import CostBoundError
-from .followers import FollowerPlanner, PlanResult
-from .knowledge import PartialMap
-from .maps import GridMap, path_cost
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.errors import CostBoundError
+from scoutplan.followers import FollowerPlanner, PlanResult
+from scoutplan.maps.grid import GridMap, path_cost
 
 __all__ = ["FollowerSide", "Mode", "Verdict"]
 

@@ -19,9 +19,9 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
-from .compact import decode_path_snapshots
-from .errors import ScoutplanError
-from .results_io import atomic_output
+from scoutplan.core.compact import decode_path_snapshots
+from scoutplan.errors import ScoutplanError
+from scoutplan.runs.results_io import atomic_output
 
 __all__ = ["AnimationInfo", "animate_episode", "bounds_series", "check_request", "explored_at",
            "plot_bounds"]
@@ -78,7 +78,7 @@ def _need_arrays(record: Mapping[str, Any]) -> None:
 def _frame_windows(record: Mapping[str, Any], grid: Any) -> tuple[np.ndarray, np.ndarray]:
     """Times (F,) and cell windows (F, 4) of the record's camera frames, by the sensor's
     own rule with the recorded camera settings."""
-    from .scout.sensor import Camera
+    from scoutplan.scout.sensor import Camera
 
     frames = np.asarray(record.get("frames") or [], dtype=np.float64).reshape(-1, 3)
     camera = Camera(**(record.get("config") or {}).get("camera", {}))

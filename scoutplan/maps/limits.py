@@ -23,7 +23,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from .errors import MapError
+from scoutplan.errors import MapError
 
 __all__ = ["DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "check_cells", "max_cells", "read_npy",
            "read_npz", "scalar"]

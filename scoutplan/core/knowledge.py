@@ -8,7 +8,7 @@ from collections.abc import Hashable
 
 import numpy as np
 
-from .maps import CellLog, GridMap, Lineage
+from scoutplan.maps.grid import CellLog, GridMap, Lineage
 
 __all__ = ["PartialMap"]
 
@@ -28,7 +28,7 @@ class PartialMap:
         Cells observed so far (the set S^E). Only grows.
     log : CellLog
         The flat cells of every non-empty :meth:`reveal`, one batch each: the views are
-        built incrementally from it and carry a :class:`~scoutplan.maps.Lineage` on it.
+        built incrementally from it and carry a :class:`~scoutplan.maps.grid.Lineage` on it.
 
     Notes
     -----

@@ -37,14 +37,14 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from ._text import did_you_mean, one_line
-from .errors import ScoutplanError, UnknownNameError
-from .followers import is_import_path
-from .scout import gains as _gains
+from scoutplan._text import did_you_mean, one_line
+from scoutplan.errors import ScoutplanError, UnknownNameError
+from scoutplan.followers import is_import_path
+from scoutplan.scout import gains as _gains
 
 if TYPE_CHECKING:
-    from .scenes import Scene
-    from .scout.gains import GainStrategy
+    from scoutplan.scenes import Scene
+    from scoutplan.scout.gains import GainStrategy
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -278,8 +278,8 @@ class GainPolicy(ScoutPolicy):
         self._node = None
 
     def _bind(self, ep: Any) -> None:
-        from .scout.planner import SegmentPlanner
-        from .scout.tree import ViewpointTree
+        from scoutplan.scout.planner import SegmentPlanner
+        from scoutplan.scout.tree import ViewpointTree
 
         scene, config = ep.scene, ep.config
         self._episode = ep
@@ -442,7 +442,7 @@ def split_options(method: Any, options: Mapping[str, Any]) -> tuple[dict[str, An
     scout option of the same name goes to both, as a gain's ``horizon`` does). Built-in
     methods take only scout options, so for them the first part is empty.
     """
-    from .episode import scout_option_names
+    from scoutplan.core.episode import scout_option_names
 
     if isinstance(method, ScoutPolicy) or (isinstance(method, str)
                                            and method in _gains._METHODS):

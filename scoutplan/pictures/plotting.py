@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
-from .results_io import atomic_output
+from scoutplan.runs.results_io import atomic_output
 
 # Figures are made with matplotlib.figure.Figure, not pyplot: they render with Agg
 # straight to files, leave the user's backend and pyplot state alone, and are safe to
@@ -49,7 +49,7 @@ def _num(v: Any) -> float | None:
 
 
 def _save(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> Path:
-    """Save ``fig`` atomically (see :func:`~scoutplan.results_io.atomic_output`)."""
+    """Save ``fig`` atomically (see :func:`~scoutplan.runs.results_io.atomic_output`)."""
     target = Path(path)
     with atomic_output(target, keep_suffix=True) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight",
@@ -435,7 +435,7 @@ def plot_results(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
     ValueError
         If there are no runs.
     """
-    from .results_io import is_failed, load_runs
+    from scoutplan.runs.results_io import is_failed, load_runs
 
     if isinstance(source, (str, os.PathLike)):
         everything: Sequence[Mapping[str, Any]] = load_runs(source, include_failed=True)

@@ -17,7 +17,7 @@ from typing import Any
 
 __all__ = ["file_digest", "provenance", "short"]
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
+_PACKAGE_DIR = Path(__file__).resolve().parents[1]  # scoutplan/, not scoutplan/runs/
 
 
 def _version() -> str:
@@ -30,7 +30,7 @@ def _version() -> str:
             return version("scoutplan")
         except PackageNotFoundError:
             pass
-    from . import __version__
+    from scoutplan import __version__
 
     return __version__
 
