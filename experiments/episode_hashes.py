@@ -22,6 +22,7 @@ import json
 import sys
 
 import scoutplan as sp
+from scoutplan.episode import RUN_METADATA
 
 SCENES = ["default", "mars:3?gradient=high&obstacles=0.25",
           "paper:map_102", "paper:map_112", "paper:map_115", "paper:map_116", "paper:map_122"]
@@ -31,8 +32,7 @@ METHODS = ["path_aware", "goal_aware"]
 # Left out of the hash: the wall-clock fields (they depend on the machine), and what the
 # record says about the run rather than the episode: the options as given and resolved,
 # and `reproducible` (issue 30 added them; the episodes they describe are the same).
-_NOT_EPISODE = ("wall_time_s", "timings", "follower_options", "scout_options",
-                "follower_settings", "non_default_options", "reproducible")
+_NOT_EPISODE = ("wall_time_s", "timings", *RUN_METADATA)
 
 
 def record_hash(res: sp.EpisodeResult) -> str:

@@ -146,7 +146,8 @@ class EpisodeResult:
     config : dict
         The resolved scout configuration (the method's gain parameters included).
     follower_options, scout_options : dict
-        The options given for the follower and the scout (as passed to :func:`scout`).
+        The options given for the follower and the scout (as passed to :func:`scout`;
+        a plug-in method's own options are among the scout options).
     follower_settings : dict
         Every option of the follower that ran, defaults included (its ``options``
         dataclass; the given options for a follower without one).
@@ -781,6 +782,14 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             out[prefix + k] = v
     return out
+
+
+RUN_METADATA = ("follower_options", "scout_options", "follower_settings",
+                "non_default_options", "reproducible")
+"""Record fields that say how a run was asked for (the options as given and resolved,
+what differs from the defaults, ``reproducible``), not what the episode did: two
+spellings of the same settings (``replan="auto"`` and its resolved ``"hold"``, a
+preset and its options) fly the same episode with other metadata."""
 
 
 # Timings a follower may keep itself (grid A*'s hint fields: seconds of work, seconds

@@ -20,7 +20,7 @@ from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
 
 import scoutplan as sp
-from scoutplan.episode import EpisodeStatus
+from scoutplan.episode import RUN_METADATA, EpisodeStatus
 
 PAPER_MAPS = ["map_102", "map_112", "map_115", "map_116", "map_122"]
 
@@ -380,10 +380,12 @@ def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
 
 
 def _episode_json(res) -> dict:
-    """An episode's JSON without its clocks (:func:`_without_wall_time`) and its
-    configured ``replan``."""
+    """An episode's JSON without its clocks (:func:`_without_wall_time`), its configured
+    ``replan`` and the record's run metadata (which says how ``replan`` was given)."""
     d = json.loads(_without_wall_time(res))
     d["config"].pop("replan")
+    for key in RUN_METADATA:
+        d.pop(key)
     return d
 
 

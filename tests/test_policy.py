@@ -23,7 +23,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
-from scoutplan.episode import EpisodeStatus
+from scoutplan.episode import RUN_METADATA, EpisodeStatus
 
 EXAMPLES = int(os.environ.get("SCOUTPLAN_POLICY_EXAMPLES", "40"))
 
@@ -376,9 +376,9 @@ def test_an_episode_driven_from_outside_is_the_one_scout_flies(method):
         flown += ep.step(policy.next_target(ep.state))
     out = ep.result().to_dict()
     assert flown == pytest.approx(out["sim_time_s"])
-    for d in (ref, out):
-        d.pop("wall_time_s")
-        d.pop("timings")
+    for d in (ref, out):  # the clocks, and how the options were given (not the episode)
+        for key in ("wall_time_s", "timings", *RUN_METADATA):
+            d.pop(key)
     assert out == ref
     with pytest.raises(sp.PlanningError, match="ended"):
         ep.step(scene.goal)

@@ -19,6 +19,7 @@ import yaml
 import scoutplan as sp
 from scoutplan import policy as policy_mod
 from scoutplan.cli import main
+from scoutplan.episode import RUN_METADATA
 from scoutplan.sweep import load_runs, run_sweep
 
 SCENE = "mars:0?size=48x32&resolution=4"
@@ -217,7 +218,8 @@ def test_scout_takes_a_name_an_import_path_or_an_instance(plugins):
     assert "my_sweep" in sp.list_methods()
     a, b, c = (r.to_dict() for r in (by_path, by_instance, by_name))
     for d in (a, b, c):
-        for k in ("wall_time_s", "timings", "method", "method_plugin"):
+        # Clocks, names, and how the options were given (as keywords or in an instance).
+        for k in ("wall_time_s", "timings", "method", "method_plugin", *RUN_METADATA):
             d.pop(k)
     assert a == b == c
     assert by_instance.method.endswith("outside_scouts:GridSweep")

@@ -13,7 +13,7 @@ from skimage.segmentation import flood
 
 import scoutplan as sp
 from scoutplan.cli import main
-from scoutplan.episode import make_config, reachable_cells
+from scoutplan.episode import RUN_METADATA, make_config, reachable_cells
 from scoutplan.errors import PlanningError
 from scoutplan.scout.presets import PRESETS, layer_options, list_presets
 from scoutplan.sweep import load_runs, run_sweep, validate_config
@@ -23,7 +23,7 @@ TINY = "mars:2?size=64x48&resolution=2"
 
 def _episode(res: sp.EpisodeResult) -> dict:
     d = res.to_dict()
-    for k in ("wall_time_s", "timings", "config", "method", "method_plugin"):
+    for k in ("wall_time_s", "timings", "config", "method", "method_plugin", *RUN_METADATA):
         d.pop(k)
     return d
 

@@ -284,7 +284,8 @@ def test_planner_settings_reach_ompl(kw, monkeypatch):
     ob, og, ou = ompl_rrtstar.ompl_modules()
     rec = _RecordingGeometric(og)
     monkeypatch.setattr(ompl_rrtstar, "ompl_modules", lambda: (ob, rec, ou))
-    inline = sp.make_follower("ompl_rrtstar", iterations=200, seed=0, guard="inline", **kw)
+    inline = sp.make_follower("ompl_rrtstar", iterations=200, persist=0, seed=0, guard="inline",
+                              **kw)
     assert inline.plan(m, start, goal).info["iterations"] == 200
     assert len(rec.made) == 1
     planner, want = rec.made[0], {**_RRTSTAR_DEFAULTS, **kw}
@@ -295,9 +296,11 @@ def test_planner_settings_reach_ompl(kw, monkeypatch):
     assert planner.getRewireFactor() == want["rewire_factor"]
     assert planner.getDelayCC() is want["delay_collision_checking"]
     h, w = m.shape
-    # range None: OMPL's default, 20% of the diagonal of the state space (the map).
+    # range None: OMPL's default, 20% of the diagonal of the state space (the map). The
+    # states are in cell units (issue 30), so OMPL's range is in cells: metres / r.
     default_range = 0.2 * math.hypot(h * m.resolution, w * m.resolution)
-    assert planner.getRange() == pytest.approx(want["range"] or default_range, rel=1e-12)
+    assert planner.getRange() * m.resolution == pytest.approx(want["range"] or default_range,
+                                                              rel=1e-12)
     assert r.info["range"] == pytest.approx(want["range"] or default_range, rel=1e-12)
 
 
