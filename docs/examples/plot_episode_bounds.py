@@ -16,6 +16,10 @@ explored space (then LB = UB: no unseen cell can hold a cheaper path), or
 """
 
 # %%
+import json
+import tempfile
+from pathlib import Path
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -62,8 +66,13 @@ b.legend(loc="lower right", fontsize=8)
 plt.show()
 
 # %%
-# The same record is what ``scoutplan run --out FILE.json`` writes: ``res.to_dict()``
-# is its JSON (infinite costs as ``"inf"``, never-reached times as ``null``).
-d = res.to_dict(arrays=False)
-print({k: d[k] for k in ("scene", "method", "follower", "status", "tau_first",
-                         "tau_opt", "tau_term", "reproducible")})
+# Save and plot from Python: ``res.save`` writes the JSON record ``scoutplan run --out``
+# writes (infinite costs as ``"inf"``, never-reached times as ``null``), ``res.plot`` the
+# picture of ``scoutplan run --plot``; ``scoutplan plot``, ``animate`` and ``export``
+# read the file.
+folder = Path(tempfile.mkdtemp())
+saved = res.save(folder / "episode.json")
+res.plot(folder / "episode.png")
+record = json.loads(saved.read_text())
+print({k: record[k] for k in ("scene", "method", "follower", "status", "tau_first",
+                              "tau_opt", "tau_term", "reproducible")})
