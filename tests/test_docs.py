@@ -90,3 +90,39 @@ def test_gallery_uses_built_in_scenes_only():
         text = path.read_text(encoding="utf-8")
         assert "paper:" not in text and "shared" not in text, path.name
         assert "ompl_" not in text, f"{path.name}: no OMPL followers in the gallery"
+
+
+def _parser_texts(parser, name="scoutplan"):
+    """(command, text) of every description and help string of the parser tree."""
+    import argparse
+
+    yield name, parser.description or ""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub_name, sub in action.choices.items():
+                yield from _parser_texts(sub, sub_name)
+        elif action.help and action.help != argparse.SUPPRESS:
+            yield name, action.help
+
+
+def test_cli_help_texts_are_clean_restructuredtext():
+    """sphinx-argparse parses each help text as reST in a document of its own, whose
+    warnings bypass ``sphinx -W``: a bare ``*`` (``runs/*.json``) would render broken
+    without failing the build. Texts docs/cli.rst replaces (``NAME : @replace``) are
+    exempt."""
+    from docutils.core import publish_doctree
+    from docutils.utils import SystemMessage
+
+    from scoutplan.cli import _build_parser
+
+    replaced = set(re.findall(r"^   (\w+) : @replace$",
+                              (DOCS / "cli.rst").read_text(encoding="utf-8"), flags=re.M))
+    bad = []
+    for command, text in _parser_texts(_build_parser()):
+        if command in replaced or not text:
+            continue
+        try:
+            publish_doctree(text, settings_overrides={"report_level": 5, "halt_level": 2})
+        except SystemMessage as e:
+            bad.append(f"{command}: {text[:60]!r}: {e}")
+    assert not bad, bad
