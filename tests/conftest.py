@@ -108,7 +108,7 @@ def worker_sandbox(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     anything a killed worker leaves behind is seen), and a short TERM-to-KILL grace."""
     import tempfile
 
-    from scoutplan import workers
+    from scoutplan.runs import workers
 
     d = tmp_path / "tmp"
     d.mkdir()

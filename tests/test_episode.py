@@ -20,6 +20,7 @@ from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
 
 import scoutplan as sp
+from scoutplan.core import episode as episode_mod
 from scoutplan.core.episode import RUN_METADATA, EpisodeStatus
 
 PAPER_MAPS = ["map_102", "map_112", "map_115", "map_116", "map_122"]
@@ -390,15 +391,15 @@ def _episode_json(res) -> dict:
 
 
 @pytest.mark.parametrize(("replan", "exact", "cells", "mode"), [
-    ("auto", True, sp.episode.AUTO_STEP_CELLS, "hold"),
-    ("auto", True, sp.episode.AUTO_STEP_CELLS + 1, "step"),
+    ("auto", True, episode_mod.AUTO_STEP_CELLS, "hold"),
+    ("auto", True, episode_mod.AUTO_STEP_CELLS + 1, "step"),
     ("auto", False, 100, "step"),
     ("frame", True, 10**8, "frame"),
     ("hold", False, 100, "hold"),
     ("step", True, 100, "step"),
 ])
 def test_replan_mode_resolves_auto_by_follower_and_map_size(replan, exact, cells, mode):
-    assert sp.episode.replan_mode(replan, exact, cells) == mode
+    assert episode_mod.replan_mode(replan, exact, cells) == mode
 
 
 def test_auto_replanning_is_hold_on_small_maps_and_step_on_large_ones(monkeypatch):
@@ -410,7 +411,7 @@ def test_auto_replanning_is_hold_on_small_maps_and_step_on_large_ones(monkeypatc
             for mode in ("hold", "step")}
     assert runs["hold"] != runs["step"]  # the two modes fly different episodes here
     assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["hold"]
-    monkeypatch.setattr(sp.episode, "AUTO_STEP_CELLS", scene.grid.cost.size - 1)
+    monkeypatch.setattr(episode_mod, "AUTO_STEP_CELLS", scene.grid.cost.size - 1)
     assert _episode_json(sp.scout(scene, method="path_aware", seed=0)) == runs["step"]
 
 

@@ -24,6 +24,7 @@ from scipy.sparse.csgraph import dijkstra
 
 import scoutplan as sp
 from scoutplan.core.episode import RUN_METADATA, EpisodeStatus
+from scoutplan.scout.policy import scout_defaults
 
 EXAMPLES = int(os.environ.get("SCOUTPLAN_POLICY_EXAMPLES", "40"))
 
@@ -368,7 +369,7 @@ def test_an_episode_driven_from_outside_is_the_one_scout_flies(method):
     scene = sp.load_scene("mars:0?size=32x24&resolution=2")
     ref = sp.scout(scene, method=method, seed=1).to_dict()
     policy = sp.make_policy(method)
-    opts = sp.policy.scout_defaults(policy)
+    opts = scout_defaults(policy)
     ep = sp.start_episode(scene, seed=1, method=method, **opts)
     policy.reset(scene, 1)
     flown = 0.0
@@ -399,6 +400,6 @@ def test_builtin_methods_are_policies():
                  "goal_aware", "cost_aware", "frontier_cost"]:
         p = sp.make_policy(name)
         assert isinstance(p, sp.ScoutPolicy) and p.name == name
-    assert sp.policy.scout_defaults(sp.make_policy("proof_aware"))  # legs, penalty 8
+    assert scout_defaults(sp.make_policy("proof_aware"))  # legs, penalty 8
     with pytest.raises(sp.UnknownNameError, match="path_aware"):
         sp.make_policy("path_awre")

@@ -17,10 +17,10 @@ import pytest
 import yaml
 
 import scoutplan as sp
-from scoutplan import policy as policy_mod
 from scoutplan.cli import main
 from scoutplan.core.episode import RUN_METADATA
 from scoutplan.runs.sweep import load_runs, run_sweep
+from scoutplan.scout import policy as policy_mod
 
 SCENE = "mars:0?size=48x32&resolution=4"
 
@@ -251,7 +251,7 @@ def test_entry_points_are_listed_with_their_options_and_run(plugins, tmp_path, c
     assert res.method == "sweeper"
     assert_right(res.to_dict())
     # an installed package cannot replace a built-in method
-    assert isinstance(sp.make_policy("path_aware"), sp.policy.GainPolicy)
+    assert isinstance(sp.make_policy("path_aware"), policy_mod.GainPolicy)
 
 
 # -- the README's example ------------------------------------------------------------------

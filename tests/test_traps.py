@@ -16,8 +16,8 @@ import pytest
 from PIL import Image
 
 import scoutplan as sp
-from scoutplan import episode
 from scoutplan.cli import main
+from scoutplan.core import episode
 from scoutplan.errors import MapError, PlanningError
 from scoutplan.maps.io import load_authors_map, load_map
 from scoutplan.runs.export import flatten_record

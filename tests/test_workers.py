@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from scoutplan import workers
+from scoutplan.runs import workers
 from scoutplan.runs.workers import BoundedPool, WorkerStartError, run_bounded
 
 ACT = "misbehaving_tasks:act"
