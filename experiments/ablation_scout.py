@@ -8,7 +8,7 @@ ended with the right verdict. The first row is the paper's planner as written (S
 et al.'s tree, eq. 7), the last one our default.
 
     python experiments/ablation_scout.py --maps-dir ../shared/data/scouting-ipp-maps \
-        --out results/ablation_scout.txt
+        --out results/ablation/ablation_scout.txt
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ Arena (plannerarena.org) reads: one experiment (the episodes on the scene), one
 parsed once to check it.
 
     nice -n 10 python experiments/bench_followers.py --maps-dir ../shared/data/scouting-ipp-maps \\
-        --out results/bench_followers.txt --log results/bench_followers.log
+        --out results/bench/bench_followers.txt --log results/bench/bench_followers.log
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python experiments/bench_grid_astar.py --out results/bench_grid_astar.txt
+    .venv/bin/python experiments/bench_grid_astar.py --out results/bench/bench_grid_astar.txt
 
 For each map size, a seeded random-cost map (costs uniform in [1, 10], all traversable)
 is searched corner to corner, cell [0, 0] to cell [H-1, W-1]:

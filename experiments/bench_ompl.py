@@ -17,10 +17,10 @@ Parts (``--parts``, default all):
             optimistic map, unknown = c_min): PRM* per-plan time with the roadmap reused
             vs rebuilt every call (same seed and milestone budget, so the same roadmap).
 
-Writes every measured number to ``--out`` (JSON; default results/ompl_bench.json), which
+Writes every measured number to ``--out`` (JSON; default results/ompl/ompl_bench.json), which
 experiments/plot_convergence.py reads. Run from the repository root::
 
-    .venv/bin/python experiments/bench_ompl.py --out results/ompl_bench.json
+    .venv/bin/python experiments/bench_ompl.py --out results/ompl/ompl_bench.json
 """
 
 from __future__ import annotations
@@ -400,7 +400,7 @@ def part_reuse(m112: Any, steps: int, milestones: int, seed: int) -> dict[str, A
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=REPO / "results" / "ompl_bench.json")
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "ompl" / "ompl_bench.json")
     ap.add_argument(
         "--maps-dir", type=Path, default=Path(os.environ.get("SCOUTPLAN_MAPS", DEFAULT_MAPS))
     )

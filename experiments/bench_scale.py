@@ -34,7 +34,7 @@ Results are appended to ``--out`` (JSON lines) as they come, and runs already th
 skipped: an interrupted benchmark resumes where it stopped. Print the table of a saved
 file with ``--table``; plot it with ``experiments/plot_scale.py``.
 
-    python experiments/bench_scale.py --out results/scale/bench_scale.jsonl \\
+    python experiments/bench_scale.py --out results/scale/auto_step.jsonl \\
         --runs 640x480:0,1 1280x960:0,1 2560x1920:0 --ref ../wt-before
 """
 

@@ -8,7 +8,7 @@ threads (grid A* computes its hints' fields in a worker thread, beside the frame
 sim/wall can exceed sim/cpu). Issue 4 asks for >= 20x on map_112.
 
     python experiments/bench_scout.py --maps-dir ../shared/data/scouting-ipp-maps \
-        --out results/bench_scout.txt
+        --out results/bench/bench_scout.txt
 """
 
 from __future__ import annotations

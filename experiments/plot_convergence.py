@@ -14,8 +14,8 @@ writes
 
 Usage (from the repository root)::
 
-    .venv/bin/python experiments/plot_convergence.py results/ompl_bench.json \
-        --out results/ompl_convergence --reuse-out results/ompl_reuse
+    .venv/bin/python experiments/plot_convergence.py results/ompl/ompl_bench.json \
+        --out results/ompl/ompl_convergence --reuse-out results/ompl/ompl_reuse
 """
 
 from __future__ import annotations
@@ -211,9 +211,9 @@ def plot_reuse(data: dict[str, Any], out: Path) -> tuple[Path, Path]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("data", type=Path, nargs="?", default=REPO / "results" / "ompl_bench.json")
-    ap.add_argument("--out", type=Path, default=REPO / "results" / "ompl_convergence")
-    ap.add_argument("--reuse-out", type=Path, default=REPO / "results" / "ompl_reuse")
+    ap.add_argument("data", type=Path, nargs="?", default=REPO / "results" / "ompl" / "ompl_bench.json")
+    ap.add_argument("--out", type=Path, default=REPO / "results" / "ompl" / "ompl_convergence")
+    ap.add_argument("--reuse-out", type=Path, default=REPO / "results" / "ompl" / "ompl_reuse")
     args = ap.parse_args(argv)
     data = json.loads(args.data.read_text())
     if "map112" in data:

@@ -1,7 +1,7 @@
 """Log-log plot of episode wall (and CPU) time against map cells from the JSON lines
 ``experiments/bench_scale.py`` saved.
 
-    python experiments/plot_scale.py results/scale/bench_scale.jsonl results/scale/wall_vs_cells.png
+    python experiments/plot_scale.py results/scale/auto_step.jsonl results/scale/auto_step.png
 """
 
 from __future__ import annotations

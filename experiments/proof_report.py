@@ -20,7 +20,7 @@ experiments/configs/proof.yaml``), keeps their scalar fields in ``runs.csv`` bes
 * the Table I layout (maps 102/112/122, and those with the stand-ins ``mars:1``/``mars:2``)
   with proof_aware and the oracle as extra columns, the other methods (our defaults) read
   from the Table I folders (``--baselines``, by default ``results/sweeps/paper_maps`` and
-  ``results/sweeps/table1``, as in ``results/table1_presets.md``).
+  ``results/sweeps/table1``, as in ``results/paper/table1_presets.md``).
 
     python experiments/proof_report.py results/sweeps/proof
 """

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Regenerate everything under results/ from the committed scripts and configs.
-# Needs ../shared/data beside the checkout. About an hour on 2 cores.
+# Needs ../shared/data beside the checkout. Many hours on 2 cores (the studies and the
+# scale part the most); every sweep and bench_scale.py file resumes where it stopped, so
+# delete a folder or file to measure it afresh. Scripts under experiments/dev/ answered
+# one question each (experiments/dev/README.md); those whose output is kept run here.
 #   bash experiments/reproduce.sh            # all
-#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench|scale
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -26,13 +29,14 @@ if [[ $part == all || $part == sweeps ]]; then
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
   # A* vs RRT* on one episode (with arrays) and the follower study's figures and table.
-  mkdir -p results/followers
+  ep=results/sweeps/followers/episodes
+  mkdir -p $ep
   $SP run --scene paper:map_112 --maps-dir $MAPS --follower grid_astar --seed 0 -q \
-    --out results/followers/map_112_astar.json
+    --out $ep/map_112_astar.json
   $SP run --scene paper:map_112 --maps-dir $MAPS --follower rrtstar \
-    --follower-option iterations=1000 --seed 0 -q --out results/followers/map_112_rrtstar.json
+    --follower-option iterations=1000 --seed 0 -q --out $ep/map_112_rrtstar.json
   $PY experiments/plot_followers.py --maps-dir $MAPS \
-    --episodes results/followers/map_112_astar.json results/followers/map_112_rrtstar.json \
+    --episodes $ep/map_112_astar.json $ep/map_112_rrtstar.json \
     --sweep results/sweeps/followers --out results/sweeps/followers/figures
 fi
 
@@ -58,9 +62,9 @@ if [[ $part == all || $part == studies ]]; then
   $PY experiments/paper_tables.py gradients results/sweeps/gradients \
     --out results/sweeps/gradients/figures/gradients.png
   T1="results/sweeps/gradients results/sweeps/table1 results/sweeps/table1_paper results/sweeps/paper_maps"
-  $PY experiments/paper_tables.py table1 $T1 --out results/table1_presets.md
+  $PY experiments/paper_tables.py table1 $T1 --out results/paper/table1_presets.md
   $PY experiments/paper_tables.py claims $T1 results/sweeps/box results/sweeps/obstacles \
-    --out results/claims.md
+    --out results/paper/claims.md
   for study in gradients obstacles; do
     $PY experiments/paper_tables.py scenes results/sweeps/$study \
       --out results/sweeps/$study/taus.md
@@ -68,6 +72,12 @@ if [[ $part == all || $part == studies ]]; then
   # Our defaults on layouts never used for tuning, against the baselines.
   $PY experiments/paper_tables.py heldout results/sweeps/heldout \
     --out results/sweeps/heldout/bars.md
+  # Our design choices one at a time (the scout's ablation).
+  $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation/ablation_scout.txt
+  # replan="hold" (the default) against replan="frame", same episodes counted.
+  $SP sweep experiments/configs/hold.yaml --out results/sweeps/hold --jobs 2
+  $SP pack results/sweeps/hold
+  $PY experiments/dev/hold_report.py results/sweeps/hold
 fi
 
 if [[ $part == all || $part == proof ]]; then
@@ -80,36 +90,56 @@ if [[ $part == all || $part == proof ]]; then
   $SP sweep experiments/configs/lawnmower_motion.yaml --out results/sweeps/lawnmower_motion \
     --jobs 2
   $SP pack results/sweeps/lawnmower_motion
-  $PY experiments/motion_report.py results/sweeps/lawnmower_motion
+  $PY experiments/dev/motion_report.py results/sweeps/lawnmower_motion
   # Seed 4: its proof_aware / path_aware tau_inf ratio (0.489) is the nearest to map_102's
   # mean (0.489) in the proof study.
   $PY experiments/plot_proof.py --scene paper:map_102 --seed 4 --maps-dir $MAPS \
     --out results/proof
-  # The tuning trials (scenes not in proof.yaml) and proof_aware's speed.
-  $PY experiments/proof_tune.py run --out results/proof/tuning.jsonl
-  $PY experiments/proof_tune.py summary results/proof/tuning.jsonl > results/proof/tuning.txt
+  # The tuning trials that set proof_aware's defaults (scenes not in proof.yaml).
+  $PY experiments/dev/proof_tune.py run --out results/proof/tuning.jsonl
+  $PY experiments/dev/proof_tune.py summary results/proof/tuning.jsonl > results/proof/tuning.txt
   # The same terrains with other start and goal placements (no default tuned on them).
-  $PY experiments/proof_placements.py run --out results/proof/placements.jsonl
-  $PY experiments/proof_placements.py summary results/proof/placements.jsonl \
+  $PY experiments/dev/proof_placements.py run --out results/proof/placements.jsonl
+  $PY experiments/dev/proof_placements.py summary results/proof/placements.jsonl \
     > results/proof/placements.txt
-  $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 3 \
-    --method path_aware proof_aware --out results/bench_scout_proof.txt
 fi
 
 if [[ $part == all || $part == bench ]]; then
-  $PY experiments/bench_grid_astar.py --out results/bench_grid_astar.txt
-  $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench_scout.txt
+  # Speed: timings depend on the machine and its load; the scripts print ratios against
+  # a reference measured in the same run.
+  mkdir -p results/bench results/ompl
+  $PY experiments/bench_grid_astar.py --out results/bench/bench_grid_astar.txt
+  $PY experiments/bench_scout.py --maps-dir $MAPS --out results/bench/bench_scout.txt
+  $PY experiments/bench_scout.py --maps-dir $MAPS --maps map_112 --seeds 3 \
+    --method path_aware proof_aware --out results/bench/bench_scout_proof.txt
   $PY experiments/bench_followers.py --maps-dir $MAPS \
-    --out results/bench_followers.txt --log results/bench_followers.log
+    --out results/bench/bench_followers.txt --log results/bench/bench_followers.log
   $PY experiments/bench_followers.py --maps-dir $MAPS \
-    --scene "mars:1?gradient=medium&obstacles=0.23" --out results/bench_followers_mars1.txt
-  $PY experiments/ablation_scout.py --maps-dir $MAPS --out results/ablation_scout.txt
-  $PY experiments/bench_ompl.py --out results/ompl_bench.json | tee results/ompl_bench.txt
-  $PY experiments/plot_convergence.py results/ompl_bench.json
-  # The exact flood behind grid A*'s hints (add --ref CHECKOUT for a same-run ratio).
-  $PY experiments/bench_flood.py --out results/scale/bench_flood.txt
-  # Issue 13: replan="hold" (the default) against replan="frame", same episodes counted.
-  $SP sweep experiments/configs/hold.yaml --out results/sweeps/hold --jobs 2
-  $SP pack results/sweeps/hold
-  $PY experiments/hold_report.py results/sweeps/hold
+    --scene "mars:1?gradient=medium&obstacles=0.23" --out results/bench/bench_followers_mars1.txt
+  $PY experiments/bench_ompl.py --out results/ompl/ompl_bench.json | tee results/ompl/ompl_bench.txt
+  $PY experiments/plot_convergence.py results/ompl/ompl_bench.json \
+    --out results/ompl/ompl_convergence --reuse-out results/ompl/ompl_reuse
+fi
+
+if [[ $part == all || $part == scale ]]; then
+  # Whole episodes on mars:1 at 640x480 to 2560x1920 (issue 13), against the code of the
+  # day issue 13 was filed (33ab95e, a detached worktree beside this checkout, put first
+  # on PYTHONPATH by bench_scale.py), alternating in one run. Hours on 2 cores.
+  ref=../scoutplan-33ab95e
+  [[ -d $ref ]] || git worktree add --detach "$ref" 33ab95e
+  $PY experiments/bench_scale.py --out results/scale/auto_step.jsonl \
+    --runs 2560x1920:0,1 640x480:0,1 1280x960:0,1 --ref "$ref"
+  $PY experiments/bench_scale.py --out results/scale/auto_step.jsonl --table \
+    > results/scale/auto_step.txt
+  $PY experiments/plot_scale.py results/scale/auto_step.jsonl results/scale/auto_step.png
+  # replan="auto" (per step above AUTO_STEP_CELLS) against per frame, held-out seeds.
+  $PY experiments/bench_scale.py --out results/scale/auto_step_heldout.jsonl \
+    --runs 2560x1920:2,3 --replan hold --ref .
+  $PY experiments/bench_scale.py --out results/scale/auto_step_heldout.jsonl --table \
+    > results/scale/auto_step_heldout.txt
+  # grid A*'s repair cap (_MAX_REPAIR): fitted on seeds 2 and 3, seeds 0 and 1 held out.
+  $PY experiments/dev/bench_field_repair.py --size 1280x960 --seeds 2 3 \
+    --out results/scale/field_repair.txt
+  $PY experiments/dev/bench_field_repair.py --size 1280x960 --seeds 0 1 \
+    --out results/scale/field_repair_heldout.txt
 fi

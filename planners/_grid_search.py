@@ -411,7 +411,7 @@ def _bucket_flood_in(scratch, cost, gi, gj, corner_cutting, resolution, chunk, c
     for bit, at O(1) per queue operation instead of O(log frontier).
 
     Why this layout (measured 1.3-2x faster than a doubly linked list per bucket with
-    decrease-key on 640 x 480 to 2560 x 1920 maps, ``experiments/bench_flood.py``): a
+    decrease-key on 640 x 480 to 2560 x 1920 maps, ``experiments/dev/bench_flood.py``): a
     decrease does not unlink the node but appends it again (lazy deletion: an entry
     is stale when its node's distance now falls in a lower bucket, and a node taken
     twice from one bucket relaxes nothing the second time). Entries go into chunks of
@@ -533,7 +533,7 @@ def bucket_flood_tree(scratch, cost, gi, gj, corner_cutting, resolution, chunk, 
     (see :mod:`._field_repair`, which repairs the field with it, in the layout). It runs
     on :func:`bucket_run`'s queue, which the repair shares; :func:`_bucket_flood` keeps a
     loop of its own because, without the tree's writes and the sources' feed, it measured
-    about 14 % faster on the scout's hint maps (``experiments/bench_flood.py``, five
+    about 14 % faster on the scout's hint maps (``experiments/dev/bench_flood.py``, five
     alternating rounds at 640 x 480 and 1280 x 960). Returns two empty arrays when the
     bucket queue cannot take the map (as :func:`_bucket_flood`).
     """

@@ -115,8 +115,9 @@ class GridAStarOptions:
         of the hint (see :meth:`GridAStar.hint_lower_bound`), the same field. It uses
         the second core: 1.12-1.17x less wall time per map_112 episode, 1.02-1.09x on
         procedural 640 x 480 to 2560 x 1920 scenes, at up to 9 % more CPU time (the two
-        threads share the memory bandwidth; results/scale/background.txt). False
-        where every core is busy anyway, as in a sweep with one worker per core.
+        threads share the memory bandwidth; issue 13, stop 14: results/scale/background.txt
+        in git history at 806b091). False where every core is busy anyway, as in a
+        sweep with one worker per core.
     """
 
     corner_cutting: bool = False
@@ -300,7 +301,7 @@ class GridAStar(FollowerPlanner):
     # Repair a field only while it touches at most this fraction of the cells (a pure
     # speed knob: a repair and a flood give the same field). Measured on the scout's
     # c_min hints with the in-place repair (procedural 1280 x 960 scenes, seeds 2 and 3;
-    # experiments/bench_field_repair.py, results/scale/field_repair.txt), a repair
+    # experiments/dev/bench_field_repair.py, results/scale/field_repair.txt), a repair
     # costs about 0.07 + 1.31 p floods when a fraction p of the field changes, so it
     # pays up to p = 0.71 (0.66 on seeds 0 and 1, held out:
     # results/scale/field_repair_heldout.txt). The cap counts the cells that lose their

@@ -1,4 +1,4 @@
-"""experiments/proof_report.py and proof_tune.py on hand-made records: the statement of
+"""experiments/proof_report.py and dev/proof_tune.py on hand-made records: the statement of
 which seeds ran (a partial sweep must say so), the baselines read once per run, and the
 tuning summary's ratios, checked against numbers worked out by hand."""
 
@@ -13,15 +13,15 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _load(name: str):
-    spec = importlib.util.spec_from_file_location(name, REPO / "experiments" / f"{name}.py")
+def _load(name: str, folder: str = "experiments"):
+    spec = importlib.util.spec_from_file_location(name, REPO / folder / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
 pr = _load("proof_report")
-pt = _load("proof_tune")
+pt = _load("proof_tune", "experiments/dev")
 
 
 @pytest.mark.parametrize("seeds, text", [([], ""), ([3], "3"), ([0, 1, 2, 5], "0–2, 5"),
@@ -85,7 +85,7 @@ def test_tuning_summary_ratios(tmp_path):
 
 
 def test_motion_report_pairs_and_ratios():
-    mr = _load("motion_report")
+    mr = _load("motion_report", "experiments/dev")
 
     def rec(method, scene, seed, tau, cov, status="OPTIMAL"):
         return {"method": method, "scene": scene, "seed": seed, "status": status,
@@ -104,7 +104,7 @@ def test_motion_report_pairs_and_ratios():
     assert "| coverage | 0.60 | 0.90 | 1.50× |" in rows
 
 
-hr = _load("hold_report")
+hr = _load("hold_report", "experiments/dev")
 
 
 def test_hold_report_counts_the_same_episodes_and_sums_the_replans(tmp_path, capsys):

@@ -4,7 +4,7 @@
 # and verdict comes at the same frame for the same scout flight; the scout can fly
 # another way only where several optimistic paths are optimal. This sweep counts how
 # often that happens and what it does to the times. proof.yaml's 13 scenes, seeds 0-4,
-# both gains that weigh the optimistic path. Printed by experiments/hold_report.py.
+# both gains that weigh the optimistic path. Printed by experiments/dev/hold_report.py.
 scenes:
   - paper:map_102
   - paper:map_112

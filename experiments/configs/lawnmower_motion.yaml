@@ -3,7 +3,7 @@
 # flight costs 3.3 s), near-free stops (a_max 100), and the authors' code scale (v_max 8,
 # a_max 100, altitude 16 m: a 32 m footprint). proof.yaml's 13 scenes, seeds 0-2 (the
 # lawnmower draws no random numbers: its seeds repeat one episode). Printed by
-# experiments/motion_report.py into summary.md.
+# experiments/dev/motion_report.py into summary.md.
 scenes:
   - paper:map_102
   - paper:map_112

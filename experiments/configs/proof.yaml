@@ -4,7 +4,7 @@
 # episode). The authors' cost-gradient maps and ten procedural scenes. No procedural
 # scene here was used to choose proof_aware's defaults (its weights were set by reasoning
 # and one map_112 seed-0 episode when it was built; its route, legs at reveal penalty 8,
-# in stop 14): the tuning trials ran on mars:21-26 (experiments/proof_tune.py,
+# in stop 14): the tuning trials ran on mars:21-26 (experiments/dev/proof_tune.py,
 # results/proof/tuning.txt). No per-run arrays; the committed folder is packed
 # (scoutplan pack).
 # results/sweeps/proof/summary.md says which of these runs were done (not all were).

@@ -260,7 +260,7 @@ class PathAware(_WeightSum):
     Why the discount: in an unexplored stretch of the optimistic path only the cells next
     to explored space decide whether the path survives; once they are seen, the path
     usually moves, and a view of the stretch's far middle is wasted flight and coverage.
-    Measured (``results/ablation_scout.txt``, direct routes, grid A*): mean coverage on
+    Measured (``results/ablation/ablation_scout.txt``, direct routes, grid A*): mean coverage on
     map_115 (10 seeds) 0.295 with the discount vs 0.301 without, and with the reveal
     penalty 2, 0.288 vs 0.307; on map_112 (5 seeds) 0.557 vs 0.646, and 0.551 vs 0.673.
     """

@@ -174,7 +174,7 @@ class ProofAware(PathAware):
     # Flown on route "band": first a sweep of the lanes over the band (cells whose bound
     # is within 10 % of LB), then legs (the gain seen along each straight flight) at a
     # stiffer reveal penalty than our default 2. Chosen on the tuning scenes mars:21-26
-    # (seeds 0-2; experiments/proof_tune.py, results/proof/tuning.txt), held out from the
+    # (seeds 0-2; experiments/dev/proof_tune.py, results/proof/tuning.txt), held out from the
     # study: tau_inf / path_aware's 0.86x on direct routes, 0.72x on legs at penalty 8
     # (coverage 0.76), 0.445x with the band 1.1 first (coverage 0.83; band 1.05: 0.50x,
     # 1.2: 0.47x; the lawnmower 0.48x, 0.91).

@@ -17,8 +17,8 @@ one JSON line per episode to ``--out`` (a killed run resumes: episodes already i
 file are skipped); ``summary`` prints each variant's mean tau_inf and tau* as multiples
 of path_aware's over the (scene, seed) pairs both finished, and its coverage.
 
-    python experiments/proof_tune.py run --out results/proof/tuning.jsonl
-    python experiments/proof_tune.py summary results/proof/tuning.jsonl
+    python experiments/dev/proof_tune.py run --out results/proof/tuning.jsonl
+    python experiments/dev/proof_tune.py summary results/proof/tuning.jsonl
 """
 
 from __future__ import annotations
@@ -104,7 +104,7 @@ def summary(path: Path, common: list[str]) -> list[str]:
     by: dict[tuple[str, int], dict[str, dict]] = {}
     for r in read(path):
         by.setdefault((r["scene"], r["seed"]), {})[r["method"]] = r
-    out = [f"# python experiments/proof_tune.py summary {path}"
+    out = [f"# python experiments/dev/proof_tune.py summary {path}"
            + (f" --common {' '.join(common)}" if common else "")]
     ran = [m for m in VARIANTS if any(m in v for v in by.values())]
     out += _ratios(by, ran, [], "each variant over the pairs it and path_aware finished")

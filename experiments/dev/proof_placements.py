@@ -12,8 +12,8 @@ one JSON line per episode to ``--out`` (resumes: episodes in the file are skippe
 the lawnmower (which draw no random numbers on these maps: their seeds repeat one
 episode), and the pooled tau_inf ratio.
 
-    python experiments/proof_placements.py run --out results/proof/placements.jsonl
-    python experiments/proof_placements.py summary results/proof/placements.jsonl
+    python experiments/dev/proof_placements.py run --out results/proof/placements.jsonl
+    python experiments/dev/proof_placements.py summary results/proof/placements.jsonl
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ def summary(path: Path) -> list[str]:
     for r in read(path):
         by.setdefault(r["scene"], {}).setdefault(r["method"], []).append(r)
     methods = [m for m, _ in RUNS]
-    out = [f"# python experiments/proof_placements.py summary {path}",
+    out = [f"# python experiments/dev/proof_placements.py summary {path}",
            "# mean over seeds: tau_1 / tau* / tau_inf [s], coverage; ratio = proof_aware's "
            "tau_inf / path_aware's",
            f"{'case':16} " + " ".join(f"{m:>30}" for m in methods) + f" {'ratio':>6}"]

@@ -20,7 +20,7 @@ Every field is checked against the heap flood bit for bit before it is timed. Ma
 the scout's c_max-mode hint: the true cost on the third of the map nearest the start,
 the dearest cost elsewhere, and a 40 m window at the cheapest.
 
-    python experiments/bench_flood.py --sizes 640x480 1280x960 2560x1920 \\
+    python experiments/dev/bench_flood.py --sizes 640x480 1280x960 2560x1920 \\
         --reps 5 --rounds 5 --ref ../wt-before --out results/scale/bench_flood.txt
 """
 
@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         ref_python = Path(a.ref) / ".venv" / "bin" / "python"
         if not ref_python.exists():
             ap.error(f"--ref {a.ref}: no .venv/bin/python there")
-    lines = [f"# python experiments/bench_flood.py {' '.join(argv)}",
+    lines = [f"# python experiments/dev/bench_flood.py {' '.join(argv)}",
              "# median wall time per cell (ns) over rounds; ratios are ref (or heap) / bucket,"
              " same round: median [lowest, highest round]",
              f"{'size':>10} {'map':>6} {'bucket':>8} {'heap':>8} {'ref':>8} "

@@ -7,7 +7,7 @@ coverages and feasible cost), the mean times of both, and the follower's
 re-plans and time as ratios (the re-plan counts are deterministic; the times are wall
 seconds on a shared machine); then every episode that differs.
 
-    python experiments/hold_report.py results/sweeps/hold
+    python experiments/dev/hold_report.py results/sweeps/hold
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def block(method: str, ps: dict[tuple[str, int], dict[str, dict]]) -> list[str]:
 def report(folder: Path, argv: list[str]) -> list[str]:
     runs = load_runs(folder)
     lines = ["# replan=\"hold\" (the default) against replan=\"frame\" (the old default)", "",
-             f"`python experiments/hold_report.py {' '.join(argv)}`; grid A* follower, "
+             f"`python experiments/dev/hold_report.py {' '.join(argv)}`; grid A* follower, "
              "simulated scout seconds, means over the pairs both ran.", ""]
     methods = sorted({r["method"] for r in runs if not r["method"].endswith("_frame")})
     for m in methods:

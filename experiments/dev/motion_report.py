@@ -7,7 +7,7 @@ per motion model, the mean tau_1, tau*, tau_inf and coverage of both over the (s
 seed) pairs both finished, and the lawnmower's as multiples of path-aware's; then the
 same per scene.
 
-    python experiments/motion_report.py results/sweeps/lawnmower_motion
+    python experiments/dev/motion_report.py results/sweeps/lawnmower_motion
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def block(ps: dict[tuple[str, int], dict[str, dict]]) -> list[str]:
 def report(folder: Path, argv: list[str]) -> list[str]:
     runs = load_runs(folder)
     lines = ["# The lawnmower against path-aware scouting, three motion models", "",
-             f"`python experiments/motion_report.py {' '.join(argv)}`; simulated scout "
+             f"`python experiments/dev/motion_report.py {' '.join(argv)}`; simulated scout "
              "seconds, means over the (scene, seed) pairs both methods finished OPTIMAL; "
              "grid A* follower. The lawnmower draws no random numbers (its seeds repeat "
              "one episode).", ""]

@@ -18,7 +18,7 @@ and a least-squares line ``ratio = a + b * changed`` (the rule the grid follower
 ``_MAX_REPAIR`` cap comes from). Procedural scenes only: the shared maps are for
 testing.
 
-    python experiments/bench_field_repair.py --size 1280x960 --seeds 0 1 \\
+    python experiments/dev/bench_field_repair.py --size 1280x960 --seeds 0 1 \\
         --out results/scale/field_repair.txt
 """
 
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(line)
         print(line, flush=True)
 
-    emit(f"# python experiments/bench_field_repair.py {' '.join(argv or sys.argv[1:])}")
+    emit(f"# python experiments/dev/bench_field_repair.py {' '.join(argv or sys.argv[1:])}")
     emit("# per c_min hint: fraction of the field that changed, best of --reps wall "
          "times (ms), repair / flood")
     emit(f"{'seed':>4} {'hint':>4} {'changed':>8} {'flood':>8} {'repair':>8} {'ratio':>6}")

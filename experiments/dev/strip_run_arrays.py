@@ -8,7 +8,7 @@ so that re-running the sweep command completes the folder in the same form. Ever
 scalar of a record stays as it was. Files are rewritten atomically; running the script
 again changes nothing.
 
-    python experiments/strip_run_arrays.py results/sweeps/*
+    python experiments/dev/strip_run_arrays.py results/sweeps/*
 """
 
 from __future__ import annotations
