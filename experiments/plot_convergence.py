@@ -211,7 +211,8 @@ def plot_reuse(data: dict[str, Any], out: Path) -> tuple[Path, Path]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("data", type=Path, nargs="?", default=REPO / "results" / "ompl" / "ompl_bench.json")
+    ap.add_argument("data", type=Path, nargs="?",
+                    default=REPO / "results" / "ompl" / "ompl_bench.json")
     ap.add_argument("--out", type=Path, default=REPO / "results" / "ompl" / "ompl_convergence")
     ap.add_argument("--reuse-out", type=Path, default=REPO / "results" / "ompl" / "ompl_reuse")
     args = ap.parse_args(argv)

@@ -16,7 +16,8 @@ Reads, never runs:
   ``followers_table.md``, also printed.
 
     python experiments/plot_followers.py --maps-dir ../shared/data/scouting-ipp-maps \\
-        --episodes results/sweeps/followers/episodes/map_112_astar.json results/sweeps/followers/episodes/map_112_rrtstar.json \\
+        --episodes results/sweeps/followers/episodes/map_112_astar.json \\
+                   results/sweeps/followers/episodes/map_112_rrtstar.json \\
         --sweep results/sweeps/followers --out results/sweeps/followers/figures
 """
 
