@@ -1,8 +1,8 @@
 # Table I with the paper preset (Sec. V-B): path-aware as the paper describes it and every
 # baseline with the same planner (Schmid et al.'s tree route, no reveal penalty), on the
 # authors' 102/112/122 and the two procedural stand-ins of table1.yaml. The same methods
-# with our defaults are in table1.yaml / paper_maps.yaml; experiments/table1.py puts
-# them side by side.
+# with our defaults are in table1.yaml / paper_maps.yaml; `experiments/paper_tables.py table1`
+# puts them side by side (results/paper/table1_presets.md).
 scenes:
   - paper:map_102
   - paper:map_112

@@ -21,7 +21,7 @@ the scout's c_max-mode hint: the true cost on the third of the map nearest the s
 the dearest cost elsewhere, and a 40 m window at the cheapest.
 
     python experiments/dev/bench_flood.py --sizes 640x480 1280x960 2560x1920 \\
-        --reps 5 --rounds 5 --ref ../wt-before --out results/scale/bench_flood.txt
+        --reps 5 --rounds 5 --ref ../wt-before --out bench_flood.txt
 """
 
 from __future__ import annotations
