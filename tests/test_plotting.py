@@ -113,3 +113,42 @@ def test_episode_picture_from_a_real_saved_run(tmp_path):
     png = plot_episode(record, load_scene(record["scene"]), tmp_path / "run.png")
     with Image.open(png) as im:
         assert im.format == "PNG"
+
+
+@pytest.mark.parametrize("n_methods", [2, 5])  # 2: results/sweeps/box's taus.png
+def test_the_tau_panels_labels_do_not_run_into_each_other(tmp_path, monkeypatch, n_methods):
+    """Issue 31: taus.png's y labels and rotated tick labels ran into the next panel.
+    Every text of a panel (title, y label, tick labels) must stay clear of every other
+    panel's axes and texts, measured on the drawn figure."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from scoutplan.pictures import plotting
+
+    methods = ["cost_aware_paper", "exploration_paper", "frontier_cost_paper",
+               "goal_aware_paper", "path_aware_paper"][-n_methods:]
+    scenes = ["mars:1?gradient=medium&obstacles=0.23", "mars:2?gradient=medium&obstacles=0.23",
+              "paper:map_102", "paper:map_112", "paper:map_122"]
+    rng = np.random.default_rng(0)
+    runs = [{"scene": sc, "method": m, "follower": "grid_astar", "seed": s, "status": "OPTIMAL",
+             "tau_first": float(rng.uniform(50, 900)), "tau_opt": 950.0, "tau_term": 1000.0,
+             "optimal_cost": 1.0, "follower_cost": 1.0}
+            for sc in scenes for m in methods for s in range(3)]
+    drawn = []
+    monkeypatch.setattr(plotting, "_save", lambda fig, path, dpi=120: drawn.append(fig))
+    plotting._plot_taus(runs, tmp_path)
+    fig = drawn[0]
+    FigureCanvasAgg(fig).draw()
+    r = fig.canvas.get_renderer()
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(panels) == 6  # five scenes and "all scenes"
+
+    # What a panel draws (title, y label, the tick labels shown) against the frame of
+    # every other panel and against what that panel draws.
+    for a in panels:
+        drawn_a = a.get_tightbbox(r)
+        for b in panels:
+            if a is not b:
+                assert not drawn_a.overlaps(b.get_window_extent(r)), (a.get_title(),
+                                                                      b.get_title())
+                assert not drawn_a.overlaps(b.get_tightbbox(r)), (a.get_title(),
+                                                                  b.get_title())

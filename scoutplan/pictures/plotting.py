@@ -381,11 +381,19 @@ def _plot_taus(runs: Sequence[Mapping[str, Any]], fig_dir: Path) -> Path:
     keys = sorted(group_runs(runs, ("method", "follower")),
                   key=lambda k: (_method_key(k[0]), k[1]))
     several = len({f for _, f in keys}) > 1
-    fig = Figure(figsize=(1.2 + 1.3 * len(keys) * len(panels) + 2, 4.2))
-    axes = fig.subplots(1, len(panels), squeeze=False)
+    # At most three panels a row, and a constrained layout: each panel's rotated tick
+    # labels and its y label get room of their own instead of running into the
+    # neighbouring panel (issue 31).
+    ncols = min(len(panels), _TAU_COLUMNS)
+    nrows = -(-len(panels) // ncols)
+    panel_w = max(3.4, 1.1 * len(keys))
+    fig = Figure(figsize=(0.5 + panel_w * ncols, 4.0 * nrows + 0.6), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
     width = 0.27
     for col, panel in enumerate(panels):
-        ax = axes[0, col]
+        ax = axes.flat[col]
         sub = runs if panel == "all scenes" else [r for r in runs if str(r.get("scene")) == panel]
         per = group_runs(sub, ("method", "follower"))
         x = np.arange(len(keys))
@@ -403,10 +411,16 @@ def _plot_taus(runs: Sequence[Mapping[str, Any]], fig_dir: Path) -> Path:
         ax.set_xticklabels([f"{m}\n({f})" if several else m for m, f in keys], rotation=30,
                            ha="right", fontsize=8)
         ax.set_ylabel("scout time [s]")
-        ax.set_title(panel, fontsize=10)
+        # A long scene spec ("mars:1?gradient=...&obstacles=...") on two lines.
+        title = panel if len(panel) <= 30 else panel.replace("?", "\n?", 1)
+        ax.set_title(title, fontsize=10)
         ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=8)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside upper right", ncols=len(labels), fontsize=9)
     return _save(fig, fig_dir / "taus.png")
+
+
+_TAU_COLUMNS = 3
 
 
 def plot_results(source: str | os.PathLike[str] | Sequence[Mapping[str, Any]],
