@@ -254,15 +254,15 @@ def test_entry_points_are_listed_with_their_options_and_run(plugins, tmp_path, c
     assert isinstance(sp.make_policy("path_aware"), policy_mod.GainPolicy)
 
 
-# -- the README's example ------------------------------------------------------------------
+# -- the docs' example (docs/howto/scout.md) ------------------------------------------
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def test_the_readme_shows_the_example_scout_as_it_is():
-    readme = (EXAMPLES.parent / "README.md").read_text()
+def test_the_docs_show_the_example_scout_as_it_is():
+    howto = (EXAMPLES.parent / "docs" / "howto" / "scout.md").read_text()
     code = (EXAMPLES / "nearest_scout.py").read_text()
     body = code[code.index("import numpy"):]
-    assert body in readme
+    assert body in howto
     assert len(body.strip().splitlines()) <= 30
 
 

@@ -1,12 +1,9 @@
-"""The README's Python examples run as written (from the repository root, with the data
-cache filled by the real download code from a local server), and its sweep config is
-valid."""
+"""The README's Python example runs as written (built-in scenes: nothing to download), its
+links lead to files, and the sweep configs of the docs are valid."""
 
 from __future__ import annotations
 
-import gzip
 import json
-import os
 import re
 
 import pytest
@@ -14,37 +11,49 @@ import yaml
 from conftest import REPO
 from reference import grid_line_integral
 
-from scoutplan.maps import data
 from scoutplan.runs.sweep import validate_config
+from tests.test_episode import reference_optimum
 
 
-def test_readme_python_blocks_run(shared_data, served, monkeypatch, tmp_path):
-    monkeypatch.setenv("SCOUTPLAN_CACHE", str(tmp_path / "cache"))
-    monkeypatch.setenv("SCOUTPLAN_DATA_URL", served + "good/")
-    data.fetch_maps(["map_112"])  # what `scoutplan data fetch map_112` does
+def test_readme_python_blocks_run(monkeypatch, tmp_path):
+    """The README's taste of the API runs as written, on built-in scenes (no download),
+    writing into a fresh working folder; its figures against independent references."""
     text = (REPO / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
-    assert len(blocks) >= 3
-    assert not any("../shared" in b for b in blocks)  # users have no ../shared
-    monkeypatch.chdir(REPO)
+    assert len(blocks) >= 1
+    assert not any("../shared" in b or "paper:" in b for b in blocks)  # nothing to fetch
+    monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102
-    assert namespace["res"].status.name == "OPTIMAL"
-    assert namespace["res"].follower_cost == namespace["res"].optimal_cost
+    res, scene, r = namespace["res"], namespace["scene"], namespace["r"]
+    assert res.status.name == "OPTIMAL" and res.follower_cost == res.optimal_cost
+    assert res.follower_cost == pytest.approx(reference_optimum(scene.grid, scene.start,
+                                                                scene.goal), rel=1e-9)
     # Against an independent NumPy line integral (tests/reference.py), not path_cost.
-    r, m = namespace["r"], namespace["m"]
-    assert r.cost == pytest.approx(grid_line_integral(m, r.path), rel=1e-12)
-    box = REPO / "results/sweeps/box"  # packed (scoutplan pack): one JSON record a line
-    with gzip.open(box / "runs.jsonl.gz", "rt", encoding="utf-8") as f:
-        n_packed = sum(json.loads(line)["status"] != "FAILED" for line in f)
-    assert len(namespace["runs"]) == n_packed + len(list((box / "runs").glob("*.json")))
-    assert os.path.isfile(tmp_path / "cache" / "scouting-ipp-maps" / "map_112.png")
+    assert r.cost == pytest.approx(grid_line_integral(scene.grid, r.path), rel=1e-12)
+    assert json.loads((tmp_path / "out" / "mars3.json").read_text())["seed"] == 0
+    assert (tmp_path / "out" / "mars3.png").is_file()
+    assert len(namespace["runs"]) == 4  # 2 methods x 2 seeds, one follower
+    assert {x["status"] for x in namespace["runs"]} <= {"OPTIMAL", "INFEASIBLE"}
 
 
-def test_readme_sweep_config_is_valid():
+def test_the_sweep_configs_of_the_docs_are_valid():
+    text = (REPO / "docs" / "howto" / "sweep.md").read_text()
+    blocks = [b for b in re.findall(r"```yaml\n(.*?)```", text, flags=re.S)
+              if "followers:" in b and "scenes:" in b]
+    assert blocks
+    for block in blocks:
+        cfg = validate_config(yaml.safe_load(block), check_scenes=False)
+        assert cfg.arrays is False and cfg.followers
+
+
+def test_the_readme_is_short_and_links_into_the_docs():
+    """Issue 31: at most about 150 lines (200 at the outside), and every link into the
+    repository leads to a file that exists."""
     text = (REPO / "README.md").read_text()
-    (block,) = [b for b in re.findall(r"```yaml\n(.*?)```", text, flags=re.S)
-                if "followers:" in b and "scenes:" in b]
-    cfg = validate_config(yaml.safe_load(block), check_scenes=False)
-    assert cfg.arrays is False and "prm_2s" in cfg.followers
+    assert len(text.splitlines()) <= 200
+    links = re.findall(r"\]\(((?:docs|results|examples)/[^)#]*)", text)
+    assert len(links) >= 8
+    for link in links:
+        assert (REPO / link).exists(), link
