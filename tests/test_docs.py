@@ -110,6 +110,8 @@ def test_cli_help_texts_are_clean_restructuredtext():
     warnings bypass ``sphinx -W``: a bare ``*`` (``runs/*.json``) would render broken
     without failing the build. Texts docs/cli.rst replaces (``NAME : @replace``) are
     exempt."""
+    pytest.importorskip("docutils", reason="docutils comes with the docs extra: "
+                        "pip install -e '.[docs]'")
     from docutils.core import publish_doctree
     from docutils.utils import SystemMessage
 
