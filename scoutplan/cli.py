@@ -320,10 +320,11 @@ def _footprint_note(scene: Any, method: str, scout_options: dict[str, Any]) -> s
     """A one-line note when the camera's first frame, at the start, already sees most of
     the map (a 19 m ROS map under the 40 m footprint): the episode is then decided before
     the scout flies, and its taus say nothing about scouting. None otherwise."""
-    from .episode import make_config
-    from .scout.gains import method_scout_options
+    from .episode import _policy_and_config
 
-    camera = make_config(**method_scout_options(method, scout_options)).camera
+    # The method's own scout defaults beneath the options, for a plug-in method too
+    # (gains.method_scout_options knows only the gain methods).
+    camera = _policy_and_config(method, None, dict(scout_options))[1].camera
     grid = scene.grid
     i0, i1, j0, j1 = camera.window(*scene.start, grid.origin, grid.resolution, grid.shape)
     share = (i1 - i0) * (j1 - j0) / grid.cost.size
