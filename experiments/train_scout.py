@@ -171,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-minutes", type=float, default=60.0,
                     help="stop after the first evaluation past this wall time")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--eval-only", action="store_true",
+                    help="evaluate the saved model (as LearnedPolicy(model=PATH.zip)) and "
+                         "write the table; no training")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)  # a shared machine: one core
     out = Path(a.out)
@@ -178,8 +181,15 @@ def main(argv: list[str] | None = None) -> int:
     held_out_scenes[:] = held_out(a.held_out)
     base = baselines(out, held_out_scenes)
 
-    venv = DummyVecEnv([make_env(a.seed * 100 + k) for k in range(a.n_envs)])
     model_path = out / "scout_ppo.zip"
+    if a.eval_only:
+        curve = read_csv(out / "train_curve.csv")
+        final = evaluate(LearnedPolicy(model=str(model_path)), held_out_scenes)
+        print(f"saved model: {final}", flush=True)
+        table(out, final, base, int(curve[-1]["step"]), curve[-1]["wall_s"])
+        return 0
+
+    venv = DummyVecEnv([make_env(a.seed * 100 + k) for k in range(a.n_envs)])
     curve = read_csv(out / "train_curve.csv") if a.resume else []
     if a.resume and model_path.exists():
         model = PPO.load(str(model_path), env=venv, device="cpu")

@@ -77,6 +77,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import gymnasium
+import numba
 import numpy as np
 from gymnasium import spaces
 
@@ -126,6 +127,24 @@ def _obs_size(v: Any) -> tuple[int, int]:
     return h, w
 
 
+@numba.njit(cache=True)
+def _block_stats(explored: np.ndarray, cnorm: np.ndarray, block_of_row: np.ndarray,
+                 block_of_col: np.ndarray, h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per block: the number of explored cells and the sum of their normalised costs (one
+    pass over the map; each cell belongs to one block)."""
+    seen = np.zeros((h, w), dtype=np.float64)
+    known = np.zeros((h, w), dtype=np.float64)
+    H, W = explored.shape
+    for i in range(H):
+        bi = block_of_row[i]
+        for j in range(W):
+            if explored[i, j]:
+                bj = block_of_col[j]
+                seen[bi, bj] += 1.0
+                known[bi, bj] += cnorm[i, j]
+    return seen, known
+
+
 def _starts(n_cells: int, n_blocks: int) -> np.ndarray:
     """First cell of each of ``n_blocks`` near-equal blocks over ``n_cells`` cells (a block
     repeats a cell when there are more blocks than cells)."""
@@ -152,14 +171,17 @@ class Observer:
         self.H, self.W = H, W = grid.shape
         self.origin = (float(grid.origin[0]), float(grid.origin[1]))
         self.size_m = (W * grid.resolution, H * grid.resolution)
-        # Exact blocks: a reshape sums them (3x faster than reduceat at 640 x 480).
-        self.exact = H % h == 0 and W % w == 0
         self.rows, self.cols = _starts(H, h), _starts(W, w)
+        # No larger than the map: each cell is in one block, and one compiled pass sums
+        # them (4x faster than NumPy's reductions at 640 x 480). Larger: reduceat, a
+        # block that repeats a cell holding that cell.
+        self.one_pass = H >= h and W >= w
+        self.block_of_row = np.searchsorted(self.rows, np.arange(H), side="right") - 1
+        self.block_of_col = np.searchsorted(self.cols, np.arange(W), side="right") - 1
         nr = np.maximum(np.diff(np.append(self.rows, H)), 1)
         nc = np.maximum(np.diff(np.append(self.cols, W)), 1)
-        if not self.exact:  # a repeated start holds one cell (reduceat's rule)
-            nr[:-1][self.rows[:-1] == self.rows[1:]] = 1
-            nc[:-1][self.cols[:-1] == self.cols[1:]] = 1
+        nr[:-1][self.rows[:-1] == self.rows[1:]] = 1
+        nc[:-1][self.cols[:-1] == self.cols[1:]] = 1
         self.area = (nr[:, None] * nc[None, :]).astype(np.float32)
         cost = grid.cost
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -185,11 +207,16 @@ class Observer:
         return float(x), float(y)
 
     def _block_sum(self, a: np.ndarray) -> np.ndarray:
-        if self.exact:
-            h, w = self.h, self.w
-            return a.reshape(h, self.H // h, w, self.W // w).sum(axis=(1, 3), dtype=np.float32)
-        r = np.add.reduceat(a, self.rows, axis=0, dtype=np.float32)
-        return np.add.reduceat(r, self.cols, axis=1, dtype=np.float32)
+        r = np.add.reduceat(a, self.rows, axis=0, dtype=np.float64)
+        return np.add.reduceat(r, self.cols, axis=1, dtype=np.float64)
+
+    def _blocks(self, explored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(explored cells, sum of their normalised costs) per block."""
+        if self.one_pass:
+            return _block_stats(explored, self.cnorm, self.block_of_row, self.block_of_col,
+                                self.h, self.w)
+        return (self._block_sum(explored),
+                self._block_sum(np.where(explored, self.cnorm, np.float32(0.0))))
 
     def _mark(self, img: np.ndarray, path: np.ndarray | None) -> None:
         """Set the blocks ``path`` (world (N, 2)) crosses to 1 (sampled every half block)."""
@@ -207,11 +234,9 @@ class Observer:
     def __call__(self, state: ScoutState) -> dict[str, np.ndarray]:
         """The observation at ``state`` (a new dict of new arrays)."""
         img = np.zeros((len(CHANNELS), self.h, self.w), dtype=np.float32)
-        explored = state.explored
-        seen = self._block_sum(explored)
-        np.divide(seen, self.area, out=img[0])
-        known = self._block_sum(np.where(explored, self.cnorm, np.float32(0.0)))
-        np.divide(known, np.maximum(seen, 1.0), out=img[1])
+        seen, known = self._blocks(state.explored)
+        img[0] = seen / self.area
+        img[1] = known / np.maximum(seen, 1.0)
         np.clip(img[:2], 0.0, 1.0, out=img[:2])
         self._mark(img[2], state.optimistic_path)
         self._mark(img[3], state.feasible_path)
