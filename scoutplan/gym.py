@@ -438,7 +438,7 @@ class ScoutEnv(gymnasium.Env):
         return {"kwargs": self._kwargs, "np_random": None if self._np_random is None
                 else self._np_random.bit_generator.state,
                 "np_random_seed": getattr(self, "_np_random_seed", None),
-                "drawn": self._drawn, "actions": list(self._actions)}
+                "drawn": self._drawn, "actions": list(self._actions), "ended": self._ended}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         """Rebuild the env and replay the episode's actions (episodes are deterministic,
@@ -454,6 +454,8 @@ class ScoutEnv(gymnasium.Env):
             self._open(*state["drawn"])
             for a in state["actions"]:
                 self.step(a)
+            if state["ended"] and not self._ended:  # a verdict at the first frame, stepped
+                self.step(np.zeros(2))
 
 
 def _final_info(result: Any) -> dict[str, Any]:
