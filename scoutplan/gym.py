@@ -50,10 +50,10 @@ one (EXPLORED_NO_VERDICT: nothing is left to learn); ``truncated`` when the budg
 out (BUDGET_EXHAUSTED). The default budget (``budget="auto"``) is :func:`auto_budget`:
 ten lawnmower covers of the map, long enough for a random policy to reach a verdict on
 most scenes and short enough that a policy that hovers ends. Every step's ``info``
-holds ``t``, ``coverage`` and ``mode``; the last one also ``status`` (the verdict's
-name, as a run record has it), ``follower_cost``, ``tau_first``, ``tau_opt``,
-``tau_term``, ``optimal_cost`` and ``exact_optimal_cost``, and the env's
-:meth:`ScoutEnv.result` is the episode's full record.
+holds ``t``, ``coverage``, ``mode`` and ``scene`` (its spec); the last one also
+``status`` (the verdict's name, as a run record has it), ``follower_cost``,
+``tau_first``, ``tau_opt``, ``tau_term``, ``optimal_cost`` and ``exact_optimal_cost``,
+and the env's :meth:`ScoutEnv.result` is the episode's full record.
 
 Scenes: ``scene`` is a spec (``"default"``, ``"paper:map_112"``), a list of specs (one is
 drawn per reset), or a generator, a spec with ``{seed}`` in it (``"mars:{seed}?..."``:
