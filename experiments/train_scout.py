@@ -153,6 +153,25 @@ def table(out: Path, final: dict, base: list[dict], steps: int, wall: float) -> 
     (out / "train_table.md").write_text("\n".join(lines) + "\n")
 
 
+def per_scene(out: Path, learned, scenes: list[str]) -> None:
+    """Scout seconds per held-out scene: the learned scout beside path_aware and
+    proof_aware (``per_scene.md``)."""
+    lines = ["| scene | PPO (learned) | path_aware | proof_aware |", "|---|---|---|---|"]
+    faster = slower = 0
+    for spec in scenes:
+        scene = sp.load_scene(spec)
+        cells = []
+        for method in (learned, "path_aware", "proof_aware"):
+            r = sp.scout(scene, method=method, seed=0, budget=auto_budget(scene))
+            cells.append((r.sim_time_s, r.status.name))
+        faster += cells[0][0] < cells[1][0]
+        slower += cells[0][0] > cells[1][0]
+        lines.append(f"| {spec} | " + " | ".join(f"{t:.1f} s {st}" for t, st in cells) + " |")
+    lines += ["", f"PPO sooner than path_aware on {faster} of {len(scenes)} scenes, later on "
+              f"{slower}."]
+    (out / "per_scene.md").write_text("\n".join(lines) + "\n")
+
+
 held_out_scenes: list[str] = []
 
 
@@ -187,6 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         final = evaluate(LearnedPolicy(model=str(model_path)), held_out_scenes)
         print(f"saved model: {final}", flush=True)
         table(out, final, base, int(curve[-1]["step"]), curve[-1]["wall_s"])
+        per_scene(out, LearnedPolicy(model=str(model_path)), held_out_scenes)
         return 0
 
     venv = DummyVecEnv([make_env(a.seed * 100 + k) for k in range(a.n_envs)])
