@@ -5,7 +5,7 @@
 # delete a folder or file to measure it afresh. Scripts under experiments/dev/ answered
 # one question each (experiments/dev/README.md); those whose output is kept run here.
 #   bash experiments/reproduce.sh            # all
-#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench|scale
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench|scale|gym
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -142,4 +142,13 @@ if [[ $part == all || $part == scale ]]; then
     --out results/scale/field_repair.txt
   $PY experiments/dev/bench_field_repair.py --size 1280x960 --seeds 0 1 \
     --out results/scale/field_repair_heldout.txt
+fi
+
+if [[ $part == all || $part == gym ]]; then
+  # The Gymnasium environment's speed, and PPO (extras gym and learn; about an hour on one
+  # core; --resume continues a stopped run from results/gym).
+  mkdir -p results/gym
+  $PY experiments/bench_env.py > results/gym/bench_env.txt
+  $PY experiments/train_scout.py --steps 256000 --held-out 16 --out results/gym \
+    2>&1 | tee results/gym/train_log.txt
 fi
