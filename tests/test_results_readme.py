@@ -25,7 +25,8 @@ import subprocess
 from conftest import REPO
 
 RESULTS = REPO / "results"
-_EXTENSIONS = ("json", "jsonl", "gz", "txt", "md", "png", "gif", "csv", "log", "py", "yaml")
+_EXTENSIONS = ("json", "jsonl", "gz", "txt", "md", "png", "gif", "csv", "log", "py", "yaml",
+               "zip")
 _FILE = re.compile(r"^[\w.*{},/-]+(?:\.(?:" + "|".join(_EXTENSIONS) + r")|/\*)$")
 _FOLDER = re.compile(r"^[\w.*-]+(?:/[\w.*-]+)*/$")
 
