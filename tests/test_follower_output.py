@@ -206,3 +206,33 @@ def test_adversarial_followers_never_give_a_wrong_verdict(case, fseed, rate, fau
     # found path is corrupted (rate 1) only a scene with no path at all gets here.
     assert rate < 1.0 or math.isinf(ref)
     check_guarantees(scene, res)
+
+
+def test_a_plug_in_that_needs_options_gets_its_record():
+    """The record's non-default options compare with a default instance; a plug-in
+    that has no defaults (a required option) is recorded with the options it was given."""
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class Opts:
+        weight: float
+
+    class NeedsOptions(sp.FollowerPlanner):
+        name = "needs_options"
+        capabilities = sp.Capabilities(optimal=True, complete=True, deterministic=True)
+        options_class = Opts
+
+        def __init__(self, weight: float) -> None:
+            self.options = Opts(weight)
+            self.inner = sp.make_follower("grid_astar")
+
+        def _plan(self, grid, start, goal):
+            r = self.inner.plan(grid, start, goal)
+            return (r.path if r.found else None), {}
+
+    sp.register_follower("needs_options", NeedsOptions, overwrite=True)
+    res = sp.scout(sp.load_scene("box:open"), follower="needs_options",
+                   follower_options={"weight": 2.0}, seed=0)
+    assert res.status.name == "OPTIMAL"
+    assert res.follower_settings == {"weight": 2.0}
+    assert res.non_default_options["follower"] == {"weight": 2.0}

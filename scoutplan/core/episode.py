@@ -751,16 +751,27 @@ def _settings_of(follower: FollowerPlanner, given: dict[str, Any]) -> dict[str, 
     return dataclasses.asdict(follower.options) if _has_options(follower) else dict(given)
 
 
+def _default_settings(follower: str | FollowerPlanner) -> dict[str, Any] | None:
+    """The settings of ``follower`` built with no options, or None for an instance or a
+    plug-in that needs options (there are no defaults to compare with then)."""
+    if not isinstance(follower, str):
+        return None
+    try:
+        return _settings_of(make_follower(follower), {})
+    except ScoutplanError:
+        return None
+
+
 def _with_options(result: EpisodeResult, episode: _Episode) -> EpisodeResult:
     """The result with what ran: the given and resolved options, what differs from the
     defaults, and whether anything time-dependent was in force."""
     ran, follower = episode.side.follower, episode.follower_spec
     settings = _settings_of(ran, episode.follower_options)
-    if isinstance(follower, str) and _has_options(ran):
-        defaults = _settings_of(make_follower(follower), {})
+    defaults = _default_settings(follower) if _has_options(ran) else None
+    if defaults is not None:
         follower_diff = {k: v for k, v in settings.items()
                          if k != "seed" and defaults.get(k) != v}
-    else:  # an instance, or a follower without an options dataclass
+    else:  # an instance, a follower without an options dataclass or without defaults
         follower_diff = dict(episode.follower_options)
     base = _flat(episode.base_config.to_dict())
     scout_diff = {k: v for k, v in _flat(episode.config.to_dict()).items()
