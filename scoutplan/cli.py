@@ -18,10 +18,14 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from scoutplan._text import one_line
 from scoutplan.errors import OutputError, ScoutplanError
+
+if TYPE_CHECKING:  # the CLI imports the library lazily, per command
+    from scoutplan.core.episode import ScoutConfig
+    from scoutplan.scout.sensor import Camera
 
 __all__ = ["main"]
 
@@ -221,7 +225,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
         _check_output(Path(a.plot), "--plot")
     follower_options = _options(a.follower_option, "--follower-option")
     scout_options = _options(a.scout_option, "--scout-option")
-    _check_run_names(a.method, a.follower, follower_options, scout_options)
+    config = _check_run_names(a.method, a.follower, follower_options, scout_options)
     # Progress starts only once the input is known good: a bad-input failure stays a
     # single line on stderr.
     t0 = time.perf_counter()
@@ -239,7 +243,7 @@ def _cmd_run(a: argparse.Namespace) -> int:
             last[0] = now
             say(f"  scouting: t={sim_t:7.1f} s  coverage {coverage:5.1%}  mode {mode}")
 
-    note = _footprint_note(scene, a.method, scout_options)
+    note = _footprint_note(scene, config.camera)
     if note:
         _err(note)  # even with --quiet: the result says little about scouting
     say(f"scouting with {a.method}, follower {a.follower}, seed {a.seed}"
@@ -316,15 +320,10 @@ _FOOTPRINT_SHARE = 0.5
 """A first frame that sees at least this share of the map gets a note (see below)."""
 
 
-def _footprint_note(scene: Any, method: str, scout_options: dict[str, Any]) -> str | None:
-    """A one-line note when the camera's first frame, at the start, already sees most of
+def _footprint_note(scene: Any, camera: Camera) -> str | None:
+    """A one-line note when ``camera``'s first frame, at the start, already sees most of
     the map (a 19 m ROS map under the 40 m footprint): the episode is then decided before
     the scout flies, and its taus say nothing about scouting. None otherwise."""
-    from scoutplan.core.episode import _policy_and_config
-
-    # The settings the run will fly (a plug-in's own options split off, a method's
-    # scout defaults beneath the given options).
-    camera = _policy_and_config(method, None, dict(scout_options))[1].camera
     grid = scene.grid
     i0, i1, j0, j1 = camera.window(*scene.start, grid.origin, grid.resolution, grid.shape)
     share = (i1 - i0) * (j1 - j0) / grid.cost.size
@@ -352,17 +351,20 @@ def _writing(target: Any, write: Callable[[], Any]) -> Any:
 
 
 def _check_run_names(method: str, follower: str, follower_options: dict[str, Any],
-                     scout_options: dict[str, Any]) -> None:
+                     scout_options: dict[str, Any]) -> ScoutConfig:
     """Fail fast on a bad method, follower or option, before any scene is built (a
-    plug-in method is imported and built here: one that cannot be is one line, exit 2)."""
+    plug-in method is imported and built here: one that cannot be is one line, exit 2).
+    Returns the scout settings the run will fly: the method's scout defaults beneath the
+    given options, a plug-in's own options split off."""
     from scoutplan.core.episode import make_config
     from scoutplan.followers import make_follower
-    from scoutplan.scout.policy import make_policy, split_options
+    from scoutplan.scout.gains import with_scout_defaults
+    from scoutplan.scout.policy import make_policy, scout_defaults, split_options
 
     own, rest = split_options(method, scout_options)
-    make_policy(method, **own)
+    policy = make_policy(method, **own)
     make_follower(follower, **follower_options)
-    make_config(**rest)
+    return make_config(**with_scout_defaults(scout_defaults(policy), rest))
 
 
 def _cmd_sweep(a: argparse.Namespace) -> int:

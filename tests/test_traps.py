@@ -317,13 +317,14 @@ def test_footprint_note_on_part_of_a_map(shared_data):
                                                     grid.resolution, grid.shape)
     share = (i1 - i0) * (j1 - j0) / grid.cost.size
     assert 0.5 <= share < 1
-    assert _footprint_note(depot, "path_aware", {}) == (
+    camera = sp.make_config().camera  # path_aware's: it has no scout defaults of its own
+    assert _footprint_note(depot, camera) == (
         "note: the camera's 40 m footprint (altitude 20 m, fov_deg 90) sees "
         f"{share:.0%} of this 30.2 x 15.35 m map from the start, so the scout has little "
         "left to explore; a smaller footprint, e.g. --scout-option altitude=1.92, makes the "
         "scout explore")
-    assert _footprint_note(depot, "path_aware", {"altitude": 1.92}) is None
-    assert _footprint_note(sp.load_scene("default"), "path_aware", {}) is None
+    assert _footprint_note(depot, sp.make_config(altitude=1.92).camera) is None
+    assert _footprint_note(sp.load_scene("default"), camera) is None
 
 
 def test_no_footprint_note_on_the_usual_scenes(capsys, tmp_path):

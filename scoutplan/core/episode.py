@@ -22,7 +22,7 @@ from scoutplan.core.verdict import FollowerSide, Verdict
 from scoutplan.errors import OutputError, PlanningError, ScoutplanError
 from scoutplan.followers import FollowerPlanner, make_follower
 from scoutplan.scenes import Scene
-from scoutplan.scout.gains import GainConfig
+from scoutplan.scout.gains import GainConfig, with_scout_defaults
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.policy import (
     GainPolicy,
@@ -596,24 +596,16 @@ def _policy_and_config(method: Any, config: ScoutConfig | None, options: dict[st
     own, rest = split_options(method, options)
     if isinstance(method, str) and not own and _is_gain(method):
         # A gain's scout defaults come with its name; its gain options with the config.
-        cfg = make_config(**_with_defaults(scout_defaults(make_policy(method)), rest))
+        cfg = make_config(**with_scout_defaults(scout_defaults(make_policy(method)), rest))
         return make_policy(method, asdict(cfg.gain)), cfg
     policy = make_policy(method, **own)
-    return policy, make_config(**_with_defaults(scout_defaults(policy), rest))
+    return policy, make_config(**with_scout_defaults(scout_defaults(policy), rest))
 
 
 def _is_gain(method: str) -> bool:
     from scoutplan.scout.gains import _METHODS
 
     return method in _METHODS
-
-
-def _with_defaults(defaults: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
-    """``options`` over a method's scout ``defaults``, unless they name a preset other
-    than "default" (see :func:`scoutplan.scout.gains.method_scout_options`)."""
-    if not defaults or options.get("preset", "default") != "default":
-        return dict(options)
-    return {**defaults, **options}
 
 
 def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
@@ -638,7 +630,7 @@ def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
     # What the record says ran (_Episode.result): the follower as asked for, the given
     # options, and the scout settings the method starts from (for what differs).
     episode.follower_spec, episode.follower_options = follower, dict(follower_options or {})
-    episode.base_config = make_config(**_with_defaults(scout_defaults(policy), {})
+    episode.base_config = make_config(**with_scout_defaults(scout_defaults(policy), {})
                                       ) if policy is not None else make_config()
     if policy is not None:
         _guarded(policy, label, lambda: policy.reset(scene, int(seed)))
@@ -784,14 +776,14 @@ def _with_options(result: EpisodeResult, episode: _Episode) -> EpisodeResult:
                           and getattr(episode.policy, "reproducible", True)))
 
 
-def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+def _flat(d: dict[str, Any]) -> dict[str, Any]:
     """``{"motion": {"v_max": 4}}`` -> ``{"v_max": 4}`` (scout option names are flat)."""
     out: dict[str, Any] = {}
     for k, v in d.items():
         if isinstance(v, dict):
             out.update(_flat(v))
         else:
-            out[prefix + k] = v
+            out[k] = v
     return out
 
 

@@ -539,7 +539,13 @@ def method_scout_options(name: str, options: Mapping[str, Any]) -> dict[str, Any
     UnknownNameError
         For an unknown method name.
     """
-    defaults = getattr(make_gain(name), "scout_defaults", {})
+    return with_scout_defaults(getattr(make_gain(name), "scout_defaults", {}), options)
+
+
+def with_scout_defaults(defaults: Mapping[str, Any], options: Mapping[str, Any]
+                        ) -> dict[str, Any]:
+    """Flat scout ``options`` over a method's scout ``defaults``, unless they name a
+    preset other than ``"default"`` (a preset sets those options itself)."""
     if not defaults or options.get("preset", "default") != "default":
         return dict(options)
     return {**defaults, **options}
