@@ -381,3 +381,24 @@ def test_a_truncated_npz_is_a_one_line_scene_error(tmp_path, keep):
 
 def test_dem_jacksboro_still_reads():
     assert load_scene("dem:jacksboro?resolution=200").meta["kind"] == "dem"
+
+
+def test_mars_placements_put_start_and_goal_where_they_say():
+    # 640 x 480 cells of 0.5 m: the ends sit 8 cells (4 m) in from the edges.
+    want = {"corners": ((4.25, 4.25), (315.75, 235.75)),
+            "flipped": ((4.25, 235.75), (315.75, 4.25)),
+            "sides": ((4.25, 120.25), (315.75, 120.25)),
+            "vertical": ((160.25, 4.25), (160.25, 235.75))}
+    base = load_scene("mars:7")
+    for placement, (start, goal) in want.items():
+        scene = load_scene(f"mars:7?placement={placement}")
+        assert (scene.start, scene.goal) == (start, goal)
+        # the soil is the seed's whatever the placement
+        assert np.array_equal(scene.grid.cost[100:200, 100:200], base.grid.cost[100:200, 100:200])
+    assert load_scene("mars:7").start == want["corners"][0]
+    for seed in range(6):  # random: far apart, on free cells, the same on every build
+        a, b = (load_scene(f"mars:{seed}?placement=random") for _ in range(2))
+        assert (a.start, a.goal) == (b.start, b.goal)
+        assert np.hypot(a.goal[0] - a.start[0], a.goal[1] - a.start[1]) >= 0.5 * np.hypot(320, 240)
+        for p in (a.start, a.goal):
+            assert a.grid.traversable[a.grid.cell_of(*p)]

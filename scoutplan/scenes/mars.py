@@ -14,6 +14,7 @@ from scoutplan.scenes.spec import (
     C_MIN,
     Scene,
     _bool,
+    _choice,
     _fraction,
     _gradient,
     _Option,
@@ -144,6 +145,36 @@ def _connected(traversable: np.ndarray, a: tuple[int, int], b: tuple[int, int]) 
     return labels[a] != 0 and labels[a] == labels[b]
 
 
+#: Where ``mars:`` puts start and goal (option ``placement``): near opposite corners
+#: (the authors' maps' way; ``flipped``: the other diagonal), at the middles of the left
+#: and right (``sides``) or top and bottom (``vertical``) edges, or drawn from the scene's
+#: seed (``random``: at least half the map's diagonal apart).
+PLACEMENTS = ("corners", "flipped", "sides", "vertical", "random")
+
+
+def _endpoints(placement: str, seed: int, w: int, h: int, resolution: float
+               ) -> tuple[tuple[int, int], tuple[int, int]]:
+    """Start and goal cells, (col, row) each, for ``placement`` (see :data:`PLACEMENTS`)."""
+    m = int(min(_CORNER_M / resolution, 0.1 * min(w, h)))
+    lo_x, hi_x = min(m, w - 1), max(w - 1 - m, 0)
+    lo_y, hi_y = min(m, h - 1), max(h - 1 - m, 0)
+    if placement == "corners":
+        return (lo_x, lo_y), (hi_x, hi_y)
+    if placement == "flipped":
+        return (lo_x, hi_y), (hi_x, lo_y)
+    if placement == "sides":
+        return (lo_x, h // 2), (hi_x, h // 2)
+    if placement == "vertical":
+        return (w // 2, lo_y), (w // 2, hi_y)
+    # random: a stream of its own (the 18th child), so soil and rocks stay the seed's.
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(18)[17])
+    while True:  # about 1 in 4 pairs is far enough apart
+        sx, gx = rng.integers(lo_x, hi_x + 1, size=2)
+        sy, gy = rng.integers(lo_y, hi_y + 1, size=2)
+        if math.hypot(gx - sx, gy - sy) >= 0.5 * math.hypot(w, h):
+            return (int(sx), int(sy)), (int(gx), int(gy))
+
+
 _MARS_OPTIONS = {
     "seed": _Option(_seed, 0, "generator seed"),
     "gradient": _Option(_gradient, 4.0, "low (2x), medium (4x), high (8x) or C_max/C_min"),
@@ -151,21 +182,21 @@ _MARS_OPTIONS = {
     "size": _Option(_size, (640, 480), "WIDTHxHEIGHT in cells"),
     "resolution": _Option(_positive, 0.5, "cell side in metres"),
     "feasible": _Option(_bool, True, "redraw rocks until start and goal are connected"),
+    "placement": _Option(_choice(*PLACEMENTS), "corners",
+                         "start and goal: " + ", ".join(PLACEMENTS)),
 }
 
 
 @scene_kind("mars", "mars:SEED", "procedural Mars-like scene: three soils and rocks; start and "
-       "goal near opposite corners", "seed", _MARS_OPTIONS)
+       "goal near opposite corners (or see placement)", "seed", _MARS_OPTIONS)
 def _mars(spec: str, seed: int, gradient: float, obstacles: float, size: tuple[int, int],
-          resolution: float, feasible: bool) -> Scene:
+          resolution: float, feasible: bool, placement: str) -> Scene:
     w, h = size
     # Independent streams: changing the obstacle fraction keeps the soil, and a redraw
     # of the rocks (to make the scene feasible) keeps both deterministic.
     soil_seq, *rock_seqs = np.random.SeedSequence(seed).spawn(17)
     cost = soil_costs(np.random.default_rng(soil_seq), (h, w), resolution, gradient)
-    corner = min(_CORNER_M / resolution, 0.1 * min(w, h))
-    s_cell = (min(int(corner), w - 1), min(int(corner), h - 1))  # (col, row)
-    g_cell = (max(w - 1 - int(corner), 0), max(h - 1 - int(corner), 0))
+    s_cell, g_cell = _endpoints(placement, seed, w, h, resolution)
     clear_r = min(_CLEARANCE_M / resolution, 0.25 * min(w, h))
     keep_free = _disc((h, w), s_cell[0] + 0.5, s_cell[1] + 0.5, clear_r) | _disc(
         (h, w), g_cell[0] + 0.5, g_cell[1] + 0.5, clear_r)
@@ -182,6 +213,7 @@ def _mars(spec: str, seed: int, gradient: float, obstacles: float, size: tuple[i
     start = grid.cell_center(s_cell[1], s_cell[0])
     goal = grid.cell_center(g_cell[1], g_cell[0])
     meta = {"kind": "mars", "seed": seed, "gradient": gradient, "obstacles": obstacles,
+            "placement": placement,
             "obstacle_fraction": float(blocked.mean()), "rock_draws": tries,
             "soil_costs": [C_MIN * gradient ** (k / 2) for k in range(3)]}
     return Scene(spec, grid, start, goal, meta)
