@@ -1,6 +1,7 @@
 """How an episode's cost grows with the map: procedural scenes at several sizes.
 
-Each run (size, seed, code) is one episode of ``path_aware`` + ``grid_astar`` on
+Each run (size, seed, code, method) is one episode of a scout method (``--methods``,
+default ``path_aware``) + ``grid_astar`` on
 ``mars:1?size=WxH`` at the authors' 0.5 m/cell, in a fresh subprocess, so that its peak
 memory (``ru_maxrss``, which includes the interpreter and the compiled kernels) is its
 own. The child first runs a tiny episode so that compilation is not timed. Printed per
@@ -56,7 +57,8 @@ _MODES = ("hold", "step")  # --replan modes other than auto, each its own code
 PARTS = ["follower_s", "gains_s", "tree_s", "sensing_s", "reference_s"]
 
 
-def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
+def _child(size: str, seed: int, budget: float | None, replan: str,
+           method: str = "path_aware") -> None:
     """Run one episode here and print its record as one JSON line on stdout."""
     import scoutplan as sp
 
@@ -69,12 +71,12 @@ def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
     except ImportError:
         mode = "hold" if replan == "auto" else replan
     w0, c0 = time.perf_counter(), time.process_time()
-    r = sp.scout(scene, method="path_aware", follower="grid_astar", seed=seed, budget=budget,
+    r = sp.scout(scene, method=method, follower="grid_astar", seed=seed, budget=budget,
                  **opts)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     h, w = scene.grid.shape
     print(json.dumps({
-        "size": size, "cells": h * w, "seed": seed, "budget": budget,
+        "size": size, "cells": h * w, "seed": seed, "budget": budget, "method": method,
         "status": r.status.name,
         "sim_s": r.sim_time_s, "wall_s": wall, "cpu_s": cpu, "frames": len(r.frames),
         "timings": r.timings, "tau_term": r.tau_term, "coverage": r.coverage, "replan": mode,
@@ -82,7 +84,8 @@ def _child(size: str, seed: int, budget: float | None, replan: str) -> None:
     }))
 
 
-def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None) -> dict:
+def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None,
+         method: str = "path_aware") -> dict:
     env = dict(os.environ)
     python = sys.executable
     if code == "ref":
@@ -93,7 +96,8 @@ def _run(size: str, seed: int, code: str, ref: str | None, budget: float | None)
             env["PYTHONPATH"] = os.pathsep.join(filter(None, [ref, env.get("PYTHONPATH")]))
     out = subprocess.run(
         [python, os.path.abspath(__file__), "--child", size, str(seed),
-         "none" if budget is None else repr(budget), code if code in _MODES else "auto"],
+         "none" if budget is None else repr(budget), code if code in _MODES else "auto",
+         method],
         env=env, capture_output=True, text=True, check=False,
     )
     if out.returncode != 0:
@@ -122,7 +126,8 @@ def _load(path: Path) -> list[dict]:
 
 def table(records: list[dict]) -> str:
     """The printout: one line per run, then the same-run ratios against ``ref``."""
-    lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'budget':>6} {'status':>8} "
+    lines = [f"{'size':>10} {'cells':>9} {'seed':>4} {'code':>4} {'method':>11} "
+             f"{'budget':>6} {'status':>8} "
              f"{'sim s':>7} {'wall s':>8} {'cpu s':>8} {'sim/wall':>8} {'sim/cpu':>8} "
              f"{'ms/frame':>8} {'peak MiB':>8}  wall split (follower/gains/tree/sensing/ref %)"
              "  hint fields: s in all / % of wall waited for"]
@@ -131,14 +136,16 @@ def table(records: list[dict]) -> str:
         parts = "/".join(f"{100 * t.get(p, 0.0) / r['wall_s']:.0f}" for p in PARTS)
         lines.append(
             f"{r['size']:>10} {r['cells']:>9} {r['seed']:>4} {r['code']:>4} "
+            f"{_method(r):>11} "
             f"{'-' if r.get('budget') is None else format(r['budget'], 'g'):>6} "
             f"{r['status'][:8]:>8} {r['sim_s']:7.1f} {r['wall_s']:8.1f} {r['cpu_s']:8.1f} "
             f"{r['sim_s'] / r['wall_s']:8.1f} {r['sim_s'] / r['cpu_s']:8.1f} "
             f"{1000 * r['wall_s'] / r['frames']:8.2f} {r['maxrss_mib']:8.0f}  {parts:22s}"
             f"  {_fields(t, r['wall_s'])}")
     pairs = {}
-    for r in records:
-        pairs.setdefault((r["size"], r["seed"], r.get("budget")), {})[r["code"]] = r
+    for r in records:  # the --ref and --replan comparisons: path_aware's runs
+        if _method(r) == "path_aware":
+            pairs.setdefault((r["size"], r["seed"], r.get("budget")), {})[r["code"]] = r
     ratio_lines, step_lines = [], []
     for (size, seed, budget), p in pairs.items():
         upto = "" if budget is None else f" (first {budget:g} s)"
@@ -167,10 +174,41 @@ def table(records: list[dict]) -> str:
     if ratio_lines:
         lines += ["", "speed-up of this code over --ref, same run:"] + ratio_lines
         lines += _mean_ratios(pairs)
+    method_lines = _method_lines(records)
+    if method_lines:
+        lines += ["", "methods in the same run (this code): sim/wall, their ratio to "
+                  "path_aware's, peak memory"] + method_lines
     if step_lines:
         lines += ["", "speed-up of replan=step over per-frame re-planning (this code; "
                   "the episodes differ: verdicts wait for the end of a flight):"] + step_lines
     return "\n".join(lines)
+
+
+def _method(r: dict) -> str:
+    """The run's scout method (records from before ``--methods`` ran path_aware)."""
+    return r.get("method", "path_aware")
+
+
+def _method_lines(records: list[dict]) -> list[str]:
+    """Per (size, seed, budget, code) run with several methods: each method's real-time
+    factor beside path_aware's of the same run, and its peak memory."""
+    groups: dict[tuple, dict[str, dict]] = {}
+    for r in records:
+        groups.setdefault((r["size"], r["seed"], r.get("budget"), r["code"]), {})[
+            _method(r)] = r
+    out = []
+    for (size, seed, _, code), g in groups.items():
+        if len(g) < 2:
+            continue
+        ref = g.get("path_aware")
+        parts = []
+        for m, r in g.items():
+            rt = r["sim_s"] / r["wall_s"]
+            rel = "" if ref is None or m == "path_aware" else \
+                f" ({rt / (ref['sim_s'] / ref['wall_s']):.2f}x path_aware's)"
+            parts.append(f"{m} {rt:.0f}x{rel}, tau_inf {_tau(r)}, {r['maxrss_mib']:.0f} MiB")
+        out.append(f"{size:>10} seed {seed} {code}: " + "; ".join(parts))
+    return out
 
 
 def _append(path: Path, records: list[dict]) -> None:
@@ -219,7 +257,8 @@ def _tau(r: dict) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)  # SIZE SEED [BUDGET [REPLAN]]
+    # --child SIZE SEED [BUDGET [REPLAN [METHOD]]]
+    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     ap.add_argument("--budget", type=float, default=None,
                     help="simulated seconds per episode (default: to the verdict); a "
                          "budgeted run measures the first part of the episode only")
@@ -231,6 +270,8 @@ def main() -> int:
     ap.add_argument("--replan", choices=["auto", *_MODES], default="auto",
                     help="step / hold: this checkout's runs re-plan at planning steps / at "
                          "every frame (code 'step' / 'hold'); auto: the scout's default")
+    ap.add_argument("--methods", nargs="+", default=["path_aware"],
+                    help="scout methods, each run per size and seed (default: %(default)s)")
     ap.add_argument("--together", action="store_true",
                     help="with --ref: run the two codes of a run at the same time, one per "
                          "core, so that both see the same load (for long runs)")
@@ -239,7 +280,8 @@ def main() -> int:
         size, seed, *rest = a.child
         budget = rest[0] if rest else "none"
         replan = rest[1] if len(rest) > 1 else "auto"
-        _child(size, int(seed), None if budget == "none" else float(budget), replan)
+        method = rest[2] if len(rest) > 2 else "path_aware"
+        _child(size, int(seed), None if budget == "none" else float(budget), replan, method)
         return 0
     out = Path(a.out)
     if a.table:
@@ -253,23 +295,25 @@ def main() -> int:
     if a.budget is not None and not a.budget > 0:
         print(f"bench_scale: --budget must be > 0, got {a.budget}", file=sys.stderr)
         return 2
-    done = {(r["size"], r["seed"], r["code"], r.get("budget")) for r in _load(out)}
+    done = {(r["size"], r["seed"], r["code"], r.get("budget"), _method(r))
+            for r in _load(out)}
     out.parent.mkdir(parents=True, exist_ok=True)
     own = a.replan if a.replan in _MODES else "new"
     codes = [own, "ref"] if a.ref else [own]
-    for size, seed in runs:
-        todo = [c for c in codes if (size, seed, c, a.budget) not in done]
+    for (size, seed), method in ((r, m) for r in runs for m in a.methods):
+        todo = [c for c in codes if (size, seed, c, a.budget, method) not in done]
         if not todo:
             continue
-        print(f"bench_scale: {size} seed {seed} ({', '.join(todo)}"
+        print(f"bench_scale: {size} seed {seed} {method} ({', '.join(todo)}"
               f"{' together' if a.together else ''}) ...", file=sys.stderr, flush=True)
         if a.together:
             with ThreadPoolExecutor(len(todo)) as pool:
-                futures = [pool.submit(_run, size, seed, c, a.ref, a.budget) for c in todo]
+                futures = [pool.submit(_run, size, seed, c, a.ref, a.budget, method)
+                           for c in todo]
                 _append(out, [f.result() for f in futures])
         else:
             for c in todo:  # each record as it comes: an interrupted run resumes there
-                _append(out, [_run(size, seed, c, a.ref, a.budget)])
+                _append(out, [_run(size, seed, c, a.ref, a.budget, method)])
     print(table(_load(out)))
     return 0
 

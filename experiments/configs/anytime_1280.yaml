@@ -1,0 +1,14 @@
+# Issue 29, the anytime study, 1280 x 960 (640 m x 480 m): five held-out layouts, two
+# placements among them, two scout seeds each. See anytime.yaml.
+scenes:
+  - "mars:310?size=1280x960&gradient=medium&obstacles=0.2"
+  - "mars:311?size=1280x960&gradient=high&obstacles=0.25"
+  - "mars:312?size=1280x960&gradient=low&obstacles=0.15"
+  - "mars:313?size=1280x960&placement=sides&gradient=medium&obstacles=0.2"
+  - "mars:314?size=1280x960&placement=random&gradient=high&obstacles=0.2"
+methods: [path_aware, proof_aware, oracle, lawnmower]
+followers:
+  astar: {plugin: grid_astar}
+seeds: [0, 1]
+budget: 4000
+arrays: false

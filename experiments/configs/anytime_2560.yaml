@@ -1,0 +1,12 @@
+# Issue 29, the anytime study, 2560 x 1920 (1280 m x 960 m): two held-out layouts, one
+# scout seed each (an episode there takes minutes; fewer runs than the other classes).
+# See anytime.yaml.
+scenes:
+  - "mars:315?size=2560x1920&gradient=medium&obstacles=0.2"
+  - "mars:316?size=2560x1920&placement=flipped&gradient=high&obstacles=0.2"
+methods: [path_aware, proof_aware, oracle, lawnmower]
+followers:
+  astar: {plugin: grid_astar}
+seeds: [0]
+budget: 12000
+arrays: false
