@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 
 from scoutplan._text import one_line
 from scoutplan.errors import OutputError, ScoutplanError
+from scoutplan.scout.policy import DEFAULT_METHOD, PAPER_METHOD, default_method
 
 if TYPE_CHECKING:  # the CLI imports the library lazily, per command
     from scoutplan.core.episode import ScoutConfig
@@ -111,9 +112,10 @@ def _build_parser() -> _Parser:
                        description="Run one scouting episode and write its result as JSON.")
     r.add_argument("--scene", default="default",
                    help="scene spec (default: %(default)s; see 'scoutplan list scenes')")
-    r.add_argument("--method", default="path_aware",
+    r.add_argument("--method", default=None,
                    help="scout method: a name ('scoutplan list methods') or the import path "
-                        "package.module:Name of a ScoutPolicy (default: %(default)s)")
+                        f"package.module:Name of a ScoutPolicy (default: {DEFAULT_METHOD}; "
+                        f"{PAPER_METHOD} with --scout-option preset=paper)")
     r.add_argument("--follower", default="grid_astar",
                    help="follower planner (default: %(default)s)")
     r.add_argument("--seed", type=_seed, default=0, help="seed (default: %(default)s)")
@@ -225,6 +227,8 @@ def _cmd_run(a: argparse.Namespace) -> int:
         _check_output(Path(a.plot), "--plot")
     follower_options = _options(a.follower_option, "--follower-option")
     scout_options = _options(a.scout_option, "--scout-option")
+    if a.method is None:
+        a.method = default_method(scout_options)
     config = _check_run_names(a.method, a.follower, follower_options, scout_options)
     # Progress starts only once the input is known good: a bad-input failure stays a
     # single line on stderr.

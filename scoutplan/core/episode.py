@@ -30,6 +30,7 @@ from scoutplan.scout.policy import (
     ScoutPolicy,
     ScoutState,
     check_target,
+    default_method,
     make_policy,
     method_label,
     scout_defaults,
@@ -508,7 +509,7 @@ def make_config(**options: Any) -> ScoutConfig:
 
 def scout(
     scene: Scene,
-    method: str | ScoutPolicy = "path_aware",
+    method: str | ScoutPolicy | None = None,
     follower: str | FollowerPlanner = "grid_astar",
     seed: int = 0,
     *,
@@ -524,12 +525,15 @@ def scout(
     ----------
     scene : Scene
         The true map, start and goal.
-    method : str or ScoutPolicy
-        The scout policy: a built-in method (``path_aware``, the paper's, or a baseline,
-        see :func:`scoutplan.list_methods`), a registered or installed one (entry point
-        group ``scoutplan.methods``), an import path ``package.module:Name`` of a
-        :class:`~scoutplan.ScoutPolicy` subclass or factory, or a policy instance (used
-        as it is: ``reset(scene, seed)`` is called first). See :mod:`scoutplan.scout.policy`.
+    method : str or ScoutPolicy, optional
+        The scout policy. None (the default): :data:`scoutplan.scout.policy.DEFAULT_METHOD`,
+        or the paper's ``path_aware`` under ``preset="paper"``
+        (:func:`~scoutplan.scout.policy.default_method`). Else a built-in method
+        (``path_aware``, the paper's, or a baseline, see :func:`scoutplan.list_methods`),
+        a registered or installed one (entry point group ``scoutplan.methods``), an
+        import path ``package.module:Name`` of a :class:`~scoutplan.ScoutPolicy` subclass
+        or factory, or a policy instance (used as it is: ``reset(scene, seed)`` is called
+        first). See :mod:`scoutplan.scout.policy`.
     follower : str or FollowerPlanner
         A registered follower name (built with ``follower_options``), or an instance
         (deep-copied). One instance plans the optimistic and the feasible problems (what
@@ -570,6 +574,8 @@ def scout(
         a finite pair on the map (the message names it).
     """
     wall0 = time.perf_counter()
+    if method is None:
+        method = default_method(options)
     policy, config = _policy_and_config(method, config, options)
     label = method_label(method)
     episode = _open(scene, follower, seed, follower_options, budget, config, policy, label)

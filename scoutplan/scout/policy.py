@@ -47,12 +47,14 @@ if TYPE_CHECKING:
     from scoutplan.scout.gains import GainStrategy
 
 __all__ = [
+    "DEFAULT_METHOD",
     "ENTRY_POINT_GROUP",
     "GainPolicy",
     "PolicyError",
     "ScoutPolicy",
     "ScoutState",
     "check_target",
+    "default_method",
     "list_methods",
     "make_policy",
     "method_label",
@@ -62,6 +64,22 @@ __all__ = [
 ]
 
 ENTRY_POINT_GROUP = "scoutplan.methods"
+
+#: The method a run flies when it names none (``scoutplan run``, :func:`scoutplan.scout`).
+DEFAULT_METHOD = "path_aware"
+#: The paper's own method, which ``preset=paper`` flies when no method is named.
+PAPER_METHOD = "path_aware"
+
+
+def default_method(options: Mapping[str, Any] | None = None) -> str:
+    """The method of a run that names none, given its flat scout options.
+
+    ``preset=paper`` asks for the paper's scout, method included: then the paper's
+    ``path_aware``; otherwise :data:`DEFAULT_METHOD`.
+    """
+    preset = (options or {}).get("preset")
+    return PAPER_METHOD if isinstance(preset, str) and preset.strip().lower() == "paper" \
+        else DEFAULT_METHOD
 
 
 class PolicyError(ScoutplanError):
