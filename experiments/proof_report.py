@@ -43,7 +43,7 @@ from scoutplan.core.knowledge import PartialMap
 from scoutplan.runs.results_io import PACKED, atomic_output, load_runs, write_text_atomic
 from scoutplan.scout.proof import (
     footprint_proof_set,
-    proof_lower_bound,
+    must_see_cells,
     sufficient_set,
     time_lower_bound,
 )
@@ -229,7 +229,7 @@ def scene_proofs(scenes: list[str], maps_dir: str) -> dict[str, SceneProof]:
         g = s.grid
         p = PartialMap(g)
         p.reveal(*cfg.camera.window(*s.start, g.origin, g.resolution, g.shape))
-        b = proof_lower_bound(p, s.start, s.goal, g.c_min)
+        b = must_see_cells(p, s.start, s.goal, g.c_min)
         t_reach, t_sweep = time_lower_bound(b, p, s.start, cfg.camera.footprint,
                                             cfg.motion.v_max, cfg.motion.a_max,
                                             cfg.camera.frame_rate)

@@ -38,6 +38,7 @@ from scoutplan.maps.io import AuthorsMap, load_authors_map, load_map, read_ros_o
 from scoutplan.runs.results_io import load_runs
 from scoutplan.runs.sweep import run_sweep
 from scoutplan.scenes import Scene, list_scene_kinds, load_scene, make_scene
+from scoutplan.scout.limit import proof_lower_bound
 from scoutplan.scout.policy import (
     PolicyError,
     ScoutPolicy,
@@ -87,6 +88,7 @@ __all__ = [
     "make_scene",
     "path_cells",
     "path_cost",
+    "proof_lower_bound",
     "read_ros_occupancy",
     "register_follower",
     "run_sweep",

@@ -12,8 +12,9 @@ needs every unexplored cell to have ``b >= UB`` = the optimum:
 * an unexplored cell with ``b >= UB`` can be ignored for good.
 
 :class:`ProofAware` weights the threat set; :class:`Oracle` knows the truth and weights
-a small set of cells whose exploration proves the optimum; :func:`proof_lower_bound`
-gives a set every scout must see and, from it, a lower bound on any scout's tau_inf.
+a small set of cells whose exploration proves the optimum; :func:`must_see_cells`
+gives a set every scout must see and, from it, a lower bound on any scout's tau_inf
+(:func:`scoutplan.scout.limit.proof_lower_bound` is the public bound built on it).
 
 The fields are exact on the 8-connected grid (the grid A* follower's metric, corners not
 cut). For a follower in the continuum (RRT*, PRM*) they are a heuristic: its paths can be
@@ -40,7 +41,7 @@ from scoutplan.planners._grid_search import (
 from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
-           "proof_lower_bound", "sufficient_set", "threat_set", "time_lower_bound"]
+           "must_see_cells", "sufficient_set", "threat_set", "time_lower_bound"]
 
 # Relative tolerance of "b < UB": the fields and the follower's path cost are sums of the
 # same steps in different orders, and a tie (a second path of the optimum's cost through
@@ -259,14 +260,19 @@ class ProofBound:
     must_see : ndarray of bool (H, W)
         Cells every scout must explore before an exact follower can prove the optimum:
         the optimal path, and every cell whose bound stays below the optimum with all
-        other cells known (see :func:`proof_lower_bound`).
+        other cells known (see :func:`must_see_cells`).
     path_cells : ndarray (N, 2)
         The optimal path's cells (none if infeasible).
+    undercut : ndarray of bool (H, W)
+        ``must_see`` without the optimal path: the cells that must be seen whichever
+        optimal path the follower finds (with several optima, the returned path's cells
+        need not all be seen; these do). All of ``must_see`` when infeasible.
     """
 
     optimum: float
     must_see: np.ndarray
     path_cells: np.ndarray
+    undercut: np.ndarray
 
 
 _OFFSETS = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
@@ -296,8 +302,8 @@ def _through_one(dist: np.ndarray, cost: np.ndarray, c_min: float, r: float) -> 
     return best
 
 
-def proof_lower_bound(partial: PartialMap, start: tuple[float, float],
-                      goal: tuple[float, float], c_min: float) -> ProofBound:
+def must_see_cells(partial: PartialMap, start: tuple[float, float],
+                   goal: tuple[float, float], c_min: float) -> ProofBound:
     """A set of cells every scout must see before an exact follower proves the optimum.
 
     A cell ``c`` must be seen if the cheapest path through it, with ``c`` at ``c_min`` and
@@ -321,11 +327,13 @@ def proof_lower_bound(partial: PartialMap, start: tuple[float, float],
     if math.isinf(optimum):
         # Infeasible: a blocked cell that would join the start's and the goal's parts
         # must be seen (unseen, it would leave an optimistic path).
-        return ProofBound(optimum, np.isfinite(est), np.empty((0, 2), np.int64))
-    must = est < optimum * (1.0 - _TIE_RTOL)
+        joins = np.isfinite(est)
+        return ProofBound(optimum, joins, np.empty((0, 2), np.int64), joins)
+    undercut = est < optimum * (1.0 - _TIE_RTOL)
+    must = undercut.copy()
     path = walk_parents(parent, si, sj, gi, gj)
     must[path[:, 0], path[:, 1]] = True
-    return ProofBound(optimum, must, path)
+    return ProofBound(optimum, must, path, undercut)
 
 
 def time_lower_bound(bound: ProofBound, partial: PartialMap, start: tuple[float, float],
@@ -491,7 +499,7 @@ class Oracle(ProofAware):
     undercut the optimum (nearly :func:`sufficient_set`, which also adds the blocked
     corner cells an optimistic path cuts: exploring that proves the optimum), and the
     scout flies a greedy tour over them (legs: best set cells seen per flight second).
-    :func:`proof_lower_bound` and :func:`time_lower_bound` bound what any scout, this
+    :func:`must_see_cells` and :func:`time_lower_bound` bound what any scout, this
     one included, can do.
     """
 

@@ -19,7 +19,7 @@ from scoutplan.scout.proof import (
     BoundFields,
     ProofAware,
     footprint_proof_set,
-    proof_lower_bound,
+    must_see_cells,
     sufficient_set,
     threat_set,
     time_lower_bound,
@@ -101,7 +101,7 @@ def test_must_see_cells_must_be_seen(case):
     p = partial_of(grid, explored)
     truth = np.where(grid.traversable, grid.cost, np.inf)
     start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
-    bound = proof_lower_bound(p, start, goal, 1.0)
+    bound = must_see_cells(p, start, goal, 1.0)
     r = grid.resolution
     optimum = ref_dist(truth, r, (0, 0))[h - 1, w - 1]
     assert bound.optimum == pytest.approx(optimum, rel=1e-12) or (
@@ -124,7 +124,7 @@ def test_sufficient_set_proves_the_optimum(case):
     h, w = grid.shape
     p = partial_of(grid, explored)
     start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
-    bound = proof_lower_bound(p, start, goal, 1.0)
+    bound = must_see_cells(p, start, goal, 1.0)
     chosen = sufficient_set(p, bound, start, goal, 1.0)
     assert (chosen >= bound.must_see).all()
     known = chosen | explored
@@ -201,7 +201,7 @@ def test_sufficient_set_sees_the_corners_the_optimistic_path_cuts():
     h, w = grid.shape
     p = partial_of(grid, explored)
     start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
-    bound = proof_lower_bound(p, start, goal, 1.0)
+    bound = must_see_cells(p, start, goal, 1.0)
     optimum = ref_dist(np.where(free, grid.cost, np.inf), 0.5, (0, 0))[h - 1, w - 1]
     assert bound.optimum == pytest.approx(optimum, rel=1e-12)
     known = sufficient_set(p, bound, start, goal, 1.0) | explored
@@ -272,7 +272,7 @@ def test_the_scorer_sums_the_whole_weight(method):
 def test_time_lower_bound():
     grid = sp.GridMap(np.ones((10, 200)), resolution=1.0)
     p = PartialMap(grid)
-    bound = proof_lower_bound(p, grid.cell_center(5, 0), grid.cell_center(5, 199), 1.0)
+    bound = must_see_cells(p, grid.cell_center(5, 0), grid.cell_center(5, 199), 1.0)
     t_reach, t_sweep = time_lower_bound(bound, p, grid.cell_center(5, 0), footprint=10.0,
                                         v_max=10.0, a_max=5.0, frame_rate=2.0)
     # The farthest cell centre is 199 m away (Chebyshev), seen from 5 m before it:

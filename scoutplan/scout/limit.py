@@ -1,0 +1,241 @@
+"""The limit: scout seconds that no scout, clairvoyant or not, can beat to a verdict.
+
+:func:`proof_lower_bound` takes a scene and the scout options :func:`scoutplan.scout`
+takes, and returns a time ``T`` such that every episode on that scene, with that motion
+model and camera, stamps its verdict (``tau_term``, OPTIMAL or INFEASIBLE) at ``T`` or
+later, whatever the scout does.
+
+The argument, step by step (``h = footprint / 2``, ``dt = 1 / frame_rate``):
+
+1. **Frames.** The episode takes its first frame at the start at ``t = 0`` and then one
+   at every tick ``k * dt`` of a global clock; ``tau_term`` is a tick or the end of a
+   flight segment after the last frame, so it is at least the time of the frame that
+   revealed the last cell the verdict needed. A frame from ``p`` reveals exactly the
+   cells whose centre ``c`` has ``|p - c|_inf <= h`` (:meth:`Camera.windows`, clipped to
+   the map).
+2. **Motion.** The scout starts at rest at the start; its speed never exceeds
+   ``min(v_max, a_max * t)`` (rest-to-rest trapezoids, hovering included), so by time
+   ``t`` it has flown at most ``S(t) = a t^2 / 2`` (``t <= v/a``), ``v t - v^2 / 2a``
+   after, and between ticks ``k - 1`` and ``k`` at most ``S(k dt) - S((k-1) dt)``.
+3. **What must be seen** (:func:`scoutplan.scout.proof.must_see_cells`, exact-follower
+   metric: grid A*, the default and the reference follower). A cell ``c`` whose cheapest
+   path with ``c`` at ``c_min`` and every other cell at its true cost undercuts the
+   optimum must be explored before OPTIMAL: at a verdict the c_min optimistic map is
+   elementwise at most that map when ``c`` is unseen, and the follower's optimistic
+   path would undercut the optimum. On an infeasible scene, a blocked cell that would
+   join the start's and the goal's parts must be seen (unseen, an optimistic path is
+   left). On a feasible scene the goal cell must be seen (the verdict's path lies in
+   explored space and ends there). The optimal path itself is not counted: with several
+   optima the follower may prove another one.
+4. **Reach.** A must-see cell ``c`` is seen from a point of the square ``Q(c)`` of half
+   side ``h`` around its centre; the scout cannot be there before ``S^-1(dist(start,
+   Q(c)))``.
+5. **Tour.** The positions of the frames that see the chosen must-see cells ``c_1..c_m``
+   lie in ``Q(c_1)..Q(c_m)``; the flight through them in its order, from the start, is at
+   least as long as the cheapest spanning tree over the start and the squares, with
+   square-to-square (Euclidean set) distances as edge weights (a path visiting one point
+   per square is a spanning tree whose edges are at least those distances, and the
+   spanning tree weight is monotone in the edge weights). So the last of those frames
+   comes no sooner than ``S^-1(MST)``. The cells are chosen farthest first (any choice is
+   valid; far apart ones make the tree long).
+6. **Sweep.** A frame reveals only cells outside the previous frame's window. A window
+   has at most ``m = floor(2h / r) + 1`` cells a side; a shift by ``(dx, dy)`` leaves at
+   most ``a = ceil(|dx| / r)`` new columns and ``b = ceil(|dy| / r)`` new rows, so at
+   most ``m (a + b) - a b`` new cells; maximised over shifts no longer than the flight
+   between the ticks (step 2). The must-see cells outside the first window need as many
+   frames as it takes these maxima to add up to their number.
+
+Each time is rounded up to the next tick (the frame that completes the step comes at a
+tick), and the bound is the largest of steps 4-6. Distances use ``h`` widened by a
+millionth of a cell, so the float rounding of the camera's window can only lower the
+bound. The value holds up to a relative 1e-9 (the ticks are float sums).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from scoutplan.core.episode import make_config
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.errors import PlanningError
+from scoutplan.scenes import Scene
+from scoutplan.scout.proof import must_see_cells
+
+__all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
+
+# How many must-see cells the tour bound chains (farthest first): the spanning tree
+# over them costs O(n^2), and beyond a few dozen far-apart cells it grows little.
+_TOUR_CELLS = 64
+# The visibility half side is widened by this fraction of a cell (float-safe, step 6).
+_SLACK = 1e-6
+
+
+class LimitParts(dict):
+    """The parts of :func:`proof_lower_bound` (s): ``reach``, ``tour``, ``sweep`` and
+    ``bound`` (their largest), and ``must_see`` (cells beyond the first frame)."""
+
+
+def proof_lower_bound(scene: Scene, **scout_options: Any) -> float:
+    """Scout seconds that no scout, clairvoyant or not, can beat to reach the verdict.
+
+    Parameters
+    ----------
+    scene : Scene
+        The true map, start and goal.
+    **scout_options
+        Scout options as :func:`scoutplan.scout` takes them (``v_max``, ``a_max``,
+        ``altitude``, ``fov_deg``, ``frame_rate``, ``c_min``, ``preset``...), resolved by
+        :func:`scoutplan.make_config`; options that do not touch the motion, the camera
+        or ``c_min`` are checked and otherwise play no part.
+
+    Returns
+    -------
+    float
+        A time ``T`` (s) with ``T <= tau_term`` of every episode on ``scene`` with these
+        options that reaches a verdict, for an exactly optimal follower (grid A*, the
+        default); see :mod:`scoutplan.scout.limit` for the argument.
+
+    Raises
+    ------
+    PlanningError
+        If ``scene`` is not a Scene, for an unknown option or a bad value (the message
+        :func:`scoutplan.scout` gives), or a start or goal on a blocked cell.
+    """
+    return limit_parts(scene, **scout_options)["bound"]
+
+
+def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
+    """:func:`proof_lower_bound` with its parts (see :class:`LimitParts`)."""
+    if not isinstance(scene, Scene):
+        raise PlanningError(f"scene must be a Scene (from sp.load_scene or sp.make_scene), "
+                            f"got {type(scene).__name__}")
+    cfg = make_config(**scout_options)
+    truth = scene.grid
+    truth.free_cell_of(*scene.start, "scene start")
+    truth.free_cell_of(*scene.goal, "scene goal")
+    c_min = cfg.c_min if cfg.c_min is not None else truth.c_min
+    camera, motion = cfg.camera, cfg.motion
+    dt = 1.0 / camera.frame_rate
+    r = truth.resolution
+    partial = PartialMap(truth)
+    partial.reveal(*camera.window(*scene.start, truth.origin, r, truth.shape))
+    proof = must_see_cells(partial, scene.start, scene.goal, c_min)
+    must = proof.undercut.copy()
+    if math.isfinite(proof.optimum):
+        must[truth.cell_of(*scene.goal)] = True
+    must &= ~partial.explored
+    ii, jj = np.nonzero(must)
+    parts = LimitParts(reach=0.0, tour=0.0, sweep=0.0, bound=0.0, must_see=int(ii.size))
+    if not ii.size:
+        return parts
+    h = 0.5 * camera.footprint + _SLACK * r
+    centres = np.column_stack((truth.origin[0] + (jj + 0.5) * r,
+                               truth.origin[1] + (ii + 0.5) * r))
+    start = np.asarray(scene.start, dtype=np.float64)
+    to_start = _to_square(centres - start, h)
+    reach = _time_to_fly(float(to_start.max()), motion.v_max, motion.a_max)
+    chosen = _farthest_first(centres, to_start, h, _TOUR_CELLS)
+    tree = _tree_length(centres[chosen], to_start[chosen], h)  # the best over prefixes
+    tour = _time_to_fly(tree, motion.v_max, motion.a_max)
+    sweep = _sweep_frames(int(ii.size), camera.footprint, r, motion.v_max, motion.a_max,
+                          dt) * dt
+    parts.update(reach=_at_tick(reach, dt), tour=_at_tick(tour, dt), sweep=sweep)
+    parts["bound"] = max(parts["reach"], parts["tour"], parts["sweep"])
+    return parts
+
+
+def _to_square(offsets: np.ndarray, h: float) -> np.ndarray:
+    """Euclidean distance from a point to the square of half side ``h`` at ``offsets``
+    (N, 2) from it."""
+    d = np.maximum(np.abs(offsets) - h, 0.0)
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def _farthest_first(centres: np.ndarray, to_start: np.ndarray, h: float, n: int
+                    ) -> np.ndarray:
+    """Indices of up to ``n`` cells, each the farthest (square distance) from the start
+    and the cells chosen before it."""
+    gap = to_start.copy()
+    chosen: list[int] = []
+    for _ in range(min(n, len(centres))):
+        k = int(np.argmax(gap))
+        if gap[k] <= 0.0 and chosen:
+            break
+        chosen.append(k)
+        np.minimum(gap, _to_square(centres - centres[k], 2.0 * h), out=gap)
+    return np.asarray(chosen, dtype=np.int64)
+
+
+def _tree_length(centres: np.ndarray, to_start: np.ndarray, h: float) -> float:
+    """The largest weight, over the prefixes of ``centres``, of the cheapest spanning
+    tree over the start and the squares of half side ``h`` around the prefix's cells
+    (Prim's algorithm, dense). Every prefix is a valid choice (step 5), and a longer one
+    can weigh less: set distances let a chain of near squares shortcut a far one."""
+    n = len(centres)
+    pair = np.array([_to_square(centres - c, 2.0 * h) for c in centres]).reshape(n, n)
+    longest = 0.0
+    for m in range(1, n + 1):
+        best = to_start[:m].astype(np.float64).copy()  # distance to the tree (start first)
+        done = np.zeros(m, dtype=bool)
+        total = 0.0
+        for _ in range(m):
+            k = int(np.argmin(np.where(done, np.inf, best)))
+            total += float(best[k])
+            done[k] = True
+            np.minimum(best, pair[k, :m], out=best)
+        longest = max(longest, total)
+    return longest
+
+
+def _flown(t: float, v: float, a: float) -> float:
+    """The farthest a scout at rest at t = 0 can have flown by time ``t`` (step 2)."""
+    t_ramp = v / a
+    if t <= t_ramp:
+        return 0.5 * a * t * t
+    return v * t - 0.5 * v * t_ramp
+
+
+def _time_to_fly(d: float, v: float, a: float) -> float:
+    """The least time to fly ``d`` metres from rest (the inverse of :func:`_flown`)."""
+    d_ramp = 0.5 * v * v / a
+    if d <= d_ramp:
+        return math.sqrt(2.0 * d / a)
+    return v / a + (d - d_ramp) / v
+
+
+def _at_tick(t: float, dt: float) -> float:
+    """The first frame tick at or after ``t``."""
+    return math.ceil(t / dt - 1e-9) * dt
+
+
+def _new_cells(shift: float, side: int, r: float) -> int:
+    """The most cells a frame can add to the previous frame's window when the scout has
+    moved at most ``shift`` metres between them (step 6); ``side`` cells a side."""
+    top = min(side, int(math.floor(shift / r)) + 1)
+    best = 0
+    for a in range(top + 1):
+        dx = max(a - 1, 0) * r
+        rest = shift * shift - dx * dx
+        if rest < 0:
+            break
+        b = min(side, int(math.floor(math.sqrt(rest) / r)) + 1)
+        best = max(best, side * (a + b) - a * b)
+    return best
+
+
+def _sweep_frames(cells: int, footprint: float, r: float, v: float, a: float,
+                  dt: float) -> int:
+    """The fewest frames after the first that can reveal ``cells`` new cells."""
+    side = int(math.floor(footprint / r + 1e-6)) + 1
+    full = _new_cells(v * dt, side, r)
+    k, seen = 0, 0
+    while seen < cells:
+        k += 1
+        shift = _flown(k * dt, v, a) - _flown((k - 1) * dt, v, a)
+        if shift >= v * dt * (1 - 1e-12):
+            return k + max(math.ceil((cells - seen) / full) - 1, 0)
+        seen += _new_cells(shift, side, r)
+    return k

@@ -1,0 +1,121 @@
+"""scoutplan.proof_lower_bound: valid against real episodes of every kind of scout, exact
+on a hand-checked map, and a one-line error on bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import scoutplan as sp
+from scoutplan.scout.limit import _new_cells, _sweep_frames, limit_parts
+
+METHODS = ["path_aware", "proof_aware", "oracle", "lawnmower"]
+PLACEMENTS = ["corners", "flipped", "sides", "vertical", "random"]
+SIZES = ["160x120", "200x150", "240x180"]
+
+scene_specs = st.one_of(
+    st.builds(lambda k, size, place: f"mars:{k}?size={size}&placement={place}",
+              st.integers(0, 400), st.sampled_from(SIZES), st.sampled_from(PLACEMENTS)),
+    st.builds(lambda kind, k, size: f"box:{kind}?seed={k}&size={size}",
+              st.sampled_from(["open", "closed"]), st.integers(0, 50), st.sampled_from(SIZES)),
+)
+motions = st.fixed_dictionaries({}, optional={
+    "v_max": st.sampled_from([5.0, 10.0]), "a_max": st.sampled_from([3.0, 100.0]),
+    "altitude": st.sampled_from([10.0, 20.0]), "frame_rate": st.sampled_from([1.0, 2.0])})
+
+
+@settings(max_examples=16, deadline=None)
+@given(spec=scene_specs, method=st.sampled_from(METHODS), seed=st.integers(0, 3),
+       options=motions)
+def test_bound_below_every_verdict(spec, method, seed, options):
+    scene = sp.load_scene(spec)
+    bound = sp.proof_lower_bound(scene, **options)
+    assert bound >= 0.0
+    run = sp.scout(scene, method, seed=seed, **options)
+    assert run.tau_term is not None, (spec, method, run.status)
+    assert bound <= run.tau_term * (1 + 1e-9) + 1e-9, (spec, method, seed, options)
+
+
+@pytest.mark.parametrize("spec", ["mars:3?size=200x150&placement=random",
+                                  "box:open?size=200x150"])
+def test_bound_below_all_methods(spec):
+    scene = sp.load_scene(spec)
+    bound = sp.proof_lower_bound(scene)
+    assert bound > 0.0  # the scenes need flight: a bound of 0 would test nothing
+    for method in METHODS:
+        for seed in (0, 1):
+            run = sp.scout(scene, method, seed=seed)
+            assert bound <= run.tau_term * (1 + 1e-9), (method, seed)
+
+
+def corridor() -> sp.Scene:
+    """200 m x 20 m at 1 m cells, cost 1 everywhere: nothing is dearer than c_min, so the
+    goal cell is all that must be seen."""
+    grid = sp.GridMap(np.ones((20, 200)), resolution=1.0)
+    return sp.Scene("corridor", grid, grid.cell_center(5, 0), grid.cell_center(5, 199))
+
+
+def test_hand_checked_corridor():
+    parts = limit_parts(corridor())
+    assert parts["must_see"] == 1  # the goal cell
+    # The goal cell's centre is 199 m ahead; the 40 m camera sees it from 179 m on:
+    # 10/3 s ramp to 10 m/s (16.67 m), then 162.33 m at 10 m/s = 19.57 s -> tick 20.0.
+    assert parts["reach"] == pytest.approx(20.0)
+    assert parts["tour"] == pytest.approx(20.0)
+    assert parts["sweep"] == pytest.approx(0.5)  # one frame after the first
+    assert parts["bound"] == pytest.approx(20.0)
+    # Slower and nearer-sighted: 10 m camera (altitude 5), 5 m/s, a = 1:
+    # 194 m to go, 5 s ramp over 12.5 m + 181.5 m / 5 = 41.3 s -> tick 41.5.
+    assert sp.proof_lower_bound(corridor(), altitude=5, v_max=5, a_max=1) == pytest.approx(41.5)
+    # A straight flight at full speed gets there: the bound is 20.0, the lawnmower's
+    # stops make it later, never earlier.
+    run = sp.scout(corridor(), "path_aware")
+    assert 20.0 <= run.tau_term
+
+
+def test_new_cells_by_brute_force():
+    """The most new cells per frame against every shift on a fine lattice."""
+    r, side = 1.0, 10  # a 9 m camera: up to floor(9 / 1) + 1 cells a side
+    for shift in (0.0, 0.4, 1.0, 2.5, 4.0, 12.0):
+        best = 0
+        for dx in np.linspace(0, shift, 41):
+            dy = math.sqrt(max(shift * shift - dx * dx, 0.0))
+            for ox in np.linspace(0, r, 7, endpoint=False):
+                for oy in np.linspace(0, r, 7, endpoint=False):
+                    c0 = {(i, j) for i in range(-30, 30) for j in range(-30, 30)
+                          if abs(j + 0.5 - ox) <= 4.5 and abs(i + 0.5 - oy) <= 4.5}
+                    c1 = {(i, j) for i in range(-30, 30) for j in range(-30, 30)
+                          if abs(j + 0.5 - ox - dx) <= 4.5 and abs(i + 0.5 - oy - dy) <= 4.5}
+                    best = max(best, len(c1 - c0))
+        assert best <= _new_cells(shift, side, r), shift
+
+
+def test_sweep_frames_counts_the_ramp():
+    # 1 m cells, 4 m camera (5 cells a side), 2 m/s, 1 m/s^2, 1 Hz: the first shift is
+    # 0.5 m (one new column and row at most: 2*5 - 1 = 9 new cells), the second 1.5 m
+    # (dx just over 1, dy 1.1: two of each, 5*4 - 4 = 16), then 2 m a frame, where the
+    # count takes |dx| = 2 as three columns (5*4 - 3 = 17; a shift of exactly 2 cells
+    # adds two, but float rounding must not make the bound too small).
+    assert _new_cells(0.5, 5, 1.0) == 9
+    assert _new_cells(1.5, 5, 1.0) == 16
+    assert _new_cells(2.0, 5, 1.0) == 17
+    assert _sweep_frames(9, 4.0, 1.0, 2.0, 1.0, 1.0) == 1
+    assert _sweep_frames(25, 4.0, 1.0, 2.0, 1.0, 1.0) == 2
+    assert _sweep_frames(26, 4.0, 1.0, 2.0, 1.0, 1.0) == 3
+    assert _sweep_frames(25 + 17 * 5, 4.0, 1.0, 2.0, 1.0, 1.0) == 7
+    assert _sweep_frames(25 + 17 * 5 + 1, 4.0, 1.0, 2.0, 1.0, 1.0) == 8
+
+
+def test_bad_input():
+    with pytest.raises(sp.PlanningError, match="unknown scout option 'v_mx'") as e:
+        sp.proof_lower_bound(corridor(), v_mx=3)
+    assert "\n" not in str(e.value)
+    with pytest.raises(sp.PlanningError, match="scene must be a Scene") as e:
+        sp.proof_lower_bound("mars:1")
+    assert "\n" not in str(e.value)
+    with pytest.raises(sp.PlanningError, match="v_max"):
+        sp.proof_lower_bound(corridor(), v_max=-1)
