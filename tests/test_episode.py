@@ -461,3 +461,19 @@ def test_a_sweep_runs_from_python_with_a_follower_registered_in_python(tmp_path)
     ref = sp.scout(sp.load_scene("box:open"), seed=0)
     assert sorted(r["status"] for r in runs) == ["OPTIMAL", "OPTIMAL"]
     assert {r["follower_cost"] for r in runs} == {ref.follower_cost}
+
+
+@pytest.mark.parametrize("spec", ["mars:0?size=64x48&resolution=2",
+                                  "mars:3?size=96x72&resolution=1&obstacles=0.3"])
+def test_a_flight_that_sees_the_rest_of_the_map_still_gets_its_verdict(spec):
+    # Re-planning at planning steps ("step", the default above 2**21 cells), the
+    # lawnmower's last lane sees the rest of the map; the verdict it made possible must
+    # come at the end of that flight (it was EXPLORED_NO_VERDICT, with an exact follower).
+    res = sp.scout(sp.load_scene(spec), method="lawnmower", seed=0, replan="step")
+    exact = float(res.to_dict()["exact_optimal_cost"])  # "inf" in JSON
+    if math.isinf(exact):
+        assert res.status is sp.EpisodeStatus.INFEASIBLE
+    else:
+        assert res.status is sp.EpisodeStatus.OPTIMAL
+        assert res.follower_cost == pytest.approx(exact, rel=1e-9)
+    assert res.tau_term is not None and res.coverage == 1.0

@@ -960,12 +960,17 @@ class _Episode:
         verdict, the time limit, or everything seen (with everything seen there is
         nothing left to learn: only an incomplete follower that keeps finding no path
         gets there without a verdict)."""
-        if self.verdict is None and self.t < self.limit and self.partial.coverage < 1.0:
+        if self.verdict is None and self.t < self.limit:
+            # Re-plan also when the last flight saw the rest of the map: with re-planning
+            # at planning steps ("step") its frames did not, and the verdict they made
+            # possible comes from this refresh (skipping it ended such episodes
+            # EXPLORED_NO_VERDICT with an exact follower).
             self.verdict = self.side.refresh()
-            if self.verdict is None:
+            if self.verdict is None and self.partial.coverage < 1.0:
                 self.side.anticipate()  # the c_min hint, computed while the scout plans
                 return
-            self._record(self.t)
+            if self.verdict is not None:
+                self._record(self.t)
         self.done = True
 
     def state(self) -> ScoutState:
