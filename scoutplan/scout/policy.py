@@ -345,7 +345,9 @@ Factory = Callable[..., Any]
 
 # name -> policy factory or "module:attribute" (imported on first use). Gain methods stay
 # in scoutplan.scout.gains (their own registry, which tests and tools read).
-_POLICIES: dict[str, Factory | str] = {}
+_POLICIES: dict[str, Factory | str] = {
+    "offline": "scoutplan.scout.offline:Offline",  # built-in: the clairvoyant planner
+}
 _entry_points_loaded = False
 
 

@@ -1,0 +1,502 @@
+"""The offline clairvoyant planner: a whole flight planned before take-off from the true
+map (the reachable side of the limit on tau_inf; issue 29).
+
+Why: the ``oracle`` is a greedy online scout (it re-plans leg by leg on the truth) and is
+slower than proof_aware, so it bounds nothing from above. This planner builds the flight
+at once and checks it against the truth before it flies:
+
+1. A proof set ``P`` (:func:`~scoutplan.scout.proof.sufficient_set`, what the first frame
+   has not seen): cells whose exploration proves the optimum (or infeasibility).
+2. Lanes: a sweep sees the most new ground per flight second (one footprint wide, at full
+   speed, a stop only at each end; a stop costs ``v_max / a_max`` seconds), and on the
+   study's maps ``P`` holds 60-75 % of the map, so a tour of single views (a stop per
+   40 m square) is slower than lanes over it. Each lane is clipped to the extent of the
+   ``P`` cells in its strip; the lanes are flown in order across the map, each in the
+   direction that a dynamic programme over the lane ends finds quickest (flight time
+   under the rest-to-rest motion model, :class:`~scoutplan.scout.motion.MotionModel`).
+   Variants: lanes along x or along y, lanes aligned to the map's edge or to ``P``'s
+   extent, swept from either side; each is simulated frame by frame (the episode's own
+   camera clock) and the one whose frames prove the optimum soonest is kept.
+3. Trimming: ``P`` is greedy, not minimal. Each lane end of the kept plan is cut back as
+   far as the whole flight's frames still prove the optimum (a bisection; the proof is
+   checked on the truth: no path on the map "true where seen, c_min elsewhere" undercuts
+   the optimum), so what is left is a proof the flight sees, whatever ``P`` said.
+
+The flight then stops at the frame the proof is complete (the follower's verdict comes
+there, up to ties the follower breaks its own way). Should no verdict come by the end
+of the plan (a tie, another follower's metric), a complete fallback flies to the nearest
+unexplored cell of the follower's optimistic path until it does; every such flight sees
+its target cell, so the episode always ends with a verdict.
+
+A limit to compare with, not a method for users: it knows the true map.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from scoutplan.core.knowledge import PartialMap
+from scoutplan.planners._grid_search import cost_to_go
+from scoutplan.scout.motion import MotionModel
+from scoutplan.scout.policy import PolicyError, ScoutPolicy, ScoutState
+from scoutplan.scout.proof import _TIE_RTOL, proof_lower_bound, sufficient_set
+from scoutplan.scout.sensor import Camera
+
+if TYPE_CHECKING:
+    from scoutplan.maps.grid import GridMap
+    from scoutplan.scenes import Scene
+
+__all__ = ["FlightPlan", "Offline", "plan_flight", "proves", "simulate_frames"]
+
+# Lane ends are stretched this far (m) beyond what the camera needs: the episode takes
+# frames on a fixed clock, so the scout can reach a lane's end between two frames (the
+# next one comes up to a few decimetres on, in the next leg's direction).
+_END_MARGIN = 0.5
+# Lane trimming is resolved to this (m): finer costs bisection steps for tenths of a
+# second.
+_TRIM_STEP = 1.0
+
+
+@dataclass
+class FlightPlan:
+    """A planned flight and what it proves.
+
+    Attributes
+    ----------
+    waypoints : ndarray (K, 2)
+        The targets, world (x, y), flown in order (rest to rest), cut after the leg on
+        which the proof completes.
+    proof_set : ndarray of bool (H, W)
+        The proof set ``P`` the lanes were built over (unseen cells of
+        :func:`~scoutplan.scout.proof.sufficient_set`).
+    covered : ndarray of bool (H, W)
+        Every cell the planned frames see (the first frame included).
+    verdict_time : float or None
+        Scout time of the first planned frame at which the seen cells prove the optimum
+        (or infeasibility) on the truth; None if the plan does not prove it (the
+        fallback then finishes).
+    variant : str
+        Which variant was kept (``"x/edge/low"``: lanes along x, aligned to the map's
+        edge, swept from low y).
+    seconds : float
+        Wall time the planning took.
+    variants : dict
+        Verdict time (s, inf: no proof) of every variant before trimming.
+    """
+
+    waypoints: np.ndarray
+    proof_set: np.ndarray
+    covered: np.ndarray
+    verdict_time: float | None
+    variant: str
+    seconds: float
+    variants: dict[str, float] = field(default_factory=dict)
+
+
+# -- the flight as the episode flies it ---------------------------------------------------
+def simulate_frames(waypoints: np.ndarray, start: tuple[float, float], motion: MotionModel,
+                    frame_rate: float, t0: float = 0.0, next_frame: float | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The camera frames of a flight through ``waypoints``, as the episode takes them.
+
+    Each leg is flown straight, rest to rest; a frame is taken at every tick of the
+    camera's clock (``k / frame_rate``, the first at ``next_frame``, by default the tick
+    after ``t0``); a leg too short to reach the next tick hovers until it
+    (:meth:`scoutplan.core.episode._Episode.fly`).
+
+    Returns
+    -------
+    times : ndarray (N,)
+        Frame times.
+    points : ndarray (N, 2)
+        Frame positions, world (x, y).
+    leg : ndarray (N,) of int
+        The index of the waypoint each frame flies towards.
+    """
+    dt = 1.0 / frame_rate
+    if next_frame is None:
+        next_frame = (math.floor(t0 * frame_rate + 1e-9) + 1) * dt
+    pos = np.asarray(start, dtype=np.float64)
+    t = float(t0)
+    times, points, legs = [], [], []
+    for k, target in enumerate(np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)):
+        dist = float(np.hypot(*(target - pos)))
+        duration = float(motion.flight_time(dist))
+        if t + duration < next_frame:
+            duration = next_frame - t
+        direction = (target - pos) / dist if dist > 0 else np.zeros(2)
+        ticks = np.arange(next_frame, t + duration + 1e-9, dt)
+        s = motion.progress(dist, ticks - t)
+        times.append(ticks)
+        points.append(pos + direction * s[:, None])
+        legs.append(np.full(ticks.size, k))
+        if ticks.size:
+            next_frame = float(ticks[-1]) + dt
+        t, pos = t + duration, target
+    if not times:
+        return np.empty(0), np.empty((0, 2)), np.empty(0, np.int64)
+    return np.concatenate(times), np.concatenate(points), np.concatenate(legs)
+
+
+def _first_seen(points: np.ndarray, camera: Camera, grid: GridMap,
+                explored: np.ndarray) -> np.ndarray:
+    """Per cell, the index of the first frame of ``points`` that sees it (-1: seen
+    before the flight, ``len(points)``: never)."""
+    n = len(points)
+    seen = np.where(explored, -1, n).astype(np.int64)
+    if n:
+        for k, (i0, i1, j0, j1) in enumerate(camera.windows(points, grid.origin,
+                                                            grid.resolution, grid.shape)):
+            win = seen[i0:i1, j0:j1]
+            np.minimum(win, k, out=win)
+    return seen
+
+
+def proves(explored: np.ndarray, grid: GridMap, start_cell: tuple[int, int],
+           goal_cell: tuple[int, int], c_min: float, optimum: float) -> bool:
+    """True if exploring ``explored`` proves the verdict on ``grid`` (the truth).
+
+    Proven: no path on the c_min optimistic map (true cost where explored, ``c_min``
+    elsewhere, corners not cut) costs less than ``optimum`` (up to the tie tolerance of
+    :mod:`scoutplan.scout.proof`), and a path through explored cells costs ``optimum``
+    (the follower's feasible path, its upper bound); for an infeasible scene
+    (``optimum`` inf), no path at all is left on that map. That is the follower side's
+    verdict for an exact follower (the bounds meet) up to ties.
+    """
+    gi, gj = goal_cell
+    r = grid.resolution
+    d = float(cost_to_go(np.where(explored, grid.cost, c_min), gi, gj, False, r)[start_cell])
+    if math.isinf(optimum):
+        return math.isinf(d)
+    if d < optimum * (1.0 - _TIE_RTOL):
+        return False
+    # The follower also needs the optimum in hand: a path through explored cells only.
+    feasible = float(cost_to_go(np.where(explored, grid.cost, np.inf), gi, gj, False, r)
+                     [start_cell])
+    return feasible <= optimum * (1.0 + _TIE_RTOL)
+
+
+class _Problem:
+    """The fixed data of one planning problem, and the evaluation of a flight on it."""
+
+    def __init__(self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float],
+                 explored: np.ndarray, camera: Camera, motion: MotionModel, c_min: float,
+                 t0: float, next_frame: float | None) -> None:
+        self.grid, self.start, self.explored = grid, start, explored
+        self.camera, self.motion, self.c_min = camera, motion, float(c_min)
+        self.t0, self.next_frame = float(t0), next_frame
+        self.start_cell = grid.cell_of(*start)
+        self.goal_cell = grid.cell_of(*goal)
+        d = cost_to_go(grid.cost, self.goal_cell[0], self.goal_cell[1], False,
+                       grid.resolution)
+        self.optimum = float(d[self.start_cell])
+
+    def frames(self, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return simulate_frames(waypoints, self.start, self.motion, self.camera.frame_rate,
+                               self.t0, self.next_frame)
+
+    def proves(self, explored: np.ndarray) -> bool:
+        return proves(explored, self.grid, self.start_cell, self.goal_cell, self.c_min,
+                      self.optimum)
+
+    def covers_proof(self, waypoints: np.ndarray) -> bool:
+        """True if the whole flight's frames prove the verdict."""
+        _, points, _ = self.frames(waypoints)
+        return self.proves(_first_seen(points, self.camera, self.grid, self.explored)
+                           < len(points))
+
+    def verdict(self, waypoints: np.ndarray) -> tuple[float, int] | None:
+        """(time, leg) of the first frame whose cells prove the verdict, or None.
+
+        The proof only gets easier as cells are seen, so a bisection over the frames
+        finds it with about ``log2(frames)`` floods."""
+        times, points, legs = self.frames(waypoints)
+        seen = _first_seen(points, self.camera, self.grid, self.explored)
+        n = len(points)
+        if not self.proves(seen < n):
+            return None
+        lo, hi = -1, n - 1  # proves(seen <= hi); not known for lo (before the flight)
+        if self.proves(seen < 0):
+            return self.t0, -1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if self.proves(seen <= mid):
+                hi = mid
+            else:
+                lo = mid
+        return float(times[hi]), int(legs[hi])
+
+
+# -- lanes ---------------------------------------------------------------------------------
+def _lane_centres(lo: float, hi: float, footprint: float) -> np.ndarray:
+    """Lane centres one footprint apart whose strips cover ``[lo, hi]``: the first at
+    ``lo + F/2``, the last at ``hi - F/2`` (one in the middle if it is narrower)."""
+    half = 0.5 * footprint
+    if hi - lo <= footprint:
+        return np.array([0.5 * (lo + hi)])
+    c = np.arange(lo + half, hi - half, footprint)
+    if c[-1] < hi - half - 1e-9:
+        c = np.append(c, hi - half)
+    return c
+
+
+def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool,
+           align: str) -> list[tuple[float, float, float]]:
+    """``(across, a0, a1)`` per lane holding needed cells: the lane's centre line across,
+    and the stretch along it whose views see every needed cell of its strip."""
+    r = grid.resolution
+    ox, oy = grid.origin
+    h, w = grid.shape
+    half = 0.5 * footprint
+    ii, jj = np.nonzero(need)
+    if not ii.size:
+        return []
+    xs, ys = ox + (jj + 0.5) * r, oy + (ii + 0.5) * r
+    a, c = (xs, ys) if along_x else (ys, xs)
+    a_lo, a_hi = (ox, ox + w * r) if along_x else (oy, oy + h * r)
+    c_lo, c_hi = (oy, oy + h * r) if along_x else (ox, ox + w * r)
+    if align == "need":  # the strips cover the needed cells' extent only
+        c_lo, c_hi = max(c_lo, float(c.min()) - 0.5 * r), min(c_hi, float(c.max()) + 0.5 * r)
+    centres = _lane_centres(c_lo, c_hi, footprint)
+    # Every needed cell goes to the lane whose centre is nearest (the strips tile).
+    k = np.clip(np.searchsorted((centres[1:] + centres[:-1]) / 2, c), 0, len(centres) - 1)
+    out = []
+    for lane, cc in enumerate(centres):
+        sel = k == lane
+        if not sel.any():
+            continue
+        lo = float(a[sel].min()) + half - _END_MARGIN
+        hi = float(a[sel].max()) - half + _END_MARGIN
+        if lo > hi:
+            lo = hi = 0.5 * (lo + hi)
+        lo = min(max(lo, a_lo), a_hi)
+        hi = min(max(hi, a_lo), a_hi)
+        out.append((float(cc), lo, hi))
+    return out
+
+
+def _point(along_x: bool, across: float, along: float) -> tuple[float, float]:
+    return (along, across) if along_x else (across, along)
+
+
+def _order(lanes: list[tuple[float, float, float]], start: tuple[float, float],
+           motion: MotionModel, along_x: bool) -> np.ndarray:
+    """The lanes in the order given, each flown in the direction that makes the whole
+    flight quickest (a dynamic programme over which end each lane ends at)."""
+    if not lanes:
+        return np.empty((0, 2))
+    ends = [(np.array(_point(along_x, c, a0)), np.array(_point(along_x, c, a1)))
+            for c, a0, a1 in lanes]
+
+    def ft(p: np.ndarray, q: np.ndarray) -> float:
+        return float(motion.flight_time(float(np.hypot(*(q - p)))))
+
+    s = np.asarray(start, dtype=np.float64)
+    # best[e]: least time having flown the lanes so far, ending at end e of the last one.
+    best = [ft(s, ends[0][1 - e]) + ft(ends[0][1 - e], ends[0][e]) for e in (0, 1)]
+    back: list[tuple[int, int]] = []
+    for k in range(1, len(lanes)):
+        new, choice = [], []
+        for e in (0, 1):
+            opts = [best[p] + ft(ends[k - 1][p], ends[k][1 - e]) + ft(ends[k][1 - e],
+                                                                      ends[k][e])
+                    for p in (0, 1)]
+            p = int(np.argmin(opts))
+            new.append(opts[p])
+            choice.append(p)
+        best = new
+        back.append((choice[0], choice[1]))
+    e = int(np.argmin(best))
+    last = [e]
+    for k in range(len(lanes) - 1, 0, -1):
+        e = back[k - 1][e]
+        last.append(e)
+    last.reverse()
+    pts = []
+    for k, e in enumerate(last):
+        a, b = ends[k][1 - e], ends[k][e]
+        pts.append(a)
+        if not np.array_equal(a, b):
+            pts.append(b)
+    return np.array(pts)
+
+
+@dataclass
+class _LanePlan:
+    along_x: bool
+    lanes: list[tuple[float, float, float]]
+
+    def waypoints(self, start: tuple[float, float], motion: MotionModel) -> np.ndarray:
+        live = [ln for ln in self.lanes if ln[1] <= ln[2]]  # a trimmed-away lane: lo > hi
+        return _order(live, start, motion, self.along_x)
+
+
+def _trim(plan: _LanePlan, problem: _Problem) -> _LanePlan:
+    """Each lane end cut back as far as the whole flight still proves the verdict
+    (bisection to ``_TRIM_STEP``); lanes in flight order, the far ones first (the last
+    lanes set the verdict time). A lane cut to nothing is dropped."""
+    lanes = list(plan.lanes)
+
+    def ok(trial: list[tuple[float, float, float]]) -> bool:
+        return problem.covers_proof(_LanePlan(plan.along_x, trial).waypoints(
+            problem.start, problem.motion))
+
+    for k in reversed(range(len(lanes))):
+        if ok(lanes[:k] + [(lanes[k][0], 1.0, 0.0)] + lanes[k + 1:]):  # not needed at all
+            lanes[k] = (lanes[k][0], 1.0, 0.0)
+            continue
+        for end in (1, 0):
+            c, lo, hi = lanes[k]
+            n_max = int((hi - lo) / _TRIM_STEP)
+            good, bad = 0, n_max + 1
+            while bad - good > 1:
+                mid = (good + bad) // 2
+                cut = mid * _TRIM_STEP
+                trial = (c, lo, hi - cut) if end == 1 else (c, lo + cut, hi)
+                if ok(lanes[:k] + [trial] + lanes[k + 1:]):
+                    good = mid
+                else:
+                    bad = mid
+            cut = good * _TRIM_STEP
+            lanes[k] = (c, lo, hi - cut) if end == 1 else (c, lo + cut, hi)
+    return _LanePlan(plan.along_x, lanes)
+
+
+def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, float],
+                explored: np.ndarray, camera: Camera | None = None,
+                motion: MotionModel | None = None, c_min: float | None = None,
+                t0: float = 0.0, next_frame: float | None = None,
+                trim: bool = True) -> FlightPlan:
+    """Plan the whole flight from ``start`` on the true map ``grid``.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The true map.
+    start, goal : (float, float)
+        The follower's start (the scout's position at take-off) and goal, world (x, y).
+    explored : ndarray of bool (H, W)
+        Cells seen before take-off (the first frame).
+    camera, motion : optional
+        The scout's camera and motion model (defaults: :class:`Camera`,
+        :class:`MotionModel`).
+    c_min : float, optional
+        The follower's lowest cost (default: the map's).
+    t0, next_frame : float
+        Scout time at take-off and the next camera tick (default: the tick after t0).
+    trim : bool
+        Cut the kept plan's lanes back to what the proof needs (default True).
+
+    Returns
+    -------
+    FlightPlan
+    """
+    wall0 = time.perf_counter()
+    camera = camera or Camera()
+    motion = motion or MotionModel()
+    c_min = float(grid.c_min if c_min is None else c_min)
+    explored = np.asarray(explored, dtype=bool)
+    problem = _Problem(grid, start, goal, explored, camera, motion, c_min, t0, next_frame)
+    partial = PartialMap(grid)
+    partial.explored = explored.copy()
+    bound = proof_lower_bound(partial, start, goal, c_min)
+    need = sufficient_set(partial, bound, start, goal, c_min) & ~explored
+    variants: dict[str, float] = {}
+    best: tuple[float, str, _LanePlan] | None = None
+    for along_x in (True, False):
+        for align in ("edge",):
+            lanes = _lanes(need, grid, camera.footprint, along_x, align)
+            for side in ("low", "high"):
+                plan = _LanePlan(along_x, lanes if side == "low" else lanes[::-1])
+                name = f"{'x' if along_x else 'y'}/{align}/{side}"
+                v = problem.verdict(plan.waypoints(start, motion))
+                t = math.inf if v is None else v[0]
+                variants[name] = t
+                if best is None or t < best[0]:
+                    best = (t, name, plan)
+    assert best is not None
+    _, name, plan = best
+    if trim and plan.lanes and math.isfinite(best[0]):
+        plan = _trim(plan, problem)
+    waypoints = plan.waypoints(start, motion)
+    v = problem.verdict(waypoints)
+    if v is not None:
+        waypoints = waypoints[:v[1] + 1]  # nothing after the leg the proof completes on
+    _, points, _ = problem.frames(waypoints)
+    covered = _first_seen(points, camera, grid, explored) < len(points)
+    return FlightPlan(waypoints, need, covered, None if v is None else v[0], name,
+                      time.perf_counter() - wall0, variants)
+
+
+# -- the policy ----------------------------------------------------------------------------
+class Offline(ScoutPolicy):
+    """The offline clairvoyant planner as a scout policy (see the module's notes).
+
+    At its first decision point it plans the whole flight with :func:`plan_flight` from
+    the true map, the episode's camera, motion model and ``c_min``; then it returns the
+    plan's waypoints one by one; after them, if no verdict has come, the nearest
+    unexplored cell of the follower's optimistic path (the fallback).
+
+    Attributes
+    ----------
+    plan : FlightPlan or None
+        The episode's plan (after the first decision point).
+    n_fallback : int
+        Targets given by the fallback in this episode.
+    """
+
+    name = "offline"
+
+    def __init__(self) -> None:
+        self.plan: FlightPlan | None = None
+        self.n_fallback = 0
+        self._scene: Scene | None = None
+        self._next = 0
+
+    def reset(self, scene: Scene, seed: int) -> None:
+        """Forget the last episode's plan (the plan does not depend on the seed)."""
+        self._scene = scene
+        self.plan = None
+        self.n_fallback = 0
+        self._next = 0
+
+    def next_target(self, state: ScoutState) -> tuple[float, float]:
+        ep: Any = state._episode
+        if ep is None or self._scene is None:
+            raise PolicyError("method 'offline' plans on the episode's true map; run it "
+                              "through scoutplan.scout, not on a bare ScoutState")
+        if self.plan is None:
+            cfg = ep.config
+            self.plan = plan_flight(self._scene.grid, self._scene.start, self._scene.goal,
+                                    np.array(state.explored), cfg.camera, cfg.motion,
+                                    ep.c_min, state.t, getattr(ep, "_next_frame", None))
+        if self._next < len(self.plan.waypoints):
+            p = self.plan.waypoints[self._next]
+            self._next += 1
+            return float(p[0]), float(p[1])
+        self.n_fallback += 1
+        return _fallback(state)
+
+
+def _fallback(state: ScoutState) -> tuple[float, float]:
+    """The nearest unexplored cell of the optimistic path (without one, of the map):
+    the flight there sees it, so repeated calls end in a verdict."""
+    path = state.optimistic_path
+    explored = state.explored
+    cells = np.empty((0, 2), np.int64)
+    if path is not None and len(path):
+        ij = np.array([state.world_to_cell(x, y) for x, y in path], dtype=np.int64)
+        cells = ij[~explored[ij[:, 0], ij[:, 1]]]
+    if not len(cells):
+        cells = np.argwhere(~explored)
+    if not len(cells):  # everything seen: the episode ends at the next frame anyway
+        return state.pose
+    r, (ox, oy) = state.resolution, state.origin
+    xy = np.column_stack((ox + (cells[:, 1] + 0.5) * r, oy + (cells[:, 0] + 0.5) * r))
+    k = int(np.argmin(np.hypot(xy[:, 0] - state.pose[0], xy[:, 1] - state.pose[1])))
+    return float(xy[k, 0]), float(xy[k, 1])
