@@ -184,7 +184,8 @@ def _describe_policy(name: str, resolve: Callable[[str], Any]) -> PluginInfo:
     except Exception as e:  # a plug-in that fails to load is listed, not fatal
         return PluginInfo(name, f"[plug-in] (cannot be loaded: {' '.join(str(e).split())})",
                           ())
-    return PluginInfo(name, f"[plug-in] {summary_of(factory)}".rstrip(),
+    kind = "built-in" if getattr(factory, "__module__", "").startswith("scoutplan.") else "plug-in"
+    return PluginInfo(name, f"[{kind}] {summary_of(factory)}".rstrip(),
                       _signature_options(factory))
 
 

@@ -371,7 +371,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
                 explored: np.ndarray, camera: Camera | None = None,
                 motion: MotionModel | None = None, c_min: float | None = None,
                 t0: float = 0.0, next_frame: float | None = None,
-                trim: bool = True) -> FlightPlan:
+                trim: bool = True, cut: bool = True) -> FlightPlan:
     """Plan the whole flight from ``start`` on the true map ``grid``.
 
     Parameters
@@ -391,6 +391,9 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
         Scout time at take-off and the next camera tick (default: the tick after t0).
     trim : bool
         Cut the kept plan's lanes back to what the proof needs (default True).
+    cut : bool
+        End the plan with the leg on which the proof completes (default True; False
+        keeps every lane, e.g. to check that the lanes see the whole proof set).
 
     Returns
     -------
@@ -425,7 +428,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
         plan = _trim(plan, problem)
     waypoints = plan.waypoints(start, motion)
     v = problem.verdict(waypoints)
-    if v is not None:
+    if cut and v is not None:
         waypoints = waypoints[:v[1] + 1]  # nothing after the leg the proof completes on
     _, points, _ = problem.frames(waypoints)
     covered = _first_seen(points, camera, grid, explored) < len(points)
@@ -435,7 +438,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
 
 # -- the policy ----------------------------------------------------------------------------
 class Offline(ScoutPolicy):
-    """The offline clairvoyant planner as a scout policy (see the module's notes).
+    """The offline clairvoyant planner (knows the true map: a limit, not for real use).
 
     At its first decision point it plans the whole flight with :func:`plan_flight` from
     the true map, the episode's camera, motion model and ``c_min``; then it returns the
@@ -484,13 +487,22 @@ class Offline(ScoutPolicy):
 
 
 def _fallback(state: ScoutState) -> tuple[float, float]:
-    """The nearest unexplored cell of the optimistic path (without one, of the map):
-    the flight there sees it, so repeated calls end in a verdict."""
+    """The nearest unexplored cell the optimistic path depends on (its cells and the
+    corner cells of its diagonal steps; without one, of the map): the flight there sees
+    it, so repeated calls end in a verdict."""
     path = state.optimistic_path
     explored = state.explored
     cells = np.empty((0, 2), np.int64)
     if path is not None and len(path):
         ij = np.array([state.world_to_cell(x, y) for x, y in path], dtype=np.int64)
+        # A diagonal step depends on both cells beside it too (corners are not cut): the
+        # path lies in explored space only once they are seen (a tie the follower broke
+        # past an unseen corner cell ends here).
+        a, b = ij[:-1], ij[1:]
+        diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+        corners = np.concatenate((np.column_stack((a[diag, 0], b[diag, 1])),
+                                  np.column_stack((b[diag, 0], a[diag, 1]))))
+        ij = np.concatenate((ij, corners))
         cells = ij[~explored[ij[:, 0], ij[:, 1]]]
     if not len(cells):
         cells = np.argwhere(~explored)
