@@ -14,13 +14,17 @@ at once and checks it against the truth before it flies:
    ``P`` cells in its strip; the lanes are flown in order across the map, each in the
    direction that a dynamic programme over the lane ends finds quickest (flight time
    under the rest-to-rest motion model, :class:`~scoutplan.scout.motion.MotionModel`).
-   Variants: lanes along x or along y, lanes aligned to the map's edge or to ``P``'s
-   extent, swept from either side; each is simulated frame by frame (the episode's own
-   camera clock) and the one whose frames prove the optimum soonest is kept.
-3. Trimming: ``P`` is greedy, not minimal. Each lane end of the kept plan is cut back as
-   far as the whole flight's frames still prove the optimum (a bisection; the proof is
-   checked on the truth: no path on the map "true where seen, c_min elsewhere" undercuts
-   the optimum), so what is left is a proof the flight sees, whatever ``P`` said.
+   Variants: lanes along x or along y (tiling the map from its edge), swept from either
+   side; each is simulated frame by frame (the episode's own camera clock) and the one
+   whose frames prove the verdict soonest is kept.
+3. Trimming: ``P`` is greedy, not minimal. Per axis, each lane end is cut back as far as
+   the whole flight's frames still prove the verdict (a bisection; the proof is checked
+   on the truth, :func:`proves`), so what is left is a proof the flight sees, whatever
+   ``P`` said. The trim is greedy (the lanes flown last are cut first), so every variant
+   is trimmed, and each trimmed set of lanes is flown in its order, reversed, and in the
+   quickest order of all (:func:`_any_order`); the variant that proves soonest is flown.
+   On the tuning scenes mars:20-29 (seed 0) trimming every variant instead of only the
+   quickest untrimmed one took the mean verdict time from 171 s to 153 s.
 
 The flight then stops at the frame the proof is complete (the follower's verdict comes
 there, up to ties the follower breaks its own way). Should no verdict come by the end
@@ -35,13 +39,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
+import numba
 import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
-from scoutplan.planners._grid_search import cost_to_go
+from scoutplan.planners._grid_search import cost_to_go, flood_from, walk_parents
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.policy import PolicyError, ScoutPolicy, ScoutState
 from scoutplan.scout.proof import _TIE_RTOL, proof_lower_bound, sufficient_set
@@ -59,7 +64,7 @@ __all__ = ["FlightPlan", "Offline", "plan_flight", "proves", "simulate_frames"]
 _END_MARGIN = 0.5
 # Lane trimming is resolved to this (m): finer costs bisection steps for tenths of a
 # second.
-_TRIM_STEP = 1.0
+_TRIM_STEP = 2.0
 
 
 @dataclass
@@ -81,12 +86,13 @@ class FlightPlan:
         (or infeasibility) on the truth; None if the plan does not prove it (the
         fallback then finishes).
     variant : str
-        Which variant was kept (``"x/edge/low"``: lanes along x, aligned to the map's
-        edge, swept from low y).
-    seconds : float
-        Wall time the planning took.
+        Which variant was kept (``"x/low/trimmed"``: lanes along x, swept from low y,
+        trimmed; ``/reversed``: then flown the other way; ``/any-order``: in the quickest
+        order, :func:`_any_order`).
+    seconds, cpu_seconds : float
+        Wall and CPU time (this process) the planning took.
     variants : dict
-        Verdict time (s, inf: no proof) of every variant before trimming.
+        Verdict time (s, inf: no proof) of every variant tried.
     """
 
     waypoints: np.ndarray
@@ -95,6 +101,7 @@ class FlightPlan:
     verdict_time: float | None
     variant: str
     seconds: float
+    cpu_seconds: float
     variants: dict[str, float] = field(default_factory=dict)
 
 
@@ -150,15 +157,24 @@ def _first_seen(points: np.ndarray, camera: Camera, grid: GridMap,
     n = len(points)
     seen = np.where(explored, -1, n).astype(np.int64)
     if n:
-        for k, (i0, i1, j0, j1) in enumerate(camera.windows(points, grid.origin,
-                                                            grid.resolution, grid.shape)):
-            win = seen[i0:i1, j0:j1]
-            np.minimum(win, k, out=win)
+        _paint(seen, camera.windows(points, grid.origin, grid.resolution, grid.shape))
     return seen
 
 
+@numba.njit(cache=True)
+def _paint(seen: np.ndarray, windows: np.ndarray) -> None:
+    """``seen[window k] = min(seen, k)`` for every window, in order."""
+    for k in range(windows.shape[0]):
+        i0, i1, j0, j1 = windows[k]
+        for i in range(i0, i1):
+            for j in range(j0, j1):
+                if seen[i, j] > k:
+                    seen[i, j] = k
+
+
 def proves(explored: np.ndarray, grid: GridMap, start_cell: tuple[int, int],
-           goal_cell: tuple[int, int], c_min: float, optimum: float) -> bool:
+           goal_cell: tuple[int, int], c_min: float, optimum: float,
+           support: np.ndarray | None = None) -> bool:
     """True if exploring ``explored`` proves the verdict on ``grid`` (the truth).
 
     Proven: no path on the c_min optimistic map (true cost where explored, ``c_min``
@@ -166,7 +182,9 @@ def proves(explored: np.ndarray, grid: GridMap, start_cell: tuple[int, int],
     :mod:`scoutplan.scout.proof`), and a path through explored cells costs ``optimum``
     (the follower's feasible path, its upper bound); for an infeasible scene
     (``optimum`` inf), no path at all is left on that map. That is the follower side's
-    verdict for an exact follower (the bounds meet) up to ties.
+    verdict for an exact follower (the bounds meet) up to ties. ``support``, the flat
+    indices of the cells an optimal path depends on, saves the second search when they
+    are all explored.
     """
     gi, gj = goal_cell
     r = grid.resolution
@@ -176,9 +194,21 @@ def proves(explored: np.ndarray, grid: GridMap, start_cell: tuple[int, int],
     if d < optimum * (1.0 - _TIE_RTOL):
         return False
     # The follower also needs the optimum in hand: a path through explored cells only.
+    if support is not None and explored.reshape(-1)[support].all():
+        return True
     feasible = float(cost_to_go(np.where(explored, grid.cost, np.inf), gi, gj, False, r)
                      [start_cell])
     return feasible <= optimum * (1.0 + _TIE_RTOL)
+
+
+def _support(path: np.ndarray, width: int) -> np.ndarray:
+    """Flat indices of the cells a grid path (N, 2) depends on: its own and, for each
+    diagonal step, the two cells beside it (corners are not cut)."""
+    a, b = path[:-1], path[1:]
+    diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+    cells = np.concatenate((path, np.column_stack((a[diag, 0], b[diag, 1])),
+                            np.column_stack((b[diag, 0], a[diag, 1]))))
+    return np.unique(cells[:, 0] * width + cells[:, 1])
 
 
 class _Problem:
@@ -195,6 +225,11 @@ class _Problem:
         d = cost_to_go(grid.cost, self.goal_cell[0], self.goal_cell[1], False,
                        grid.resolution)
         self.optimum = float(d[self.start_cell])
+        self.support: np.ndarray | None = None
+        if math.isfinite(self.optimum):
+            (si, sj), (gi, gj) = self.start_cell, self.goal_cell
+            _, parent = flood_from(grid.cost, si, sj, False, grid.resolution)
+            self.support = _support(walk_parents(parent, si, sj, gi, gj), grid.shape[1])
 
     def frames(self, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return simulate_frames(waypoints, self.start, self.motion, self.camera.frame_rate,
@@ -202,7 +237,7 @@ class _Problem:
 
     def proves(self, explored: np.ndarray) -> bool:
         return proves(explored, self.grid, self.start_cell, self.goal_cell, self.c_min,
-                      self.optimum)
+                      self.optimum, self.support)
 
     def covers_proof(self, waypoints: np.ndarray) -> bool:
         """True if the whole flight's frames prove the verdict."""
@@ -245,8 +280,8 @@ def _lane_centres(lo: float, hi: float, footprint: float) -> np.ndarray:
     return c
 
 
-def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool,
-           align: str) -> list[tuple[float, float, float]]:
+def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool
+           ) -> list[tuple[float, float, float]]:
     """``(across, a0, a1)`` per lane holding needed cells: the lane's centre line across,
     and the stretch along it whose views see every needed cell of its strip."""
     r = grid.resolution
@@ -260,8 +295,6 @@ def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool,
     a, c = (xs, ys) if along_x else (ys, xs)
     a_lo, a_hi = (ox, ox + w * r) if along_x else (oy, oy + h * r)
     c_lo, c_hi = (oy, oy + h * r) if along_x else (ox, ox + w * r)
-    if align == "need":  # the strips cover the needed cells' extent only
-        c_lo, c_hi = max(c_lo, float(c.min()) - 0.5 * r), min(c_hi, float(c.max()) + 0.5 * r)
     centres = _lane_centres(c_lo, c_hi, footprint)
     # Every needed cell goes to the lane whose centre is nearest (the strips tile).
     k = np.clip(np.searchsorted((centres[1:] + centres[:-1]) / 2, c), 0, len(centres) - 1)
@@ -326,14 +359,73 @@ def _order(lanes: list[tuple[float, float, float]], start: tuple[float, float],
     return np.array(pts)
 
 
+# Up to this many lanes, :func:`_any_order` solves the lane order exactly (Held-Karp:
+# lanes * 2 ends * 2**lanes states).
+_MAX_FREE_LANES = 10
+
+
+def _any_order(lanes: list[tuple[float, float, float]], start: tuple[float, float],
+               motion: MotionModel, along_x: bool) -> np.ndarray:
+    """The lanes in whatever order and directions make the flight from ``start`` through
+    all of them quickest (exact over orders; trimmed lanes need not lie in a row)."""
+    n = len(lanes)
+    if n <= 1 or n > _MAX_FREE_LANES:
+        return _order(lanes, start, motion, along_x)
+    # Node 2k + e: lane k flown to end e (entered at end 1 - e).
+    ends = np.array([[_point(along_x, c, a0), _point(along_x, c, a1)] for c, a0, a1 in lanes])
+    pts = ends.reshape(-1, 2)  # index 2k + e: end e of lane k
+    d = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
+    ft = np.asarray(motion.flight_time(d))
+    ft_start = np.asarray(motion.flight_time(np.hypot(*(pts - np.asarray(start)).T)))
+    inner = np.array([ft[2 * k + 1, 2 * k] for k in range(n)])  # a lane's own flight
+    node_cost = np.repeat(inner, 2)
+    entry = np.arange(2 * n) ^ 1  # node 2k + e is entered at end 1 - e
+    full = 1 << n
+    best = np.full((full, 2 * n), np.inf)
+    back = np.full((full, 2 * n), -1, dtype=np.int64)
+    for v in range(2 * n):
+        best[1 << (v // 2), v] = ft_start[entry[v]] + node_cost[v]
+    for mask in range(1, full):
+        row = best[mask]
+        live = np.flatnonzero(np.isfinite(row))
+        if not live.size:
+            continue
+        for v in range(2 * n):
+            bit = 1 << (v // 2)
+            if mask & bit:
+                continue
+            # from the end u of the last lane to the entry end of v, then along v
+            cand = row[live] + ft[live, entry[v]] + node_cost[v]
+            k = int(np.argmin(cand))
+            if cand[k] < best[mask | bit, v]:
+                best[mask | bit, v] = cand[k]
+                back[mask | bit, v] = live[k]
+    mask, v = full - 1, int(np.argmin(best[full - 1]))
+    seq = []
+    while v >= 0:
+        seq.append(v)
+        u = int(back[mask, v])
+        mask ^= 1 << (v // 2)
+        v = u
+    out = []
+    for v in reversed(seq):
+        a, b = pts[entry[v]], pts[v]
+        out.append(a)
+        if not np.array_equal(a, b):
+            out.append(b)
+    return np.array(out)
+
+
 @dataclass
 class _LanePlan:
     along_x: bool
     lanes: list[tuple[float, float, float]]
+    free_order: bool = False  # lanes in any order (_any_order), else in the order given
 
     def waypoints(self, start: tuple[float, float], motion: MotionModel) -> np.ndarray:
         live = [ln for ln in self.lanes if ln[1] <= ln[2]]  # a trimmed-away lane: lo > hi
-        return _order(live, start, motion, self.along_x)
+        order = _any_order if self.free_order else _order
+        return order(live, start, motion, self.along_x)
 
 
 def _trim(plan: _LanePlan, problem: _Problem) -> _LanePlan:
@@ -399,7 +491,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     -------
     FlightPlan
     """
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     camera = camera or Camera()
     motion = motion or MotionModel()
     c_min = float(grid.c_min if c_min is None else c_min)
@@ -410,30 +502,40 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     bound = proof_lower_bound(partial, start, goal, c_min)
     need = sufficient_set(partial, bound, start, goal, c_min) & ~explored
     variants: dict[str, float] = {}
-    best: tuple[float, str, _LanePlan] | None = None
+    waypoints, v, name = np.empty((0, 2)), None, "none"
+
+    def consider(plan: _LanePlan, label: str) -> None:
+        nonlocal waypoints, v, name
+        w = plan.waypoints(start, motion)
+        vw = problem.verdict(w)
+        variants[label] = math.inf if vw is None else vw[0]
+        if vw is not None and (v is None or vw[0] < v[0]):
+            waypoints, v, name = w, vw, label
+
     for along_x in (True, False):
-        for align in ("edge",):
-            lanes = _lanes(need, grid, camera.footprint, along_x, align)
-            for side in ("low", "high"):
-                plan = _LanePlan(along_x, lanes if side == "low" else lanes[::-1])
-                name = f"{'x' if along_x else 'y'}/{align}/{side}"
-                v = problem.verdict(plan.waypoints(start, motion))
-                t = math.inf if v is None else v[0]
-                variants[name] = t
-                if best is None or t < best[0]:
-                    best = (t, name, plan)
-    assert best is not None
-    _, name, plan = best
-    if trim and plan.lanes and math.isfinite(best[0]):
-        plan = _trim(plan, problem)
-    waypoints = plan.waypoints(start, motion)
-    v = problem.verdict(waypoints)
+        axis = "x" if along_x else "y"
+        lanes = _lanes(need, grid, camera.footprint, along_x)
+        sides = {"low": _LanePlan(along_x, lanes), "high": _LanePlan(along_x, lanes[::-1])}
+        for side, plan in sides.items():
+            consider(plan, f"{axis}/{side}")
+        if not (trim and lanes):
+            continue
+        # Trimming is greedy (the lanes flown last are cut first), so each order gives
+        # its own trim; each trimmed set is then flown in every order.
+        for side, plan in sides.items():
+            if not math.isfinite(variants[f"{axis}/{side}"]):
+                continue
+            trimmed = _trim(plan, problem)
+            label = f"{axis}/{side}/trimmed"
+            consider(trimmed, label)
+            consider(replace(trimmed, lanes=trimmed.lanes[::-1]), label + "/reversed")
+            consider(replace(trimmed, free_order=True), label + "/any-order")
     if cut and v is not None:
         waypoints = waypoints[:v[1] + 1]  # nothing after the leg the proof completes on
     _, points, _ = problem.frames(waypoints)
     covered = _first_seen(points, camera, grid, explored) < len(points)
     return FlightPlan(waypoints, need, covered, None if v is None else v[0], name,
-                      time.perf_counter() - wall0, variants)
+                      time.perf_counter() - wall0, time.process_time() - cpu0, variants)
 
 
 # -- the policy ----------------------------------------------------------------------------
