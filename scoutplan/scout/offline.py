@@ -9,8 +9,9 @@ at once and checks it against the truth before it flies:
    has not seen): cells whose exploration proves the optimum (or infeasibility).
 2. Lanes: a sweep sees the most new ground per flight second (one footprint wide, at full
    speed, a stop only at each end; a stop costs ``v_max / a_max`` seconds), and on the
-   study's maps ``P`` holds 60-75 % of the map, so a tour of single views (a stop per
-   40 m square) is slower than lanes over it. Each lane is clipped to the extent of the
+   tuning maps (mars:20-29) ``P`` holds 60-75 % of the map, so a tour of single views
+   (a stop per 40 m square or so) should be slower than lanes over it (reasoned, not
+   measured: no view-tour variant is built). Each lane is clipped to the extent of the
    ``P`` cells in its strip; the lanes are flown in order across the map, each in the
    direction that a dynamic programme over the lane ends finds quickest (flight time
    under the rest-to-rest motion model, :class:`~scoutplan.scout.motion.MotionModel`).
@@ -24,12 +25,13 @@ at once and checks it against the truth before it flies:
    is trimmed, and each trimmed set of lanes is flown in its order, reversed, and in the
    quickest order of all (:func:`_any_order`); the variant that proves soonest is flown.
    On the tuning scenes mars:20-29 (seed 0) trimming every variant instead of only the
-   quickest untrimmed one took the mean verdict time from 171 s to 153 s.
+   quickest untrimmed one took the episodes' mean tau_inf from 171 s to 154 s.
 
 The flight then stops at the frame the proof is complete (the follower's verdict comes
 there, up to ties the follower breaks its own way). Should no verdict come by the end
-of the plan (a tie, another follower's metric), a complete fallback flies to the nearest
-unexplored cell of the follower's optimistic path until it does; every such flight sees
+of the plan (a tie the follower breaks through an unseen cell, another follower's
+metric), a complete fallback flies to the nearest unexplored cell the follower's
+optimistic path depends on until it does; every such flight sees
 its target cell, so the episode always ends with a verdict.
 
 A limit to compare with, not a method for users: it knows the true map.

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import scoutplan as sp
 from scoutplan.core.knowledge import PartialMap
-from scoutplan.scout.gains import GainContext, make_gain, summed_area, window_sums
+from scoutplan.scout.gains import GainContext, list_methods, make_gain, summed_area, window_sums
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.sensor import Camera
 
@@ -90,7 +90,7 @@ def test_path_aware_gain_counts_unexplored_path_cells_only():
     assert score(wins).tolist() == [len(cells) - 5, 0.0, 20.0]
 
 
-@pytest.mark.parametrize("method", sp.list_methods())
+@pytest.mark.parametrize("method", list_methods())  # the gains (not the policies)
 def test_every_gain_is_zero_where_everything_is_seen(method):
     rng = np.random.default_rng(1)
     grid = sp.GridMap(rng.uniform(1, 4, (20, 20)), resolution=1.0)
