@@ -51,7 +51,7 @@ from scoutplan.core.knowledge import PartialMap
 from scoutplan.planners._grid_search import cost_to_go, flood_from, walk_parents
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.policy import PolicyError, ScoutPolicy, ScoutState
-from scoutplan.scout.proof import _TIE_RTOL, proof_lower_bound, sufficient_set
+from scoutplan.scout.proof import _TIE_RTOL, must_see_cells, sufficient_set
 from scoutplan.scout.sensor import Camera
 
 if TYPE_CHECKING:
@@ -501,7 +501,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     problem = _Problem(grid, start, goal, explored, camera, motion, c_min, t0, next_frame)
     partial = PartialMap(grid)
     partial.explored = explored.copy()
-    bound = proof_lower_bound(partial, start, goal, c_min)
+    bound = must_see_cells(partial, start, goal, c_min)
     need = sufficient_set(partial, bound, start, goal, c_min) & ~explored
     variants: dict[str, float] = {}
     waypoints, v, name = np.empty((0, 2)), None, "none"
