@@ -482,15 +482,17 @@ _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)
 
 
 def _proof(name: str) -> GainStrategy:
-    from scoutplan.scout import proof  # imports this module: load it on first use
+    from scoutplan.scout import anytime, proof  # they import this module: load late
 
-    return {"proof_aware": proof.ProofAware, "oracle": proof.Oracle}[name]()
+    return {"proof_aware": proof.ProofAware, "oracle": proof.Oracle,
+            "anytime": anytime.Anytime}[name]()
 
 
 # Beyond the paper (scoutplan.scout.proof): the threat-set gain, and the clairvoyant
 # reference (a limit, not a method for users).
 _METHODS["proof_aware"] = lambda: _proof("proof_aware")
 _METHODS["oracle"] = lambda: _proof("oracle")
+_METHODS["anytime"] = lambda: _proof("anytime")  # scoutplan.scout.anytime
 
 
 def list_methods() -> list[str]:

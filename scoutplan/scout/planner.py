@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -65,20 +66,40 @@ class SegmentPlanner:
         ys = np.arange(ymin + step / 2, ymax, step)
         self._lattice = np.array([(x, y) for y in ys for x in xs])
         self._lattice_windows = self.windows(self._lattice)
+        self._unexplored: np.ndarray | None = None  # see step
+        self._phase: tuple[str, float] | None = None  # see _next_phase
         # A method that is a flight pattern (the lawnmower) brings its own route.
-        self.route = gain.route or tree.config.route
+        self._set_route(gain.route or tree.config.route)
+
+    def _set_route(self, route: str) -> None:
+        """Fly ``route`` from the next step on (its lanes laid out afresh)."""
+        self.route = route
         self._lanes: Lanes | None = None
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # route "band": the band's sweep is over
-        self._unexplored: np.ndarray | None = None  # see step
-        if self.route in ("lanes", "band"):
+        if route in ("lanes", "band"):
             # The band lies around the line from start to goal: its lanes run along the
             # axis nearer that line, so that a few long lanes cover it.
+            truth, start, goal = self.partial.truth, self.start, self.goal
             along_x = None
-            if self.route == "band" and start is not None:
+            if route == "band" and start is not None:
                 along_x = abs(goal[0] - start[0]) >= abs(goal[1] - start[1])
-            self._lanes = Lanes(truth.bounds, camera.footprint, truth.resolution, along_x)
+            self._lanes = Lanes(truth.bounds, self.camera.footprint, truth.resolution,
+                                along_x)
             self._lane_windows = [self.windows(p) for p in self._lanes.points]
+
+    def _next_phase(self, upper_bound: float) -> None:
+        """A gain with phases (``anytime``) names, by its ``phase(upper_bound)``, the
+        route and reveal penalty to fly from now on, or None to keep them."""
+        phase = getattr(self.gain, "phase", None)
+        change = phase(upper_bound) if phase is not None else None
+        if change is None or change == self._phase:
+            return
+        self._phase = change  # entered once: the band's sweep is not begun again
+        route, penalty = change
+        if penalty != self.tree.config.reveal_penalty:
+            self.tree.config = replace(self.tree.config, reveal_penalty=penalty)
+        self._set_route(route)
 
     def windows(self, points: np.ndarray) -> np.ndarray:
         t = self.partial.truth
@@ -88,6 +109,7 @@ class SegmentPlanner:
              upper_bound: float = math.inf) -> int:
         """Re-score the tree, grow it, and return the node to fly to next (a child of the
         root)."""
+        self._next_phase(upper_bound)
         tree, timings = self.tree, self.timings
         tg = time.perf_counter()
         ctx = GainContext(self.partial, optimistic_cells, self.goal, optimistic_path,

@@ -1,0 +1,196 @@
+"""Issue 29's tuning trials: anytime variants against path_aware on the tuning scenes.
+
+The variants (``Anytime``'s proof phase; its first phase is path_aware's in all):
+``pb_band`` flies proof_aware's way after the first path, its band as proof_aware draws
+it (below 1.1 LB, uncut: the obvious first design); ``bandB`` the band cut to the threat
+set (below B LB and below UB; ``inf``: the whole threat set); ``legsP`` no band, legs at
+penalty P; ``twX`` the threat weight on the legs after the band. ``path_aware`` and
+``proof_aware`` are the references.
+
+The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
+corners: set ``corners``) and the same layouts with the other placements (seed 0: set
+``placed``); none of them is in the held-out study. ``run`` appends one JSON line per
+episode to ``--out`` (a killed run resumes: episodes already there are skipped);
+``summary`` prints per variant and set the means of tau_first, tau* and tau_inf and
+their ratios to path_aware's means over the same episodes.
+
+    python experiments/dev/anytime_tune.py run --out /tmp/anytime_tuning.jsonl
+    python experiments/dev/anytime_tune.py summary /tmp/anytime_tuning.jsonl
+
+``speed`` flies ``path_aware`` and ``anytime`` (built-in, defaults) in turn on the same
+scenes, each episode in a fresh subprocess (its peak memory, ``ru_maxrss``, is its
+own; a tiny episode first, so that compilation is not timed), and prints each one's
+real-time factor (simulated over wall seconds) and the ratio anytime / path_aware per
+scene: the machine is shared, so compare the ratios of the same run.
+
+    python experiments/dev/anytime_tune.py speed --runs mars:20 mars:21 \
+        "mars:20?size=2560x1920" --budget 1500
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import scoutplan as sp
+from scoutplan.scout.anytime import Anytime
+from scoutplan.scout.gains import GainStrategy, PathAware
+from scoutplan.scout.policy import GainPolicy
+from scoutplan.scout.proof import ProofAware
+
+BUDGET = 1500.0
+PLACEMENTS = ("flipped", "sides", "vertical", "random")
+
+
+class _UncutBand(Anytime):
+    """The obvious first design: proof_aware's band (no cut to the threat set)."""
+
+    band_scorer = ProofAware.band_scorer
+
+
+# name -> (gain factory, scout options)
+VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
+    "path_aware": (PathAware, {}),
+    "proof_aware": (ProofAware, ProofAware.scout_defaults),
+    "pb_band": (_UncutBand, {}),
+    **{f"band{b:g}": ((lambda b=b: Anytime(band=b)), {}) for b in (1.1, 1.2, math.inf)},
+    **{f"legs{p:g}": ((lambda p=p: Anytime(then_route="legs", then_penalty=p)), {})
+       for p in (2.0, 8.0)},
+    **{f"tw{w:g}": ((lambda w=w: Anytime(band=math.inf, threat_weight=w)), {})
+       for w in (0.2, 1.0)},
+}
+
+
+def scenes() -> list[tuple[str, str, int]]:
+    """(set, spec, seed) of the tuning episodes."""
+    out = [("corners", f"mars:{n}", s) for n in range(20, 30) for s in range(3)]
+    out += [("placed", f"mars:{n}?placement={PLACEMENTS[n % 4]}", 0) for n in range(20, 30)]
+    return out
+
+
+def run(out: Path, names: list[str]) -> None:
+    done = set()
+    if out.exists():
+        for line in out.read_text().splitlines():
+            r = json.loads(line)
+            done.add((r["variant"], r["spec"], r["seed"]))
+    for name in names:
+        factory, options = VARIANTS[name]
+        for group, spec, seed in scenes():
+            if (name, spec, seed) in done:
+                continue
+            t0 = time.perf_counter()
+            res = sp.scout(sp.load_scene(spec), method=GainPolicy(factory(), name),
+                           seed=seed, budget=BUDGET, **options)
+            row = {"variant": name, "set": group, "spec": spec, "seed": seed,
+                   "status": res.status.name, "tau_first": res.tau_first,
+                   "tau_opt": res.tau_opt, "tau_term": res.tau_term,
+                   "sim_s": res.sim_time_s, "wall_s": time.perf_counter() - t0}
+            with out.open("a") as f:
+                f.write(json.dumps(row) + "\n")
+            print(f"{name} {spec} {seed} {row['status']} {row['tau_first']} "
+                  f"{row['tau_opt']} {row['tau_term']}", file=sys.stderr, flush=True)
+
+
+def _time(r: dict, key: str) -> float:
+    # Not reached within the budget: counted as the budget (a floor on the real time).
+    return BUDGET if r[key] is None else float(r[key])
+
+
+def summary(path: Path) -> str:
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    by = {(r["variant"], r["spec"], r["seed"]): r for r in rows}
+    keys = ("tau_first", "tau_opt", "tau_term")
+    lines = [f"anytime tuning: means over the episodes both ran (budget {BUDGET:g} s; a "
+             "time not reached counts as the budget); ratios = mean / path_aware's mean",
+             ""]
+    for group in ("corners", "placed"):
+        eps = [(spec, seed) for g, spec, seed in scenes() if g == group]
+        lines.append(f"set {group}: {len(eps)} episodes")
+        lines.append(f"{'variant':14s} {'n':>3s} {'tau1':>7s} {'tau*':>7s} {'tauinf':>7s}"
+                     f" {'r1':>6s} {'r*':>6s} {'rinf':>6s} {'unproven':>8s}")
+        for name in VARIANTS:
+            both = [e for e in eps if (name, *e) in by and ("path_aware", *e) in by]
+            if not both:
+                continue
+            mine = [by[(name, *e)] for e in both]
+            ref = [by[("path_aware", *e)] for e in both]
+            m = [sum(_time(r, k) for r in mine) / len(mine) for k in keys]
+            p = [sum(_time(r, k) for r in ref) / len(ref) for k in keys]
+            open_ = sum(r["tau_term"] is None for r in mine)
+            lines.append(f"{name:14s} {len(both):3d} {m[0]:7.1f} {m[1]:7.1f} {m[2]:7.1f} "
+                         f"{m[0] / p[0]:6.3f} {m[1] / p[1]:6.3f} {m[2] / p[2]:6.3f} "
+                         f"{open_:8d}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _speed_child(method: str, spec: str, budget: float) -> None:
+    """One episode here; its record as one JSON line on stdout."""
+    sp.scout(sp.load_scene("mars:1?size=64x48"), method=method, seed=0)  # compile
+    scene = sp.load_scene(spec)
+    w0 = time.perf_counter()
+    r = sp.scout(scene, method=method, seed=0, budget=budget)
+    wall = time.perf_counter() - w0
+    print(json.dumps({"method": method, "spec": spec, "sim_s": r.sim_time_s,
+                      "wall_s": wall, "status": r.status.name, "tau_term": r.tau_term,
+                      "maxrss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+                      / 1024.0}))
+
+
+def speed(runs: list[str], budget: float) -> str:
+    lines = [f"real-time factor (sim s / wall s), seed 0, budget {budget:g} s; "
+             "peak memory of the episode's process",
+             f"{'scene':28s} {'method':11s} {'sim_s':>7s} {'wall_s':>7s} {'x real':>7s} "
+             f"{'MiB':>6s} {'status':>8s}"]
+    for spec in runs:
+        rate = {}
+        for method in ("path_aware", "anytime"):
+            out = subprocess.run([sys.executable, os.path.abspath(__file__), "speed-child",
+                                  method, spec, repr(budget)], capture_output=True,
+                                 text=True, check=True)
+            rec = json.loads(out.stdout.strip().splitlines()[-1])
+            rate[method] = rec["sim_s"] / rec["wall_s"]
+            lines.append(f"{spec:28s} {method:11s} {rec['sim_s']:7.1f} {rec['wall_s']:7.1f} "
+                         f"{rate[method]:7.1f} {rec['maxrss_mib']:6.0f} {rec['status']:>8s}")
+        lines.append(f"{spec:28s} anytime / path_aware: {rate['anytime'] / rate['path_aware']:.2f}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--out", type=Path, required=True)
+    r.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
+    s = sub.add_parser("summary")
+    s.add_argument("path", type=Path)
+    v = sub.add_parser("speed")
+    v.add_argument("--runs", nargs="+", default=["mars:20", "mars:21"])
+    v.add_argument("--budget", type=float, default=BUDGET)
+    c = sub.add_parser("speed-child")
+    c.add_argument("method")
+    c.add_argument("spec")
+    c.add_argument("budget", type=float)
+    args = ap.parse_args(argv)
+    if args.cmd == "run":
+        run(args.out, args.variants)
+    elif args.cmd == "speed":
+        print(speed(args.runs, args.budget))
+    elif args.cmd == "speed-child":
+        _speed_child(args.method, args.spec, args.budget)
+    else:
+        print(summary(args.path))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
