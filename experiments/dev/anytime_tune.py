@@ -2,9 +2,12 @@
 
 The variants (``Anytime``'s proof phase; its first phase is path_aware's in all):
 ``pb_band`` flies proof_aware's way after the first path, its band as proof_aware draws
-it (below 1.1 LB, uncut: the obvious first design); ``bandB`` the band cut to the threat
-set (below B LB and below UB; ``inf``: the whole threat set); ``legsP`` no band, legs at
-penalty P; ``twX`` the threat weight on the legs after the band. ``path_aware`` and
+it (below 1.1 LB, not cut to the threat set: the obvious first design); ``anytime`` the
+method's defaults (the whole threat set swept lane by lane, bound fields on 4 x 4
+blocks, then legs at penalty 8); ``anytime_b1`` the same on exact fields; ``gap0.5`` the
+sweep over the threat set's deeper half only (bound below LB + 0.5 (UB - LB)); ``lanes``
+the nearest-stretch lanes route over the proof-aware gain instead of the band's sweep;
+``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
 ``proof_aware`` are the references.
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
@@ -38,11 +41,12 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import scoutplan as sp
 from scoutplan.scout.anytime import Anytime
-from scoutplan.scout.gains import GainStrategy, PathAware
+from scoutplan.scout.gains import GainContext, GainStrategy, PathAware, Scorer
 from scoutplan.scout.policy import GainPolicy
 from scoutplan.scout.proof import ProofAware
 
@@ -56,16 +60,26 @@ class _UncutBand(Anytime):
     band_scorer = ProofAware.band_scorer
 
 
+class _GapBand(Anytime):
+    """The threat set's deeper half only: bound below LB + 0.5 (UB - LB)."""
+
+    def band_scorer(self, ctx: GainContext) -> Scorer | None:
+        if not math.isfinite(ctx.upper_bound):
+            return super().band_scorer(ctx)
+        lb = float(self._fields(ctx).bound(ctx.partial, ctx.c_min).min())
+        return super().band_scorer(replace(ctx, upper_bound=lb + 0.5 * (ctx.upper_bound - lb)))
+
+
 # name -> (gain factory, scout options)
 VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
-    "pb_band": (_UncutBand, {}),
-    **{f"band{b:g}": ((lambda b=b: Anytime(band=b)), {}) for b in (1.1, 1.2, math.inf)},
-    **{f"legs{p:g}": ((lambda p=p: Anytime(then_route="legs", then_penalty=p)), {})
-       for p in (2.0, 8.0)},
-    **{f"tw{w:g}": ((lambda w=w: Anytime(band=math.inf, threat_weight=w)), {})
-       for w in (0.2, 1.0)},
+    "pb_band": ((lambda: _UncutBand(band=1.1)), {}),
+    "anytime": (Anytime, {}),  # its defaults: the whole threat set swept, then legs at 8
+    "anytime_b1": ((lambda: Anytime(block=1)), {}),
+    "gap0.5": (_GapBand, {}),
+    "lanes": ((lambda: Anytime(then_route="lanes")), {}),
+    "legs8": ((lambda: Anytime(then_route="legs", then_penalty=8.0)), {}),
 }
 
 

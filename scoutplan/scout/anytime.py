@@ -24,12 +24,13 @@ class Anytime(ProofAware):
        infinite, the episode in ``c_max`` mode), the gain is :class:`PathAware`'s and the
        scout flies the episode's own route and reveal penalty (our defaults: ``direct``,
        2), so up to the first path it flies exactly the targets ``path_aware`` flies
-       with the same seed.
+       with the same seed (and on an infeasible scene, its whole episode).
     2. **Proof.** From the first planning step that has a feasible path on, the gain is
        :class:`ProofAware`'s (the threat set weighted) and the route becomes
        ``then_route`` at reveal penalty ``then_penalty`` (default: ``band``, 8, as
-       proof_aware flies): a sweep, lane by lane from the scout's position, of the band
-       of cells through which a path could cost little more than the lower bound, then
+       proof_aware flies): a sweep, lane by lane from the scout's position, of the
+       threat set (the unexplored cells through which a path cheaper than the feasible
+       one may still run, :func:`~scoutplan.scout.proof.threat_set`), then
        threat-weighted legs until the proof.
 
     Parameters
@@ -38,7 +39,10 @@ class Anytime(ProofAware):
         The route of the proof phase.
     then_penalty : float
         The reveal penalty of the proof phase (>= 0).
-    threat_weight, power, horizon, far_weight, block, gap, band
+    band : float
+        Route ``band`` sweeps the unexplored cells whose bound is below ``band`` times
+        LB and below UB (default ``inf``: the whole threat set).
+    threat_weight, power, horizon, far_weight, block, gap
         Those of :class:`ProofAware`; ``horizon`` and ``far_weight`` also shape the
         first phase's path-aware gain.
 
@@ -47,12 +51,30 @@ class Anytime(ProofAware):
     Why: neither method is best on all three times (issue 29). path_aware reaches the
     first path soonest (96 s on the authors' maps, proof_aware 187 s): its c_max
     optimistic path leads straight to a feasible corridor. But then it chases the c_min
-    optimistic path from one homotopy class to the next and proves the optimum late
-    (tau_inf 352 s against 188 s). proof_aware sweeps the band from the first second,
-    which sees what the proof needs at full speed but finds no path until the sweep
-    crosses one. Anytime takes each where it is best; the time spent in phase 1 is not
-    lost to the proof, since path_aware's corridor lies in the band (the c_max path is a
-    cheap path, and the sweep's lanes only weigh cells still unexplored).
+    optimistic path from one route to the next and proves the optimum late (tau_inf
+    352 s against 188 s): on the tuning scenes (mars:20-29, seed 0) that path moved by
+    more than a footprint (40 m) 150 times after the first path, 58 of them back to a
+    route it had left. proof_aware sweeps a band from the first second, which sees what
+    the proof needs at full speed but finds no path until the sweep crosses one.
+
+    Why the whole threat set, and not proof_aware's band: proof_aware draws its band
+    (bound below 1.1 LB) before any UB exists; here UB is known, and a cell whose bound
+    is at least UB can hide no cheaper path. The threat set only shrinks as the scout
+    flies (bounds rise, UB falls), so the monotone sweep is never called back to a lane
+    it has flown; the band below 1.1 LB grows as LB rises, behind the sweep too.
+
+    Measured (``experiments/dev/anytime_tune.py``, ``results/proof/anytime_tuning.txt``,
+    grid A*, budget 1500 s; ratios of means to path_aware's): on mars:20-29 with start
+    and goal in opposite corners (seeds 0-2) tau_first 1.00x, tau* 0.71x, tau_inf 0.67x
+    (proof_aware's band after the first path: 0.71x, 0.69x; threat-weighted legs alone:
+    0.85x, 0.75x; proof_aware itself: 2.10x, 0.57x, 0.46x); with the other placements
+    (seed 0) 1.00x, 0.55x, 0.63x. Variants that did not help: exact bound fields
+    (``block=1``), only the deeper half of the threat set, the nearest-stretch lanes
+    route. On infeasible scenes no feasible path ever exists, so it flies path_aware's
+    episode: the same tau_inf on the closed boxes. The sweep costs most of its time:
+    after path_aware's first path (about 87 s) the threat set still covers most of the
+    map, and the proof needs about 0.9 of it seen (proof_aware, sweeping from the start
+    while LB is low, about 0.75).
 
     The episode's recorded configuration is the first phase's (route, reveal penalty);
     the second phase's are this gain's own options.
@@ -65,7 +87,7 @@ class Anytime(ProofAware):
     def __init__(self, then_route: str = "band", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
-                 gap: float = math.inf, band: float = 1.1) -> None:
+                 gap: float = math.inf, band: float = math.inf) -> None:
         super().__init__(threat_weight, power, horizon, far_weight, block, gap, band)
         if then_route not in ROUTES:
             raise PlanningError(f"then_route must be one of {', '.join(ROUTES)}, got "
@@ -92,15 +114,14 @@ class Anytime(ProofAware):
         return super().prepare(ctx)
 
     def band_scorer(self, ctx: GainContext) -> Scorer | None:
-        """ProofAware's band, cut to the threat set: the unexplored cells whose bound is
-        below ``band`` times LB and below UB.
+        """The unexplored cells whose bound is below ``band`` times LB and below UB (with
+        the default ``band=inf``: the threat set), counted.
 
         Why: in this phase UB is known, and a cell whose bound is at least UB can hide no
-        cheaper path (:func:`~scoutplan.scout.proof.threat_set`). ProofAware's band is
-        drawn before any UB exists; here the cut keeps the sweep off ground that can no
-        longer matter, and since LB only rises the uncut band grows as the scout flies,
-        calling it back to lanes it has flown (measured on mars:20 seed 0: tau_inf 376 s
-        uncut)."""
+        cheaper path (:func:`~scoutplan.scout.proof.threat_set`); that set only shrinks.
+        ProofAware's band (below 1.1 LB, drawn before any UB exists) grows as LB rises,
+        behind the sweep too, and calls the scout back to lanes it has flown: on mars:20
+        seed 0, tau_inf 376 s with it, 246.5 s with the threat set."""
         if ctx.start is None:
             return None
         b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
