@@ -20,7 +20,7 @@ scenes:
   - "box:closed?seed=302"
   - "box:closed?seed=303&around=goal"
   - "box:closed?seed=304"
-methods: [path_aware, proof_aware, oracle, lawnmower]
+methods: [anytime, path_aware, proof_aware, oracle, lawnmower, offline]
 followers:
   astar: {plugin: grid_astar}
 seeds: [0, 1]

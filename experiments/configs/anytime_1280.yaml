@@ -6,7 +6,7 @@ scenes:
   - "mars:312?size=1280x960&gradient=low&obstacles=0.15"
   - "mars:313?size=1280x960&placement=sides&gradient=medium&obstacles=0.2"
   - "mars:314?size=1280x960&placement=random&gradient=high&obstacles=0.2"
-methods: [path_aware, proof_aware, oracle, lawnmower]
+methods: [anytime, path_aware, proof_aware, oracle, lawnmower, offline]
 followers:
   astar: {plugin: grid_astar}
 seeds: [0, 1]

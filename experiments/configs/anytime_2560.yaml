@@ -4,7 +4,7 @@
 scenes:
   - "mars:315?size=2560x1920&gradient=medium&obstacles=0.2"
   - "mars:316?size=2560x1920&placement=flipped&gradient=high&obstacles=0.2"
-methods: [path_aware, proof_aware, oracle, lawnmower]
+methods: [anytime, path_aware, proof_aware, oracle, lawnmower, offline]
 followers:
   astar: {plugin: grid_astar}
 seeds: [0]
