@@ -68,6 +68,7 @@ def verdict_right(run: dict[str, Any]) -> bool:
     exact = run.get("exact_optimal_cost")
     if exact is None:
         return False
+    exact = float(exact)  # JSON keeps inf as the string "inf"
     if run["status"] == "INFEASIBLE":
         return math.isinf(exact)
     if run["status"] == "OPTIMAL":
@@ -181,7 +182,8 @@ def report(runs: list[dict[str, Any]], bounds: dict[str, float] | None) -> str:
             b = _mean([bounds[s] for s in scenes])
             best = min((_mean([r["tau_term"] for r in by[cls, m] if r["tau_term"] is not None]),
                         m) for m in methods if m != "offline" and by.get((cls, m)))
-            brackets.append(f"| {cls} | {_fmt(b)} | {_fmt(off_mean)} | {_fmt(off_mean / b, 2)} "
+            bracket = off_mean / b if b > 0 else math.inf
+            brackets.append(f"| {cls} | {_fmt(b)} | {_fmt(off_mean)} | {_fmt(bracket, 2)} "
                             f"| {best[1]} | {_fmt(best[0] / off_mean, 2)} |")
     if brackets:
         lines += ["", "## The limit: lower bound and offline planner", "",
