@@ -5,7 +5,7 @@
 # delete a folder or file to measure it afresh. Scripts under experiments/dev/ answered
 # one question each (experiments/dev/README.md); those whose output is kept run here.
 #   bash experiments/reproduce.sh            # all
-#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|bench|scale|gym
+#   bash experiments/reproduce.sh episodes   # one part: episodes|sweeps|studies|proof|anytime|bench|scale|gym
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -102,6 +102,24 @@ if [[ $part == all || $part == proof ]]; then
   $PY experiments/dev/proof_placements.py run --out results/proof/placements.jsonl
   $PY experiments/dev/proof_placements.py summary results/proof/placements.jsonl \
     > results/proof/placements.txt
+fi
+
+if [[ $part == all || $part == anytime ]]; then
+  # Issue 29: the anytime scout, the offline planner and the lower bound against the
+  # other methods on held-out scenes of four classes (an hour and a half on 2 cores, most
+  # of it at 2560 x 1920); the report, the bounds per scene and the tau_1-vs-tau_inf figure.
+  for cfg in anytime anytime_paper anytime_1280 anytime_2560; do
+    out=results/sweeps/anytime/$(case $cfg in anytime) echo 640;; *) echo ${cfg#anytime_};; esac)
+    $SP sweep experiments/configs/$cfg.yaml --out $out --jobs 2 --run-timeout 2400
+    $SP pack $out
+  done
+  $PY experiments/anytime_report.py results/sweeps/anytime
+  # The anytime scout's tuning trials (mars:20-29, none of the study's scenes).
+  tune=$(mktemp -d)/anytime_tuning.jsonl  # the trials' records are not kept in git
+  $PY experiments/dev/anytime_tune.py run --out "$tune"
+  $PY experiments/dev/anytime_tune.py summary "$tune" > results/proof/anytime_tuning.txt
+  # How tight the lower bound is on the tuning scenes, and its wall time.
+  $PY experiments/bench_bound.py --tightness --out results/proof/bound_tightness.txt
 fi
 
 if [[ $part == all || $part == bench ]]; then
