@@ -117,7 +117,18 @@ if [[ $part == all || $part == anytime ]]; then
   # The anytime scout's tuning trials (mars:20-29, none of the study's scenes).
   tune=$(mktemp -d)/anytime_tuning.jsonl  # the trials' records are not kept in git
   $PY experiments/dev/anytime_tune.py run --out "$tune"
-  $PY experiments/dev/anytime_tune.py summary "$tune" > results/proof/anytime_tuning.txt
+  {
+    echo "# python experiments/dev/anytime_tune.py run --out anytime_tuning.jsonl && python experiments/dev/anytime_tune.py summary anytime_tuning.jsonl"
+    $PY experiments/dev/anytime_tune.py summary "$tune"
+    printf '\n\n# python experiments/dev/anytime_tune.py speed --runs mars:20 mars:21 %s --budget 1500\n' "'mars:20?size=2560x1920'"
+    echo "# (a shared machine, 2 cores, 4 sessions: compare the ratios of the same run)"
+    $PY experiments/dev/anytime_tune.py speed --runs mars:20 mars:21 'mars:20?size=2560x1920' --budget 1500
+  } > results/proof/anytime_tuning.txt
+  # The anytime scout's speed beside path_aware's, in the same run.
+  $PY experiments/bench_scale.py --methods path_aware anytime --runs 640x480:0,1 2560x1920:0 \
+    --out results/scale/anytime.jsonl
+  $PY experiments/bench_scale.py --out results/scale/anytime.jsonl --table \
+    > results/scale/anytime.txt
   # How tight the lower bound is on the tuning scenes, and its wall time.
   $PY experiments/bench_bound.py --tightness --out results/proof/bound_tightness.txt
 fi
