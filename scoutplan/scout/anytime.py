@@ -76,6 +76,13 @@ class Anytime(ProofAware):
     map, and the proof needs about 0.9 of it seen (proof_aware, sweeping from the start
     while LB is low, about 0.75).
 
+    Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
+    three sizes, five placements, the authors' maps): tau_first 1.00x everywhere, tau*
+    0.68-1.00x, tau_inf 0.61-0.86x path_aware's, so it misses the issue's tau_inf bar
+    (0.65x) on most classes, and proof_aware (0.44-0.53x) stays the fastest prover:
+    after the first path, tau_inf is about tau_first plus proof_aware's whole flight.
+    Hence not the default method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
+
     The episode's recorded configuration is the first phase's (route, reveal penalty);
     the second phase's are this gain's own options.
     """
