@@ -858,6 +858,19 @@ def new_repair_workspace(h: int, w: int) -> tuple:
     return np.full(n, _NEW, dtype=np.int64), np.empty(n), np.empty(n, dtype=np.int64)
 
 
+def support_flat(cells: np.ndarray, width: int) -> np.ndarray:
+    """Flat indices (sorted, unique) of the cells a grid path (N, 2) depends on when
+    corners are not cut: its own cells and the two beside every diagonal step (a
+    diagonal is valid only while both are traversable)."""
+    flat = cells[:, 0] * width + cells[:, 1]
+    if len(cells) > 1:
+        a, b = cells[:-1], cells[1:]
+        diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
+        a, b = a[diag], b[diag]
+        flat = np.concatenate((flat, a[:, 0] * width + b[:, 1], b[:, 0] * width + a[:, 1]))
+    return np.unique(flat)
+
+
 @numba.njit(cache=True)
 def walk_parents(parent: np.ndarray, si: int, sj: int, gi: int, gj: int) -> np.ndarray:
     """Cells (N, 2) from the start to (gi, gj) along a parent field (flat indices)."""

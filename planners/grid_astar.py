@@ -28,6 +28,7 @@ from ._grid_search import (
     padded_cost_to_go,
     padded_cost_to_go_in,
     repair_decrease,
+    support_flat,
     update_padded,
     walk_parents,
 )
@@ -471,16 +472,10 @@ class GridAStar(FollowerPlanner):
         """The path's cells and, without corner cutting, the two cells beside every
         diagonal step: a diagonal is valid only while both are traversable."""
         cells = grid.world_to_cells(path)
-        h, w = grid.shape
-        flat = cells[:, 0] * w + cells[:, 1]
-        if not self.options.corner_cutting and len(cells) > 1:
-            a, b = cells[:-1], cells[1:]
-            diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
-            a, b = a[diag], b[diag]
-            flat = np.concatenate(
-                (flat, a[:, 0] * w + b[:, 1], b[:, 0] * w + a[:, 1])
-            )
-        return np.unique(flat)
+        w = grid.shape[1]
+        if self.options.corner_cutting:
+            return np.unique(cells[:, 0] * w + cells[:, 1])
+        return support_flat(cells, w)
 
     _DETOUR_MARGIN = 8  # cells of the path kept clear of the cut, and around the window
     _DETOUR_MAX_CELLS = 4096  # a larger window than this and 1/16 of the map: no repair

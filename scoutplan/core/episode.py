@@ -923,16 +923,10 @@ class _Episode:
         ``next_frame`` on; stop at a verdict or at ``limit``. Returns the next tick."""
         motion, frame_dt = self.config.motion, 1.0 / self.config.camera.frame_rate
         start, t0 = self.pos, self.t
-        dist = float(np.hypot(*(target - start)))
-        duration = float(motion.flight_time(dist))
-        if t0 + duration < next_frame:
-            # A flight too short to reach the next camera tick (a target at or next to
-            # the scout): hover until the tick, so that time passes and a frame is taken.
-            duration = next_frame - t0
-        direction = (target - start) / dist if dist > 0 else np.zeros(2)
+        dist, duration, direction, ticks, flown = motion.leg(start, target, t0, next_frame,
+                                                             frame_dt, limit)
         self.side.prepare(_sweep_window(self._window, start, target))
-        ticks = np.arange(next_frame, min(t0 + duration, limit) + 1e-9, frame_dt)
-        for tick, s in zip(ticks, motion.progress(dist, ticks - t0), strict=True):
+        for tick, s in zip(ticks, flown, strict=True):
             p = start + direction * s
             self.scout_path.append((float(tick), float(p[0]), float(p[1])))
             self.take_frame(float(tick), float(p[0]), float(p[1]))

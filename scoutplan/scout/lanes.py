@@ -14,7 +14,19 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["Lanes"]
+__all__ = ["Lanes", "lane_centres"]
+
+
+def lane_centres(lo: float, hi: float, footprint: float) -> np.ndarray:
+    """Lane centres one footprint apart whose strips cover ``[lo, hi]``: the first at
+    ``lo + F/2``, the last at ``hi - F/2`` (one in the middle if it is narrower)."""
+    half = 0.5 * footprint
+    if hi - lo <= footprint:
+        return np.array([0.5 * (lo + hi)])
+    c = np.arange(lo + half, hi - half, footprint)
+    if c[-1] < hi - half - 1e-9:
+        c = np.append(c, hi - half)
+    return c
 
 
 class Lanes:
@@ -49,12 +61,7 @@ class Lanes:
             along_x = xmax - xmin >= ymax - ymin
         a0, a1 = (xmin, xmax) if along_x else (ymin, ymax)  # along the lanes
         c0, c1 = (ymin, ymax) if along_x else (xmin, xmax)  # across them
-        if c1 - c0 <= footprint:
-            across = np.array([0.5 * (c0 + c1)])
-        else:
-            across = np.arange(c0 + half, c1 - half, footprint)
-            if across[-1] < c1 - half - 1e-9:
-                across = np.append(across, c1 - half)
+        across = lane_centres(c0, c1, footprint)
         if a1 - a0 <= footprint:
             along = np.array([0.5 * (a0 + a1)])
         else:

@@ -62,7 +62,7 @@ from scoutplan.core.episode import make_config
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
 from scoutplan.scenes import Scene
-from scoutplan.scout.proof import must_see_cells
+from scoutplan.scout.proof import must_see_cells, time_from_rest
 
 __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 
@@ -136,10 +136,10 @@ def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
                                truth.origin[1] + (ii + 0.5) * r))
     start = np.asarray(scene.start, dtype=np.float64)
     to_start = _to_square(centres - start, h)
-    reach = _time_to_fly(float(to_start.max()), motion.v_max, motion.a_max)
+    reach = time_from_rest(float(to_start.max()), motion.v_max, motion.a_max)
     chosen = _farthest_first(centres, to_start, h, _TOUR_CELLS)
     tree = _tree_length(centres[chosen], to_start[chosen], h)  # the best over prefixes
-    tour = _time_to_fly(tree, motion.v_max, motion.a_max)
+    tour = time_from_rest(tree, motion.v_max, motion.a_max)
     sweep = _sweep_frames(int(ii.size), camera.footprint, r, motion.v_max, motion.a_max,
                           dt) * dt
     parts.update(reach=_at_tick(reach, dt), tour=_at_tick(tour, dt), sweep=sweep)
@@ -196,14 +196,6 @@ def _flown(t: float, v: float, a: float) -> float:
     if t <= t_ramp:
         return 0.5 * a * t * t
     return v * t - 0.5 * v * t_ramp
-
-
-def _time_to_fly(d: float, v: float, a: float) -> float:
-    """The least time to fly ``d`` metres from rest (the inverse of :func:`_flown`)."""
-    d_ramp = 0.5 * v * v / a
-    if d <= d_ramp:
-        return math.sqrt(2.0 * d / a)
-    return v / a + (d - d_ramp) / v
 
 
 def _at_tick(t: float, dt: float) -> float:

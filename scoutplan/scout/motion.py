@@ -11,12 +11,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from scoutplan.errors import PlanningError
 
-__all__ = ["MotionModel"]
+__all__ = ["Leg", "MotionModel"]
+
+
+class Leg(NamedTuple):
+    """One straight flight and the camera frames taken on it (:meth:`MotionModel.leg`)."""
+
+    distance: float  # m
+    duration: float  # s, rest to rest (or the hover to the next tick)
+    direction: np.ndarray  # unit (2,), zeros for a hover
+    ticks: np.ndarray  # frame times (s), from the next tick to the end or the limit
+    flown: np.ndarray  # distance covered (m) at each tick
 
 
 @dataclass(frozen=True)
@@ -75,3 +86,19 @@ class MotionModel:
             th = 0.5 * total
             s = np.where(t <= th, 0.5 * a * t * t, distance - 0.5 * a * (total - t) ** 2)
         return np.clip(s, 0.0, distance)
+
+    def leg(self, start: np.ndarray, target: np.ndarray, t0: float, next_frame: float,
+            frame_dt: float, limit: float = math.inf) -> Leg:
+        """The flight from ``start`` (at rest at time ``t0``) straight to ``target``, and
+        its camera ticks from ``next_frame`` on, ``frame_dt`` apart, up to the end of the
+        flight or ``limit``. A flight too short to reach the next tick (a target at or
+        next to the scout) hovers until the tick, so that time passes and a frame is
+        taken. The one rule for the episode's flights and for plans that predict them
+        (the offline planner)."""
+        dist = float(np.hypot(*(target - start)))
+        duration = float(self.flight_time(dist))
+        if t0 + duration < next_frame:
+            duration = next_frame - t0
+        direction = (target - start) / dist if dist > 0 else np.zeros(2)
+        ticks = np.arange(next_frame, min(t0 + duration, limit) + 1e-9, frame_dt)
+        return Leg(dist, duration, direction, ticks, self.progress(dist, ticks - t0))

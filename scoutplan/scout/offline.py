@@ -48,7 +48,8 @@ import numba
 import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
-from scoutplan.planners._grid_search import cost_to_go, flood_from, walk_parents
+from scoutplan.planners._grid_search import cost_to_go, flood_from, support_flat, walk_parents
+from scoutplan.scout.lanes import lane_centres
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.policy import PolicyError, ScoutPolicy, ScoutState
 from scoutplan.scout.proof import _TIE_RTOL, must_see_cells, sufficient_set
@@ -115,8 +116,8 @@ def simulate_frames(waypoints: np.ndarray, start: tuple[float, float], motion: M
 
     Each leg is flown straight, rest to rest; a frame is taken at every tick of the
     camera's clock (``k / frame_rate``, the first at ``next_frame``, by default the tick
-    after ``t0``); a leg too short to reach the next tick hovers until it
-    (:meth:`scoutplan.core.episode._Episode.fly`).
+    after ``t0``); a leg too short to reach the next tick hovers until it. Each leg is
+    :meth:`MotionModel.leg`, the rule the episode flies by.
 
     Returns
     -------
@@ -134,13 +135,7 @@ def simulate_frames(waypoints: np.ndarray, start: tuple[float, float], motion: M
     t = float(t0)
     times, points, legs = [], [], []
     for k, target in enumerate(np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)):
-        dist = float(np.hypot(*(target - pos)))
-        duration = float(motion.flight_time(dist))
-        if t + duration < next_frame:
-            duration = next_frame - t
-        direction = (target - pos) / dist if dist > 0 else np.zeros(2)
-        ticks = np.arange(next_frame, t + duration + 1e-9, dt)
-        s = motion.progress(dist, ticks - t)
+        _, duration, direction, ticks, s = motion.leg(pos, target, t, next_frame, dt)
         times.append(ticks)
         points.append(pos + direction * s[:, None])
         legs.append(np.full(ticks.size, k))
@@ -203,16 +198,6 @@ def proves(explored: np.ndarray, grid: GridMap, start_cell: tuple[int, int],
     return feasible <= optimum * (1.0 + _TIE_RTOL)
 
 
-def _support(path: np.ndarray, width: int) -> np.ndarray:
-    """Flat indices of the cells a grid path (N, 2) depends on: its own and, for each
-    diagonal step, the two cells beside it (corners are not cut)."""
-    a, b = path[:-1], path[1:]
-    diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
-    cells = np.concatenate((path, np.column_stack((a[diag, 0], b[diag, 1])),
-                            np.column_stack((b[diag, 0], a[diag, 1]))))
-    return np.unique(cells[:, 0] * width + cells[:, 1])
-
-
 class _Problem:
     """The fixed data of one planning problem, and the evaluation of a flight on it."""
 
@@ -231,7 +216,7 @@ class _Problem:
         if math.isfinite(self.optimum):
             (si, sj), (gi, gj) = self.start_cell, self.goal_cell
             _, parent = flood_from(grid.cost, si, sj, False, grid.resolution)
-            self.support = _support(walk_parents(parent, si, sj, gi, gj), grid.shape[1])
+            self.support = support_flat(walk_parents(parent, si, sj, gi, gj), grid.shape[1])
 
     def frames(self, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return simulate_frames(waypoints, self.start, self.motion, self.camera.frame_rate,
@@ -270,18 +255,6 @@ class _Problem:
 
 
 # -- lanes ---------------------------------------------------------------------------------
-def _lane_centres(lo: float, hi: float, footprint: float) -> np.ndarray:
-    """Lane centres one footprint apart whose strips cover ``[lo, hi]``: the first at
-    ``lo + F/2``, the last at ``hi - F/2`` (one in the middle if it is narrower)."""
-    half = 0.5 * footprint
-    if hi - lo <= footprint:
-        return np.array([0.5 * (lo + hi)])
-    c = np.arange(lo + half, hi - half, footprint)
-    if c[-1] < hi - half - 1e-9:
-        c = np.append(c, hi - half)
-    return c
-
-
 def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool
            ) -> list[tuple[float, float, float]]:
     """``(across, a0, a1)`` per lane holding needed cells: the lane's centre line across,
@@ -297,7 +270,7 @@ def _lanes(need: np.ndarray, grid: GridMap, footprint: float, along_x: bool
     a, c = (xs, ys) if along_x else (ys, xs)
     a_lo, a_hi = (ox, ox + w * r) if along_x else (oy, oy + h * r)
     c_lo, c_hi = (oy, oy + h * r) if along_x else (ox, ox + w * r)
-    centres = _lane_centres(c_lo, c_hi, footprint)
+    centres = lane_centres(c_lo, c_hi, footprint)  # the lanes route's
     # Every needed cell goes to the lane whose centre is nearest (the strips tile).
     k = np.clip(np.searchsorted((centres[1:] + centres[:-1]) / 2, c), 0, len(centres) - 1)
     out = []

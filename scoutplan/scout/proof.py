@@ -41,7 +41,8 @@ from scoutplan.planners._grid_search import (
 from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
-           "must_see_cells", "sufficient_set", "threat_set", "time_lower_bound"]
+           "must_see_cells", "sufficient_set", "threat_set", "time_from_rest",
+           "time_lower_bound"]
 
 # Relative tolerance of "b < UB": the fields and the follower's path cost are sums of the
 # same steps in different orders, and a tie (a second path of the optimum's cost through
@@ -357,13 +358,13 @@ def time_lower_bound(bound: ProofBound, partial: PartialMap, start: tuple[float,
     y = truth.origin[1] + (ii + 0.5) * r
     cheb = np.maximum(np.abs(x - start[0]), np.abs(y - start[1]))
     d = max(float(cheb.max()) - 0.5 * footprint, 0.0)
-    t_reach = _time_from_rest(d, v_max, a_max)
+    t_reach = time_from_rest(d, v_max, a_max)
     per_frame = math.sqrt(2.0) * footprint * v_max / frame_rate / r**2
     t_sweep = max(math.ceil(ii.size / per_frame) - 1, 0) / frame_rate
     return t_reach, t_sweep
 
 
-def _time_from_rest(d: float, v_max: float, a_max: float) -> float:
+def time_from_rest(d: float, v_max: float, a_max: float) -> float:
     """Least time to cover ``d`` from rest (no stop at the end) at ``a_max``, ``v_max``."""
     d_acc = v_max**2 / (2.0 * a_max)
     if d <= d_acc:
