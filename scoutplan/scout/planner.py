@@ -12,6 +12,7 @@ import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
+from scoutplan.scout.corridor import corridor_target
 from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.sensor import Camera
@@ -68,6 +69,7 @@ class SegmentPlanner:
         self._lattice_windows = self.windows(self._lattice)
         self._unexplored: np.ndarray | None = None  # see step
         self._phase: tuple[str, float] | None = None  # see _next_phase
+        self.corridor_reach = 120.0  # route "corridor": the longest flight (m)
         # A method that is a flight pattern (the lawnmower) brings its own route.
         self._set_route(gain.route or tree.config.route)
 
@@ -133,12 +135,14 @@ class SegmentPlanner:
         target = None
         if self.route == "lanes":
             target = self._lane(score, unexplored)  # no tree is grown
+        elif self.route == "corridor":
+            target = self._corridor(optimistic_path)  # nor along the corridor
         elif band is not None:
             target = self._lane(band, unexplored, sweep=True)  # nor during the band
             self._band_done = target is None  # for good: legs from now on
         if target is None and self.route != "lanes":
             self._grow(score, unexplored)
-            if self.route in ("direct", "legs", "band"):
+            if self.route in ("direct", "legs", "band", "corridor"):
                 target = self._direct(unexplored, None if self.route == "direct" else score)
             else:
                 target = self._tree_child()
@@ -189,6 +193,17 @@ class SegmentPlanner:
         if target is None:
             return None
         return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))
+
+    def _corridor(self, path: np.ndarray | None) -> int | None:
+        """The next straight flight along the optimistic path as a new node below the
+        root (:func:`~scoutplan.scout.corridor.corridor_target`); None when none."""
+        tree, t = self.tree, self.partial.truth
+        root = tree.pos[tree.root]
+        target = corridor_target(root, path, self.partial.explored, t.origin,
+                                 t.resolution, self.camera.footprint, self.corridor_reach)
+        if target is None or np.hypot(*(target - root)) < t.resolution:
+            return None
+        return tree.add(target, tree.root, 0.0)
 
     def _tree_child(self) -> int | None:
         """Schmid et al.'s choice: the root child with the best subtree value (ties at

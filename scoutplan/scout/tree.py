@@ -21,7 +21,7 @@ from scoutplan.errors import PlanningError
 __all__ = ["ROUTES", "TreeConfig", "ViewpointTree"]
 
 #: The scout's routes (see :class:`TreeConfig` ``route``).
-ROUTES = ("direct", "tree", "lanes", "legs", "band")
+ROUTES = ("direct", "tree", "lanes", "legs", "band", "corridor")
 
 _VALUE_EPS = 1e-12  # values closer than this count as equal
 
