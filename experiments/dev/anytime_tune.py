@@ -1,14 +1,18 @@
 """Issue 29's tuning trials: anytime variants against path_aware on the tuning scenes.
 
-The variants (``Anytime``'s proof phase; its first phase is path_aware's in all):
-``pb_band`` flies proof_aware's way after the first path, its band as proof_aware draws
-it (below 1.1 LB, not cut to the threat set: the obvious first design); ``anytime`` the
-method's defaults (the whole threat set swept lane by lane, bound fields on 4 x 4
-blocks, then legs at penalty 8); ``anytime_b1`` the same on exact fields; ``gap0.5`` the
-sweep over the threat set's deeper half only (bound below LB + 0.5 (UB - LB)); ``lanes``
-the nearest-stretch lanes route over the proof-aware gain instead of the band's sweep;
-``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
-``proof_aware`` are the references.
+The variants: ``anytime`` the method's defaults (route ``corridor`` with a reach of
+120 m to the first feasible path, then the whole threat set swept lane by lane, bound
+fields on 4 x 4 blocks, then legs at penalty 8); ``reach60`` and ``reach200`` other
+reaches; ``least64`` and ``least256`` lane ends cut where a view holds fewer threat cells
+than that. The first trials flew path_aware's own first phase (``first_route=None``)
+and varied the proof phase: ``anytime_pa`` the defaults' proof phase; ``pb_band`` flies
+proof_aware's way after the first path, its band as proof_aware draws it (below 1.1 LB,
+not cut to the threat set: the obvious first design); ``anytime_b1`` exact fields;
+``gap0.5`` the sweep over the threat set's deeper half only (bound below LB + 0.5 (UB -
+LB)); ``lanes`` the nearest-stretch lanes route over the proof-aware gain instead of the
+band's sweep; ``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
+``proof_aware`` are the references. (Lanes at 45 degrees were tried on branch ``diag``,
+not merged: tau_inf 0.84x on the corners set with the corridor first.)
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
 corners: set ``corners``) and the same layouts with the other placements (seed 0: set
@@ -44,6 +48,8 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 import scoutplan as sp
 from scoutplan.scout.anytime import Anytime
 from scoutplan.scout.gains import GainContext, GainStrategy, PathAware, Scorer
@@ -70,16 +76,45 @@ class _GapBand(Anytime):
         return super().band_scorer(replace(ctx, upper_bound=lb + 0.5 * (ctx.upper_bound - lb)))
 
 
-# name -> (gain factory, scout options)
+class _LeastBand(Anytime):
+    """Lane ends cut where a view holds fewer than ``least`` threat cells (the legs
+    finish what is left)."""
+
+    least = 64
+
+    def band_scorer(self, ctx: GainContext) -> Scorer | None:
+        score = super().band_scorer(ctx)
+        if score is None or not math.isfinite(ctx.upper_bound):
+            return score
+        least = self.least
+        return lambda windows: np.maximum(score(windows) - least, 0.0)
+
+
+def _least(n: int) -> Callable[[], GainStrategy]:
+    def make() -> GainStrategy:
+        g = _LeastBand()
+        g.least = n
+        return g
+    return make
+
+
+# name -> (gain factory, scout options). The proof-phase variants after path_aware's
+# own first phase (first_route=None) were the first trials; "anytime" is the defaults.
+_PA = {"first_route": None}
 VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
-    "pb_band": ((lambda: _UncutBand(band=1.1)), {}),
-    "anytime": (Anytime, {}),  # its defaults: the whole threat set swept, then legs at 8
-    "anytime_b1": ((lambda: Anytime(block=1)), {}),
-    "gap0.5": (_GapBand, {}),
-    "lanes": ((lambda: Anytime(then_route="lanes")), {}),
-    "legs8": ((lambda: Anytime(then_route="legs", then_penalty=8.0)), {}),
+    "anytime": (Anytime, {}),  # its defaults: the corridor, then the threat set swept
+    "reach60": ((lambda: Anytime(reach=60.0)), {}),
+    "reach200": ((lambda: Anytime(reach=200.0)), {}),
+    "least64": (_least(64), {}),
+    "least256": (_least(256), {}),
+    "anytime_pa": ((lambda: Anytime(**_PA)), {}),  # path_aware's flight to the first path
+    "pb_band": ((lambda: _UncutBand(band=1.1, **_PA)), {}),
+    "anytime_b1": ((lambda: Anytime(block=1, **_PA)), {}),
+    "gap0.5": ((lambda: _GapBand(**_PA)), {}),
+    "lanes": ((lambda: Anytime(then_route="lanes", **_PA)), {}),
+    "legs8": ((lambda: Anytime(then_route="legs", then_penalty=8.0, **_PA)), {}),
 }
 
 

@@ -1,4 +1,5 @@
-"""The anytime scout: path_aware's flight to the first feasible path, then proof_aware's.
+"""The anytime scout: straight along the optimistic path to the first feasible path, then a
+sweep of what can still hide a cheaper one.
 
 See :class:`Anytime`.
 """
@@ -8,6 +9,7 @@ from __future__ import annotations
 import math
 
 from scoutplan.errors import PlanningError
+from scoutplan.scout.corridor import CORRIDOR_REACH
 from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
 from scoutplan.scout.proof import ProofAware, threat_set
 from scoutplan.scout.tree import ROUTES
@@ -16,15 +18,19 @@ __all__ = ["Anytime"]
 
 
 class Anytime(ProofAware):
-    """Fly as ``path_aware`` does until a feasible path exists, then as ``proof_aware``.
+    """Fly straight along the optimistic path to the first feasible path, then sweep
+    what can still hide a cheaper one.
 
     Two phases, one episode:
 
     1. **Feasibility.** While the follower side has no feasible path (``upper_bound``
        infinite, the episode in ``c_max`` mode), the gain is :class:`PathAware`'s and the
-       scout flies the episode's own route and reveal penalty (our defaults: ``direct``,
-       2), so up to the first path it flies exactly the targets ``path_aware`` flies
-       with the same seed (and on an infeasible scene, its whole episode).
+       scout flies route ``first_route`` (default ``"corridor"``,
+       :func:`~scoutplan.scout.corridor.corridor_target`): straight flights along the
+       optimistic path, each to the farthest point of it (up to ``reach`` m away) that
+       keeps the path in view on the way. ``first_route=None`` flies the episode's own
+       route and reveal penalty instead (our defaults: ``direct``, 2): then, up to the
+       first path, exactly the targets ``path_aware`` flies with the same seed.
     2. **Proof.** From the first planning step that has a feasible path on, the gain is
        :class:`ProofAware`'s (the threat set weighted) and the route becomes
        ``then_route`` at reveal penalty ``then_penalty`` (default: ``band``, 8, as
@@ -35,7 +41,11 @@ class Anytime(ProofAware):
 
     Parameters
     ----------
-    then_route : {"direct", "tree", "lanes", "legs", "band"}
+    first_route : {"corridor", "direct", "tree", "lanes", "legs", "band"} or None
+        The route of the feasibility phase (None: the episode's ``route`` option).
+    reach : float
+        The longest flight of route ``"corridor"`` (m, > 0).
+    then_route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
         The route of the proof phase.
     then_penalty : float
         The reveal penalty of the proof phase (>= 0).
@@ -49,13 +59,18 @@ class Anytime(ProofAware):
     Notes
     -----
     Why: neither method is best on all three times (issue 29). path_aware reaches the
-    first path soonest (96 s on the authors' maps, proof_aware 187 s): its c_max
-    optimistic path leads straight to a feasible corridor. But then it chases the c_min
-    optimistic path from one route to the next and proves the optimum late (tau_inf
+    first path sooner than proof_aware (96 s on the authors' maps against 187 s): its
+    c_max optimistic path leads straight to a feasible corridor. But then it chases the
+    c_min optimistic path from one route to the next and proves the optimum late (tau_inf
     352 s against 188 s): on the tuning scenes (mars:20-29, seed 0) that path moved by
     more than a footprint (40 m) 150 times after the first path, 58 of them back to a
     route it had left. proof_aware sweeps a band from the first second, which sees what
     the proof needs at full speed but finds no path until the sweep crosses one.
+
+    Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
+    rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
+    0) its first path came at 78.5 s, where the straight flight from start to the goal's
+    view takes about 40 s. The corridor sees the same path cells in a few long flights.
 
     Why the whole threat set, and not proof_aware's band: proof_aware draws its band
     (bound below 1.1 LB) before any UB exists; here UB is known, and a cell whose bound
@@ -63,57 +78,60 @@ class Anytime(ProofAware):
     flies (bounds rise, UB falls), so the monotone sweep is never called back to a lane
     it has flown; the band below 1.1 LB grows as LB rises, behind the sweep too.
 
-    Measured (``experiments/dev/anytime_tune.py``, ``results/proof/anytime_tuning.txt``,
-    grid A*, budget 1500 s; ratios of means to path_aware's): on mars:20-29 with start
-    and goal in opposite corners (seeds 0-2) tau_first 1.00x, tau* 0.71x, tau_inf 0.67x
-    (proof_aware's band after the first path: 0.71x, 0.69x; threat-weighted legs alone:
-    0.85x, 0.75x; proof_aware itself: 2.10x, 0.57x, 0.46x); with the other placements
-    (seed 0) 1.00x, 0.55x, 0.63x. Variants that did not help: exact bound fields
-    (``block=1``), only the deeper half of the threat set, the nearest-stretch lanes
-    route. On infeasible scenes no feasible path ever exists, so it flies path_aware's
-    episode: the same tau_inf on the closed boxes. The sweep costs most of its time:
-    after path_aware's first path (about 87 s) the threat set still covers most of the
-    map, and the proof needs about 0.9 of it seen (proof_aware, sweeping from the start
-    while LB is low, about 0.75).
+    Measured on the tuning scenes (``experiments/dev/anytime_tune.py``,
+    ``results/proof/anytime_tuning.txt``, grid A*, budget 1500 s; ratios of means to
+    path_aware's), mars:20-29, start and goal in opposite corners (seeds 0-2): with the
+    corridor (reach 120 m) tau_first 0.71x, tau* 0.66x, tau_inf 0.63x; with path_aware's
+    own first phase (``first_route=None``) 1.00x, 0.71x, 0.67x; with the other placements
+    (seed 0) 0.64x, 0.57x, 0.58x against 1.00x, 0.55x, 0.63x. Reach 60 m: 0.93x, 0.73x,
+    0.67x (corners); 200 m: 0.70x, 0.62x, 0.64x. Variants that did not help: exact bound
+    fields (``block=1``), only the deeper half of the threat set, the nearest-stretch
+    lanes route, proof_aware's own band after the first path (tau_inf 0.69x), legs only
+    (0.75x), lanes at 45 degrees (0.84x), lane ends cut where a view holds fewer than
+    64 or 256 threat cells (0.64x, 0.63x). On infeasible scenes no feasible path ever
+    exists, so it flies the first phase to the end. The sweep costs most of the time:
+    the proof ends inside it, at 64-100 % coverage, and the corridor's strip, diagonal to
+    the lanes, saves the sweep little.
 
-    Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
-    three sizes, five placements, the authors' maps): tau_first 1.00x everywhere, tau*
-    0.68-1.00x, tau_inf 0.61-0.86x path_aware's, so it misses the issue's tau_inf bar
-    (0.65x) on most classes, and proof_aware (0.44-0.53x) stays the fastest prover:
-    after the first path, tau_inf is about tau_first plus proof_aware's whole flight.
-    Hence not the default method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
-
-    The episode's recorded configuration is the first phase's (route, reveal penalty);
-    the second phase's are this gain's own options.
+    The episode's recorded configuration is the episode's route and reveal penalty
+    (the fallback of route "corridor"); the phases' routes are this gain's options.
     """
 
     name = "anytime"
     # The first phase flies path_aware's settings: the toolkit's defaults.
     scout_defaults: dict = {}
 
-    def __init__(self, then_route: str = "band", then_penalty: float = 8.0,
+    def __init__(self, first_route: str | None = "corridor", reach: float = CORRIDOR_REACH,
+                 then_route: str = "band", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
                  gap: float = math.inf, band: float = math.inf) -> None:
         super().__init__(threat_weight, power, horizon, far_weight, block, gap, band)
-        if then_route not in ROUTES:
-            raise PlanningError(f"then_route must be one of {', '.join(ROUTES)}, got "
-                                f"{then_route!r}")
+        for name, route in (("first_route", first_route), ("then_route", then_route)):
+            if route not in ROUTES and not (name == "first_route" and route is None):
+                raise PlanningError(f"{name} must be one of {', '.join(ROUTES)}"
+                                    f"{' or None' if name == 'first_route' else ''}, got "
+                                    f"{route!r}")
+        if not (isinstance(reach, (int, float)) and math.isfinite(reach) and reach > 0):
+            raise PlanningError(f"reach must be a finite number > 0, got {reach!r}")
         if not (isinstance(then_penalty, (int, float)) and math.isfinite(then_penalty)
                 and then_penalty >= 0):
             raise PlanningError(f"then_penalty must be a finite number >= 0, got "
                                 f"{then_penalty!r}")
+        self.first_route, self.corridor_reach = first_route, float(reach)
         self.then_route, self.then_penalty = then_route, float(then_penalty)
         # Phase 1's gain, with PathAware's fast scorer (a subclass with a weight of its
         # own takes the whole-map path in PathAware.prepare); same weights, same bits.
         self._path = PathAware(horizon, far_weight)
 
-    def phase(self, upper_bound: float) -> tuple[str, float] | None:
-        """The route and reveal penalty to fly from now on (the planner enters them
-        once), or None: keep the episode's (phase 1, no feasible path yet)."""
+    def phase(self, upper_bound: float) -> tuple[str, float | None] | None:
+        """The route and reveal penalty to fly from now on (the planner enters each
+        once; a penalty of None keeps the episode's), or None: keep the episode's."""
         if math.isfinite(upper_bound):
             return self.then_route, self.then_penalty
-        return None
+        if self.first_route is None:
+            return None
+        return self.first_route, None
 
     def prepare(self, ctx: GainContext) -> Scorer:
         if not math.isfinite(ctx.upper_bound):

@@ -14,7 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["corridor_target"]
+__all__ = ["CORRIDOR_REACH", "corridor_target"]
+
+#: The longest corridor flight (m): three footprints. Chosen on the tuning scenes
+#: mars:20-29 (``experiments/dev/anytime_tune.py``, anytime's first phase): 60 m gave
+#: tau_first 0.93x path_aware's, 120 m 0.71x, 200 m 0.70x but a later proof.
+CORRIDOR_REACH = 120.0
 
 
 def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarray,

@@ -11,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
+from scoutplan.scout.corridor import CORRIDOR_REACH, corridor_target
 from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
-from scoutplan.scout.corridor import corridor_target
 from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.motion import MotionModel
 from scoutplan.scout.sensor import Camera
@@ -29,8 +29,9 @@ class SegmentPlanner:
     penalty, ``TreeConfig.route == "direct"``; ``"legs"`` counts the gain seen along the
     whole flight), to Schmid et al.'s best root child (``"tree"``), along the next lane
     of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown), or first along the lanes
-    of the gain's band in order and then on legs (``"band"``); when nothing is seen that
-    way, a lattice fallback keeps the scout complete.
+    of the gain's band in order and then on legs (``"band"``), or straight along the
+    optimistic path (``"corridor"``, no tree grown while it has a target); when nothing
+    is seen that way, a lattice fallback keeps the scout complete.
 
     Parameters
     ----------
@@ -69,7 +70,6 @@ class SegmentPlanner:
         self._lattice_windows = self.windows(self._lattice)
         self._unexplored: np.ndarray | None = None  # see step
         self._phase: tuple[str, float] | None = None  # see _next_phase
-        self.corridor_reach = 120.0  # route "corridor": the longest flight (m)
         # A method that is a flight pattern (the lawnmower) brings its own route.
         self._set_route(gain.route or tree.config.route)
 
@@ -98,8 +98,8 @@ class SegmentPlanner:
         if change is None or change == self._phase:
             return
         self._phase = change  # entered once: the band's sweep is not begun again
-        route, penalty = change
-        if penalty != self.tree.config.reveal_penalty:
+        route, penalty = change  # penalty None: keep the episode's
+        if penalty is not None and penalty != self.tree.config.reveal_penalty:
             self.tree.config = replace(self.tree.config, reveal_penalty=penalty)
         self._set_route(route)
 
@@ -199,8 +199,10 @@ class SegmentPlanner:
         root (:func:`~scoutplan.scout.corridor.corridor_target`); None when none."""
         tree, t = self.tree, self.partial.truth
         root = tree.pos[tree.root]
+        # A gain may fly its corridor farther or shorter (anytime's ``reach``).
+        reach = getattr(self.gain, "corridor_reach", CORRIDOR_REACH)
         target = corridor_target(root, path, self.partial.explored, t.origin,
-                                 t.resolution, self.camera.footprint, self.corridor_reach)
+                                 t.resolution, self.camera.footprint, reach)
         if target is None or np.hypot(*(target - root)) < t.resolution:
             return None
         return tree.add(target, tree.root, 0.0)

@@ -52,7 +52,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree", "lanes", "legs", "band"}
+    route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -80,6 +80,11 @@ class TreeConfig:
         nearer the line from start to goal, around which the band lies); once no lane
         holds any of it, "legs" for good. A gain without a band flies legs from the
         start.
+        "corridor": straight along the optimistic path, to the farthest point of it up
+        to 120 m away that keeps every path point from the first unexplored one on in
+        the camera's view on the way (:func:`scoutplan.scout.corridor.corridor_target`);
+        "direct" when no point of the path is unexplored. ``anytime`` flies it until
+        the first feasible path.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float
