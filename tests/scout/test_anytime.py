@@ -1,6 +1,6 @@
 """The anytime scout: right verdicts (against scipy's csgraph Dijkstra, see
-tests/test_episode.py), path_aware's flight up to the first feasible path, the switch to
-the proof phase, and reproducible records."""
+tests/test_episode.py), the corridor (or path_aware's flight) up to the first feasible
+path, the switch to the proof phase, and reproducible records."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import scoutplan as sp
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
 from scoutplan.scout.anytime import Anytime
+from scoutplan.scout.corridor import CORRIDOR_REACH, corridor_target
 from scoutplan.scout.gains import GainContext, make_gain
 from scoutplan.scout.policy import GainPolicy
 from tests.test_episode import SMALL, _without_wall_time, check_guarantees, small_scenes
@@ -60,8 +61,8 @@ class _Recording(GainPolicy):
     """A built-in gain's policy that notes, per decision, the time, the upper bound, the
     route and reveal penalty the planner flies and the target."""
 
-    def __init__(self, method: str) -> None:
-        super().__init__(make_gain(method), method)
+    def __init__(self, method: str, gain: Anytime | None = None) -> None:
+        super().__init__(gain or make_gain(method), method)
         self.log: list[tuple[float, float, str, float, tuple[float, float]]] = []
 
     def next_target(self, state):
@@ -73,9 +74,10 @@ class _Recording(GainPolicy):
 
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240",
                                   "mars:7?size=320x240&placement=sides"])
-def test_flies_path_aware_until_the_first_feasible_path_then_switches(spec):
+def test_first_route_none_flies_path_aware_until_the_first_feasible_path(spec):
     scene = sp.load_scene(spec)
-    mine, theirs = _Recording("anytime"), _Recording("path_aware")
+    mine = _Recording("anytime", Anytime(first_route=None))
+    theirs = _Recording("path_aware")
     a = sp.scout(scene, method=mine, seed=1)
     p = sp.scout(scene, method=theirs, seed=1)
     assert a.status is p.status is sp.EpisodeStatus.OPTIMAL
@@ -96,15 +98,51 @@ def test_flies_path_aware_until_the_first_feasible_path_then_switches(spec):
     assert [e[4] for e in after] != [e[4] for e in theirs.log[len(before):]]
 
 
+@pytest.mark.parametrize("spec", ["mars:3?size=320x240",
+                                  "mars:7?size=320x240&placement=sides"])
+def test_flies_the_corridor_until_the_first_feasible_path(spec):
+    """By default every decision before the first feasible path is a corridor flight:
+    the target corridor_target gives from the decision's state (or, when it gives
+    none, path_aware's direct choice at the episode's penalty 2)."""
+    scene = sp.load_scene(spec)
+    policy = _Recording("anytime")
+    expected = []
+    record = policy.next_target
+
+    def next_target(state):
+        fp = state._episode.config.camera.footprint
+        expected.append(corridor_target(np.asarray(state.pose), state.optimistic_path,
+                                        np.asarray(state.explored), state.origin,
+                                        state.resolution, fp, CORRIDOR_REACH))
+        return record(state)
+
+    policy.next_target = next_target
+    res = sp.scout(scene, method=policy, seed=1)
+    assert res.status is sp.EpisodeStatus.OPTIMAL
+    before = [(e, x) for e, x in zip(policy.log, expected, strict=True) if math.isinf(e[1])]
+    assert before and all(e[2:4] == ("corridor", 2.0) for e, _ in before)
+    flown = [(e[4], x) for e, x in before if x is not None]
+    assert len(flown) >= len(before) - 1
+    for target, x in flown:
+        np.testing.assert_allclose(target, x)
+    # (On mars:7 the first path is the optimum and proves itself: no decision after.)
+    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+
+
 def test_the_phase_switches_once_on_a_finite_upper_bound():
     gain = Anytime(then_route="legs", then_penalty=4.0)
-    assert gain.phase(math.inf) is None
+    assert gain.phase(math.inf) == ("corridor", None)  # the episode's penalty kept
     assert gain.phase(12.5) == ("legs", 4.0)
+    assert Anytime(first_route=None).phase(math.inf) is None
 
 
-def test_the_proof_phase_options_are_checked():
+def test_the_phase_options_are_checked():
     with pytest.raises(PlanningError, match="then_route"):
         Anytime(then_route="zigzag")
+    with pytest.raises(PlanningError, match="first_route"):
+        Anytime(first_route="zigzag")
+    with pytest.raises(PlanningError, match="reach"):
+        Anytime(reach=0.0)
     with pytest.raises(PlanningError, match="then_penalty"):
         Anytime(then_penalty=-1.0)
 
