@@ -88,10 +88,20 @@ class Anytime(ProofAware):
     fields (``block=1``), only the deeper half of the threat set, the nearest-stretch
     lanes route, proof_aware's own band after the first path (tau_inf 0.69x), legs only
     (0.75x), lanes at 45 degrees (0.84x), lane ends cut where a view holds fewer than
-    64 or 256 threat cells (0.64x, 0.63x). On infeasible scenes no feasible path ever
-    exists, so it flies the first phase to the end. The sweep costs most of the time:
-    the proof ends inside it, at 64-100 % coverage, and the corridor's strip, diagonal to
-    the lanes, saves the sweep little.
+    64 or 256 threat cells (0.64x, 0.63x), a corridor target at most 40 m (along the
+    path) beyond the first unexplored point (0.68x; closed boxes, seeds 10-19, 1.07x
+    against 1.12x). On infeasible scenes no feasible path ever exists, so it flies the
+    first phase to the end. The sweep costs most of the time: the proof ends inside it,
+    at 64-100 % coverage, and the corridor's strip, diagonal to the lanes, saves the
+    sweep little.
+
+    Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
+    three sizes, five placements, the authors' maps): tau_first 0.37-0.90x, tau*
+    0.46-0.93x, tau_inf 0.47-0.78x path_aware's; the issue's bars (1.1x, 0.8x, 0.65x)
+    hold at 1280 x 960 and 2560 x 1920 but not at 640 x 480 (tau_inf 0.66x, 0.72x) nor
+    on the authors' maps (0.78x), and on the closed boxes tau_inf is 1.13x path_aware's
+    (the corridor flies on past the wall it must see whole). Hence not the default
+    method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
 
     The episode's recorded configuration is the episode's route and reveal penalty
     (the fallback of route "corridor"); the phases' routes are this gain's options.

@@ -203,8 +203,10 @@ class _Problem:
 
     def __init__(self, grid: GridMap, start: tuple[float, float], goal: tuple[float, float],
                  explored: np.ndarray, camera: Camera, motion: MotionModel, c_min: float,
-                 t0: float, next_frame: float | None) -> None:
+                 t0: float, next_frame: float | None,
+                 scout_at: tuple[float, float] | None = None) -> None:
         self.grid, self.start, self.explored = grid, start, explored
+        self.scout_at = start if scout_at is None else scout_at  # where the flight begins
         self.camera, self.motion, self.c_min = camera, motion, float(c_min)
         self.t0, self.next_frame = float(t0), next_frame
         self.start_cell = grid.cell_of(*start)
@@ -219,7 +221,7 @@ class _Problem:
             self.support = support_flat(walk_parents(parent, si, sj, gi, gj), grid.shape[1])
 
     def frames(self, waypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return simulate_frames(waypoints, self.start, self.motion, self.camera.frame_rate,
+        return simulate_frames(waypoints, self.scout_at, self.motion, self.camera.frame_rate,
                                self.t0, self.next_frame)
 
     def proves(self, explored: np.ndarray) -> bool:
@@ -411,7 +413,7 @@ def _trim(plan: _LanePlan, problem: _Problem) -> _LanePlan:
 
     def ok(trial: list[tuple[float, float, float]]) -> bool:
         return problem.covers_proof(_LanePlan(plan.along_x, trial).waypoints(
-            problem.start, problem.motion))
+            problem.scout_at, problem.motion))
 
     for k in reversed(range(len(lanes))):
         if ok(lanes[:k] + [(lanes[k][0], 1.0, 0.0)] + lanes[k + 1:]):  # not needed at all
@@ -438,7 +440,8 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
                 explored: np.ndarray, camera: Camera | None = None,
                 motion: MotionModel | None = None, c_min: float | None = None,
                 t0: float = 0.0, next_frame: float | None = None,
-                trim: bool = True, cut: bool = True) -> FlightPlan:
+                trim: bool = True, cut: bool = True,
+                scout_at: tuple[float, float] | None = None) -> FlightPlan:
     """Plan the whole flight from ``start`` on the true map ``grid``.
 
     Parameters
@@ -461,6 +464,9 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     cut : bool
         End the plan with the leg on which the proof completes (default True; False
         keeps every lane, e.g. to check that the lanes see the whole proof set).
+    scout_at : (float, float), optional
+        Where the scout is at ``t0``, at rest (default: ``start``): a flight planned in
+        the middle of an episode (``experiments/anytime_limit.py``).
 
     Returns
     -------
@@ -471,7 +477,9 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     motion = motion or MotionModel()
     c_min = float(grid.c_min if c_min is None else c_min)
     explored = np.asarray(explored, dtype=bool)
-    problem = _Problem(grid, start, goal, explored, camera, motion, c_min, t0, next_frame)
+    problem = _Problem(grid, start, goal, explored, camera, motion, c_min, t0, next_frame,
+                       scout_at)
+    pos = problem.scout_at
     partial = PartialMap(grid)
     partial.explored = explored.copy()
     bound = must_see_cells(partial, start, goal, c_min)
@@ -481,7 +489,7 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
 
     def consider(plan: _LanePlan, label: str) -> None:
         nonlocal waypoints, v, name
-        w = plan.waypoints(start, motion)
+        w = plan.waypoints(pos, motion)
         vw = problem.verdict(w)
         variants[label] = math.inf if vw is None else vw[0]
         if vw is not None and (v is None or vw[0] < v[0]):

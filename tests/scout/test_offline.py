@@ -96,6 +96,26 @@ def test_the_tour_sees_its_proof(spec):
         assert feasible == pytest.approx(optimum, rel=1e-9)
 
 
+def test_a_flight_planned_mid_episode_starts_where_the_scout_is():
+    """``scout_at``: the flight begins at the scout's position at ``t0`` (its first frame
+    lies there, the verdict comes after ``t0``), and what its frames see proves the
+    verdict on the reference, as from the start."""
+    scene = sp.load_scene("mars:5?size=240x180&placement=random")
+    g, camera = scene.grid, Camera()
+    explored = first_frame(scene, camera)
+    at = (float(g.bounds[2]) - 5.0, float(g.bounds[1]) + 5.0)  # a corner of the map
+    plan = plan_flight(g, scene.start, scene.goal, explored, camera, t0=30.0,
+                       scout_at=at)
+    assert plan.verdict_time is not None and plan.verdict_time > 30.0
+    _, points, _ = simulate_frames(plan.waypoints, at, MotionModel(), camera.frame_rate,
+                                   30.0)
+    assert np.hypot(*(points[0] - np.asarray(at))) < 1.0
+    truth = truth_of(scene)
+    s, t = g.cell_of(*scene.start), g.cell_of(*scene.goal)
+    lower = ref_dist(np.where(plan.covered, truth, g.c_min), g.resolution, t)[s]
+    assert lower >= reference_optimum(scene) * (1 - 1e-9)
+
+
 def test_the_episode_flies_the_plan_and_ends_where_it_said():
     """The episode's frames are the plan's (simulate_frames is the episode's clock and
     motion), and the verdict comes at the frame the plan predicted (no fallback)."""
