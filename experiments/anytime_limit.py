@@ -11,9 +11,11 @@ with tau_first <= 1.1x) is within reach of a scout that first flies this way.
 
 One JSON line per scene to ``--out`` (a killed run resumes); ``--summary`` prints the
 means per class: tau_first, the method's tau_inf, the limit, path_aware's tau_inf, and
-the ratios limit / path_aware and method / limit.
+the ratios limit / path_aware and method / limit. The authors' maps are read from the
+data cache or ``$SCOUTPLAN_MAPS``.
 
-    python experiments/anytime_limit.py --out results/proof/anytime_limit.jsonl
+    SCOUTPLAN_MAPS=../shared/data/scouting-ipp-maps \
+        python experiments/anytime_limit.py --out results/proof/anytime_limit.jsonl
     python experiments/anytime_limit.py --out results/proof/anytime_limit.jsonl --summary
 """
 
@@ -114,7 +116,7 @@ def summary(rows: list[dict]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--methods", nargs="+", default=["anytime", "path_aware"])
+    ap.add_argument("--methods", nargs="+", default=["anytime"])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--summary", action="store_true")
     args = ap.parse_args(argv)

@@ -120,11 +120,14 @@ if [[ $part == all || $part == anytime ]]; then
   {
     echo "# python experiments/dev/anytime_tune.py run --out anytime_tuning.jsonl && python experiments/dev/anytime_tune.py summary anytime_tuning.jsonl"
     $PY experiments/dev/anytime_tune.py summary "$tune"
-    printf '\n\n# python experiments/dev/anytime_tune.py speed --runs mars:20 mars:21 %s --budget 1500\n' "'mars:20?size=2560x1920'"
-    echo "# (a shared machine, 2 cores, 4 sessions: compare the ratios of the same run)"
-    $PY experiments/dev/anytime_tune.py speed --runs mars:20 mars:21 'mars:20?size=2560x1920' --budget 1500
   } > results/proof/anytime_tuning.txt
+  # What a clairvoyant could do after the anytime scout's first path.
+  rm -f results/proof/anytime_limit.jsonl
+  SCOUTPLAN_MAPS=$MAPS $PY experiments/anytime_limit.py --out results/proof/anytime_limit.jsonl
+  $PY experiments/anytime_limit.py --out results/proof/anytime_limit.jsonl --summary \
+    > results/proof/anytime_limit.txt
   # The anytime scout's speed beside path_aware's, in the same run.
+  rm -f results/scale/anytime.jsonl  # bench_scale appends
   $PY experiments/bench_scale.py --methods path_aware anytime --runs 640x480:0,1 2560x1920:0 \
     --out results/scale/anytime.jsonl
   $PY experiments/bench_scale.py --out results/scale/anytime.jsonl --table \
