@@ -83,7 +83,8 @@ class TreeConfig:
         "corridor": straight along the optimistic path, to the farthest point of it up
         to 120 m away that keeps every path point from the first unexplored one on in
         the camera's view on the way (:func:`scoutplan.scout.corridor.corridor_target`);
-        "direct" when no point of the path is unexplored. ``anytime`` flies it until
+        "legs" when no point of the path is unexplored (or the target is where the
+        scout is). ``anytime`` flies it until
         the first feasible path.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
