@@ -15,8 +15,10 @@ band's sweep; ``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_awar
 not merged: tau_inf 0.84x on the corners set with the corridor first.)
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
-corners: set ``corners``) and the same layouts with the other placements (seed 0: set
-``placed``); none of them is in the held-out study. ``run`` appends one JSON line per
+corners: set ``corners``), the same layouts with the other placements (seed 0: set
+``placed``) and closed boxes ``box:closed?seed=10``-``19`` (set ``boxes``, infeasible:
+only tau_inf means anything there, the other times count as the budget); none of them
+is in the held-out study. ``run`` appends one JSON line per
 episode to ``--out`` (a killed run resumes: episodes already there are skipped);
 ``summary`` prints per variant and set the means of tau_first, tau* and tau_inf and
 their ratios to path_aware's means over the same episodes.
@@ -105,6 +107,9 @@ VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
     "anytime": (Anytime, {}),  # its defaults: the corridor, then the threat set swept
+    "turns0": ((lambda: Anytime(turns=0)), {}),
+    "turns1": ((lambda: Anytime(turns=1)), {}),
+    "turns2": ((lambda: Anytime(turns=2)), {}),
     "reach60": ((lambda: Anytime(reach=60.0)), {}),
     "reach200": ((lambda: Anytime(reach=200.0)), {}),
     "least64": (_least(64), {}),
@@ -122,6 +127,9 @@ def scenes() -> list[tuple[str, str, int]]:
     """(set, spec, seed) of the tuning episodes."""
     out = [("corners", f"mars:{n}", s) for n in range(20, 30) for s in range(3)]
     out += [("placed", f"mars:{n}?placement={PLACEMENTS[n % 4]}", 0) for n in range(20, 30)]
+    # Infeasible: walls around the start (even seeds) or the goal (odd), seed 0.
+    out += [("boxes", f"box:closed?seed={n}" + ("&around=goal" if n % 2 else ""), 0)
+            for n in range(10, 20)]
     return out
 
 
@@ -161,7 +169,7 @@ def summary(path: Path) -> str:
     lines = [f"anytime tuning: means over the episodes both ran (budget {BUDGET:g} s; a "
              "time not reached counts as the budget); ratios = mean / path_aware's mean",
              ""]
-    for group in ("corners", "placed"):
+    for group in ("corners", "placed", "boxes"):
         eps = [(spec, seed) for g, spec, seed in scenes() if g == group]
         lines.append(f"set {group}: {len(eps)} episodes")
         lines.append(f"{'variant':14s} {'n':>3s} {'tau1':>7s} {'tau*':>7s} {'tauinf':>7s}"

@@ -45,6 +45,10 @@ class Anytime(ProofAware):
         The route of the feasibility phase (None: the episode's ``route`` option).
     reach : float
         The longest flight of route ``"corridor"`` (m, > 0).
+    turns : int or inf
+        Route ``"corridor"`` gives up, for the rest of the first phase, once a flight
+        has headed against the one before it this many times (the route's fallback,
+        legs at the episode's reveal penalty, flies on); ``inf``: never.
     then_route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
         The route of the proof phase.
     then_penalty : float
@@ -112,7 +116,7 @@ class Anytime(ProofAware):
     scout_defaults: dict = {}
 
     def __init__(self, first_route: str | None = "corridor", reach: float = CORRIDOR_REACH,
-                 then_route: str = "band", then_penalty: float = 8.0,
+                 turns: float = math.inf, then_route: str = "band", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
                  gap: float = math.inf, band: float = math.inf) -> None:
@@ -124,11 +128,15 @@ class Anytime(ProofAware):
                                     f"{route!r}")
         if not (isinstance(reach, (int, float)) and math.isfinite(reach) and reach > 0):
             raise PlanningError(f"reach must be a finite number > 0, got {reach!r}")
+        if not (isinstance(turns, (int, float)) and turns >= 0
+                and (math.isinf(turns) or float(turns).is_integer())):
+            raise PlanningError(f"turns must be an integer >= 0 or inf, got {turns!r}")
         if not (isinstance(then_penalty, (int, float)) and math.isfinite(then_penalty)
                 and then_penalty >= 0):
             raise PlanningError(f"then_penalty must be a finite number >= 0, got "
                                 f"{then_penalty!r}")
         self.first_route, self.corridor_reach = first_route, float(reach)
+        self.corridor_turns = float(turns)
         self.then_route, self.then_penalty = then_route, float(then_penalty)
         # Phase 1's gain, with PathAware's fast scorer (a subclass with a weight of its
         # own takes the whole-map path in PathAware.prepare); same weights, same bits.
