@@ -1,11 +1,16 @@
 """Issue 29's tuning trials: anytime variants against path_aware on the tuning scenes.
 
-The variants: ``anytime`` the method's defaults (route ``corridor`` with a reach of
-120 m to the first feasible path, then the whole threat set swept lane by lane, bound
-fields on 4 x 4 blocks, then legs at penalty 8); ``reach60`` and ``reach200`` other
-reaches; ``least64`` and ``least256`` lane ends cut where a view holds fewer threat cells
-than that. The first trials flew path_aware's own first phase (``first_route=None``)
-and varied the proof phase: ``anytime_pa`` the defaults' proof phase; ``pb_band`` flies
+The variants: ``anytime`` the method's defaults (route ``corridor``, flights of at most
+120 m and half the way to the goal, to the first feasible path; then the whole threat
+set swept lane by lane, bound fields on 4 x 4 blocks, then legs at penalty 8);
+``share_inf`` and ``share0.33`` other limits to the share of the way (with
+``share_inf``, the corridor's first trials: ``reach60`` and ``reach200`` other reaches;
+``least64`` and ``least256`` lane ends cut where a view holds fewer threat cells than
+that);
+``legs_h40``, ``legs_h120``, ``legs_h200`` and ``legs_hinf`` fly route ``legs`` to the
+first path instead, over the path-aware gain with that horizon (inf: eq. 7). The first
+trials flew path_aware's own first phase (``first_route=None``) and varied the proof
+phase: ``anytime_pa`` the defaults' proof phase; ``pb_band`` flies
 proof_aware's way after the first path, its band as proof_aware draws it (below 1.1 LB,
 not cut to the threat set: the obvious first design); ``anytime_b1`` exact fields;
 ``gap0.5`` the sweep over the threat set's deeper half only (bound below LB + 0.5 (UB -
@@ -17,8 +22,9 @@ not merged: tau_inf 0.84x on the corners set with the corridor first.)
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
 corners: set ``corners``), the same layouts with the other placements (seed 0: set
 ``placed``) and closed boxes ``box:closed?seed=10``-``19`` (set ``boxes``, infeasible:
-only tau_inf means anything there, the other times count as the budget); none of them
-is in the held-out study. ``run`` appends one JSON line per
+only tau_inf means anything there, the other times count as the budget), and for the
+first-phase variants (``LARGE``) ``mars:20``-``24`` at 1280 x 960 (seed 0: set
+``large``); none of them is in the held-out study. ``run`` appends one JSON line per
 episode to ``--out`` (a killed run resumes: episodes already there are skipped);
 ``summary`` prints per variant and set the means of tau_first, tau* and tau_inf and
 their ratios to path_aware's means over the same episodes.
@@ -94,26 +100,31 @@ class _LeastBand(Anytime):
 
 def _least(n: int) -> Callable[[], GainStrategy]:
     def make() -> GainStrategy:
-        g = _LeastBand()
+        g = _LeastBand(share=math.inf)
         g.least = n
         return g
     return make
 
 
 # name -> (gain factory, scout options). The proof-phase variants after path_aware's
-# own first phase (first_route=None) were the first trials; "anytime" is the defaults.
-_PA = {"first_route": None}
+# own first phase (first_route=None) were the first trials; then the corridor ("anytime",
+# the defaults) and other first phases.
+_PA = {"first_route": None, "first_horizon": 40.0}
 VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
     "anytime": (Anytime, {}),  # its defaults: the corridor, then the threat set swept
-    "turns0": ((lambda: Anytime(turns=0)), {}),
-    "turns1": ((lambda: Anytime(turns=1)), {}),
-    "turns2": ((lambda: Anytime(turns=2)), {}),
-    "reach60": ((lambda: Anytime(reach=60.0)), {}),
-    "reach200": ((lambda: Anytime(reach=200.0)), {}),
+    "share_inf": ((lambda: Anytime(share=math.inf)), {}),
+    "share0.33": ((lambda: Anytime(share=1 / 3)), {}),
+    # With share=inf (the corridor's first trials):
+    "reach60": ((lambda: Anytime(reach=60.0, share=math.inf)), {}),
+    "reach200": ((lambda: Anytime(reach=200.0, share=math.inf)), {}),
     "least64": (_least(64), {}),
     "least256": (_least(256), {}),
+    "legs_h40": ((lambda: Anytime(first_route="legs", first_horizon=40.0)), {}),
+    "legs_h120": ((lambda: Anytime(first_route="legs", first_horizon=120.0)), {}),
+    "legs_h200": ((lambda: Anytime(first_route="legs", first_horizon=200.0)), {}),
+    "legs_hinf": ((lambda: Anytime(first_route="legs", first_horizon=math.inf)), {}),
     "anytime_pa": ((lambda: Anytime(**_PA)), {}),  # path_aware's flight to the first path
     "pb_band": ((lambda: _UncutBand(band=1.1, **_PA)), {}),
     "anytime_b1": ((lambda: Anytime(block=1, **_PA)), {}),
@@ -130,7 +141,14 @@ def scenes() -> list[tuple[str, str, int]]:
     # Infeasible: walls around the start (even seeds) or the goal (odd), seed 0.
     out += [("boxes", f"box:closed?seed={n}" + ("&around=goal" if n % 2 else ""), 0)
             for n in range(10, 20)]
+    # Larger maps (seed 0), for the variants of the first phase only (LARGE).
+    out += [("large", f"mars:{n}?size=1280x960", 0) for n in range(20, 25)]
     return out
+
+
+# The variants flown on the larger maps too (each episode costs about ten at 640 x 480).
+LARGE = ("path_aware", "proof_aware", "anytime", "share_inf", "share0.33", "legs_h40",
+         "legs_h120", "legs_h200", "legs_hinf")
 
 
 def run(out: Path, names: list[str]) -> None:
@@ -142,7 +160,7 @@ def run(out: Path, names: list[str]) -> None:
     for name in names:
         factory, options = VARIANTS[name]
         for group, spec, seed in scenes():
-            if (name, spec, seed) in done:
+            if (name, spec, seed) in done or (group == "large" and name not in LARGE):
                 continue
             t0 = time.perf_counter()
             res = sp.scout(sp.load_scene(spec), method=GainPolicy(factory(), name),
@@ -169,7 +187,7 @@ def summary(path: Path) -> str:
     lines = [f"anytime tuning: means over the episodes both ran (budget {BUDGET:g} s; a "
              "time not reached counts as the budget); ratios = mean / path_aware's mean",
              ""]
-    for group in ("corners", "placed", "boxes"):
+    for group in ("corners", "placed", "boxes", "large"):
         eps = [(spec, seed) for g, spec, seed in scenes() if g == group]
         lines.append(f"set {group}: {len(eps)} episodes")
         lines.append(f"{'variant':14s} {'n':>3s} {'tau1':>7s} {'tau*':>7s} {'tauinf':>7s}"

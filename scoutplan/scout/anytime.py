@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from scoutplan.errors import PlanningError
-from scoutplan.scout.corridor import CORRIDOR_REACH
+from scoutplan.scout.corridor import CORRIDOR_REACH, CORRIDOR_SHARE
 from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
 from scoutplan.scout.proof import ProofAware, threat_set
 from scoutplan.scout.tree import ROUTES
@@ -43,12 +43,14 @@ class Anytime(ProofAware):
     ----------
     first_route : {"corridor", "direct", "tree", "lanes", "legs", "band"} or None
         The route of the feasibility phase (None: the episode's ``route`` option).
+    first_horizon : float or None
+        The ``horizon`` of the feasibility phase's path-aware gain (None: ``horizon``;
+        ``inf``: eq. 7, every unexplored optimistic-path cell weighs 1).
     reach : float
         The longest flight of route ``"corridor"`` (m, > 0).
-    turns : int or inf
-        Route ``"corridor"`` gives up, for the rest of the first phase, once a flight
-        has headed against the one before it this many times (the route's fallback,
-        legs at the episode's reveal penalty, flies on); ``inf``: never.
+    share : float
+        Nor farther than this share of the scout's distance to the goal (at least 20 m;
+        ``inf``: no such limit).
     then_route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
         The route of the proof phase.
     then_penalty : float
@@ -115,8 +117,9 @@ class Anytime(ProofAware):
     # The first phase flies path_aware's settings: the toolkit's defaults.
     scout_defaults: dict = {}
 
-    def __init__(self, first_route: str | None = "corridor", reach: float = CORRIDOR_REACH,
-                 turns: float = math.inf, then_route: str = "band", then_penalty: float = 8.0,
+    def __init__(self, first_route: str | None = "corridor", first_horizon: float | None = None,
+                 reach: float = CORRIDOR_REACH, share: float = CORRIDOR_SHARE,
+                 then_route: str = "band", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
                  gap: float = math.inf, band: float = math.inf) -> None:
@@ -128,19 +131,23 @@ class Anytime(ProofAware):
                                     f"{route!r}")
         if not (isinstance(reach, (int, float)) and math.isfinite(reach) and reach > 0):
             raise PlanningError(f"reach must be a finite number > 0, got {reach!r}")
-        if not (isinstance(turns, (int, float)) and turns >= 0
-                and (math.isinf(turns) or float(turns).is_integer())):
-            raise PlanningError(f"turns must be an integer >= 0 or inf, got {turns!r}")
+        if first_horizon is None:
+            first_horizon = horizon
+        if not (isinstance(first_horizon, (int, float)) and first_horizon > 0):
+            raise PlanningError(f"first_horizon must be > 0 (inf: eq. 7), got "
+                                f"{first_horizon!r}")
         if not (isinstance(then_penalty, (int, float)) and math.isfinite(then_penalty)
                 and then_penalty >= 0):
             raise PlanningError(f"then_penalty must be a finite number >= 0, got "
                                 f"{then_penalty!r}")
+        if not (isinstance(share, (int, float)) and share > 0):
+            raise PlanningError(f"share must be a number > 0 (inf: no limit), got {share!r}")
         self.first_route, self.corridor_reach = first_route, float(reach)
-        self.corridor_turns = float(turns)
+        self.corridor_share = float(share)
         self.then_route, self.then_penalty = then_route, float(then_penalty)
         # Phase 1's gain, with PathAware's fast scorer (a subclass with a weight of its
         # own takes the whole-map path in PathAware.prepare); same weights, same bits.
-        self._path = PathAware(horizon, far_weight)
+        self._path = PathAware(first_horizon, far_weight)
 
     def phase(self, upper_bound: float) -> tuple[str, float | None] | None:
         """The route and reveal penalty to fly from now on (the planner enters each

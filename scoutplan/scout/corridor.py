@@ -14,23 +14,34 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CORRIDOR_REACH", "corridor_target"]
+__all__ = ["CORRIDOR_LEAST", "CORRIDOR_REACH", "CORRIDOR_SHARE", "corridor_target"]
 
 #: The longest corridor flight (m): three footprints. Chosen on the tuning scenes
 #: mars:20-29 (``experiments/dev/anytime_tune.py``, anytime's first phase): 60 m gave
 #: tau_first 0.93x path_aware's, 120 m 0.71x, 200 m 0.70x but a later proof.
 CORRIDOR_REACH = 120.0
+#: Nor farther than this share of the way from the scout to the goal (at least
+#: ``CORRIDOR_LEAST`` m): the path's far part is the likeliest to move once more is
+#: seen, and near the goal (or on a small scene) a long flight overshoots. Chosen on the
+#: tuning scenes: on closed boxes (seeds 10-19) tau_inf 0.93x path_aware's with the
+#: share 0.5, 1.12x without; on mars:20-29, corners, 0.61x against 0.63x.
+CORRIDOR_SHARE = 0.5
+CORRIDOR_LEAST = 20.0
 
 
 def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarray,
                     origin: tuple[float, float], resolution: float, footprint: float,
-                    reach: float, margin: float = 4.0) -> np.ndarray | None:
+                    reach: float, margin: float = 4.0,
+                    goal: tuple[float, float] | None = None, share: float = CORRIDOR_SHARE
+                    ) -> np.ndarray | None:
     """Where to fly next along ``path``, or None when no point of it is unexplored.
 
     The flight goes straight from ``pos`` to the farthest point ``q`` of the path such
     that every path point from the first unexplored one up to ``q`` lies within
     ``footprint / 2 - margin`` (Euclidean, so within the square footprint's reach in any
-    heading) of the straight flight, and the flight is at most ``reach`` metres long.
+    heading) of the straight flight, and the flight is at most ``reach`` metres long
+    (with a ``goal``: at most ``share`` times the scout's distance to it, or
+    ``CORRIDOR_LEAST`` m if that is more).
 
     Parameters
     ----------
@@ -48,6 +59,10 @@ def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarr
         once more is seen, so a flight far past it is wasted.
     margin : float
         Metres kept inside the footprint's half side.
+    goal : (float, float), optional
+        The follower's goal, world (x, y).
+    share : float
+        See ``goal``.
 
     Returns
     -------
@@ -63,6 +78,9 @@ def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarr
     if not unseen.size:
         return None
     first = int(unseen[0])
+    if goal is not None:
+        far = share * float(np.hypot(goal[0] - pos[0], goal[1] - pos[1]))
+        reach = min(reach, max(far, CORRIDOR_LEAST))
     tol = max(0.5 * footprint - margin, resolution)
     best = first
     # Candidates from the first unexplored point on, no farther than ``reach``.

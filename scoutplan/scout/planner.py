@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
-from scoutplan.scout.corridor import CORRIDOR_REACH, corridor_target
+from scoutplan.scout.corridor import CORRIDOR_REACH, CORRIDOR_SHARE, corridor_target
 from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
 from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.motion import MotionModel
@@ -70,8 +70,6 @@ class SegmentPlanner:
         self._lattice_windows = self.windows(self._lattice)
         self._unexplored: np.ndarray | None = None  # see step
         self._phase: tuple[str, float] | None = None  # see _next_phase
-        self._heading: np.ndarray | None = None  # route "corridor": the last flight's
-        self._turns = 0  # and how often it turned back (see _corridor)
         # A method that is a flight pattern (the lawnmower) brings its own route.
         self._set_route(gain.route or tree.config.route)
 
@@ -198,25 +196,17 @@ class SegmentPlanner:
 
     def _corridor(self, path: np.ndarray | None) -> int | None:
         """The next straight flight along the optimistic path as a new node below the
-        root (:func:`~scoutplan.scout.corridor.corridor_target`); None when none, or
-        for good once the corridor has turned back on itself as often as the gain's
-        ``corridor_turns`` allows (a flight heading against the last one, the path
-        having moved to the other side of what was just seen: then the route's
-        fallback flies on)."""
+        root (:func:`~scoutplan.scout.corridor.corridor_target`); None when none."""
         tree, t = self.tree, self.partial.truth
         root = tree.pos[tree.root]
-        if self._turns >= getattr(self.gain, "corridor_turns", math.inf):
-            return None
         # A gain may fly its corridor farther or shorter (anytime's ``reach``).
         reach = getattr(self.gain, "corridor_reach", CORRIDOR_REACH)
+        share = getattr(self.gain, "corridor_share", CORRIDOR_SHARE)
         target = corridor_target(root, path, self.partial.explored, t.origin,
-                                 t.resolution, self.camera.footprint, reach)
+                                 t.resolution, self.camera.footprint, reach,
+                                 goal=self.goal, share=share)
         if target is None or np.hypot(*(target - root)) < t.resolution:
             return None
-        heading = target - root
-        if self._heading is not None and float(self._heading @ heading) < 0.0:
-            self._turns += 1
-        self._heading = heading
         return tree.add(target, tree.root, 0.0)
 
     def _tree_child(self) -> int | None:

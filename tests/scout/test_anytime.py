@@ -76,7 +76,7 @@ class _Recording(GainPolicy):
                                   "mars:7?size=320x240&placement=sides"])
 def test_first_route_none_flies_path_aware_until_the_first_feasible_path(spec):
     scene = sp.load_scene(spec)
-    mine = _Recording("anytime", Anytime(first_route=None))
+    mine = _Recording("anytime", Anytime(first_route=None, first_horizon=40.0))
     theirs = _Recording("path_aware")
     a = sp.scout(scene, method=mine, seed=1)
     p = sp.scout(scene, method=theirs, seed=1)
@@ -101,11 +101,11 @@ def test_first_route_none_flies_path_aware_until_the_first_feasible_path(spec):
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240",
                                   "mars:7?size=320x240&placement=sides"])
 def test_flies_the_corridor_until_the_first_feasible_path(spec):
-    """With turns=inf every decision before the first feasible path is a corridor
-    flight: the target corridor_target gives from the decision's state (or, when it
-    gives none, the route's fallback at the episode's penalty 2)."""
+    """By default every decision before the first feasible path is a corridor flight:
+    the target corridor_target gives from the decision's state (or, when it gives
+    none, the route's fallback at the episode's penalty 2)."""
     scene = sp.load_scene(spec)
-    policy = _Recording("anytime", Anytime(turns=math.inf))
+    policy = _Recording("anytime")
     expected = []
     record = policy.next_target
 
@@ -113,7 +113,8 @@ def test_flies_the_corridor_until_the_first_feasible_path(spec):
         fp = state._episode.config.camera.footprint
         expected.append(corridor_target(np.asarray(state.pose), state.optimistic_path,
                                         np.asarray(state.explored), state.origin,
-                                        state.resolution, fp, CORRIDOR_REACH))
+                                        state.resolution, fp, CORRIDOR_REACH,
+                                        goal=scene.goal))
         return record(state)
 
     policy.next_target = next_target
@@ -129,53 +130,27 @@ def test_flies_the_corridor_until_the_first_feasible_path(spec):
     assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
 
 
-def _corridor_log(scene, gain, seed=0):
-    """Per decision before the first feasible path: (flown target, corridor target
-    from the decision's state or None, scout position)."""
-    policy = _Recording("anytime", gain)
-    rows = []
-    record = policy.next_target
-
-    def next_target(state):
-        fp = state._episode.config.camera.footprint
-        pose = np.asarray(state.pose, dtype=float)
-        x = corridor_target(pose, state.optimistic_path, np.asarray(state.explored),
-                            state.origin, state.resolution, fp, CORRIDOR_REACH)
-        target = record(state)
-        if math.isinf(state.upper_bound):
-            rows.append((np.asarray(target, dtype=float), x, pose))
-        return target
-
-    policy.next_target = next_target
-    res = sp.scout(scene, method=policy, seed=seed)
-    return res, rows
-
-
-def test_the_corridor_gives_up_once_it_has_turned_back_as_often_as_allowed():
-    """On a closed box the optimistic path flips from one side of the wall to the
-    other. With turns=inf the corridor flies every flip; with turns=1 it flies up to
-    the first flight that heads against the one before it (a dot product < 0 of the
-    two headings), then never again (the route's fallback flies on)."""
-    scene = sp.load_scene("box:closed?seed=10")
-    res, rows = _corridor_log(scene, Anytime(turns=math.inf))
-    assert res.status is sp.EpisodeStatus.INFEASIBLE
-    headings = [t - p for t, x, p in rows if x is not None and np.allclose(t, x)]
-    assert any(float(a @ b) < 0 for a, b in zip(headings[:-1], headings[1:], strict=True))
-    res1, rows1 = _corridor_log(scene, Anytime(turns=1))
-    assert res1.status is sp.EpisodeStatus.INFEASIBLE
-    flown = [x is not None and np.allclose(t, x) for t, x, _ in rows1]
-    heads = [t - p for t, _, p in rows1]
-    turn = next(k for k in range(1, len(rows1)) if flown[k] and flown[k - 1]
-                and float(heads[k] @ heads[k - 1]) < 0)
-    assert all(flown[:turn + 1])
-    assert not any(f for f, (_, x, _) in zip(flown[turn + 1:], rows1[turn + 1:],
-                                             strict=True) if x is not None)
+@pytest.mark.parametrize("spec", ["mars:3?size=320x240", "box:closed?seed=10"])
+def test_legs_over_eq7_until_the_first_feasible_path(spec):
+    """``first_route="legs", first_horizon=inf``: the first phase flies route legs at
+    the episode's penalty 2 over the path-aware gain of eq. 7 (every unexplored
+    optimistic-path cell weighs 1), on a feasible scene until its first path, on an
+    infeasible one to the end."""
+    scene = sp.load_scene(spec)
+    policy = _Recording("anytime", Anytime(first_route="legs", first_horizon=math.inf))
+    res = sp.scout(scene, method=policy, seed=2)
+    assert math.isinf(policy.gain._path.horizon)
+    before = [e for e in policy.log if math.isinf(e[1])]
+    assert before and all(e[2:4] == ("legs", 2.0) for e in before)
+    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+    assert (res.status is sp.EpisodeStatus.INFEASIBLE) == spec.startswith("box")
 
 
 def test_the_phase_switches_once_on_a_finite_upper_bound():
     gain = Anytime(then_route="legs", then_penalty=4.0)
     assert gain.phase(math.inf) == ("corridor", None)  # the episode's penalty kept
     assert gain.phase(12.5) == ("legs", 4.0)
+    assert Anytime(first_route="legs").phase(math.inf) == ("legs", None)
     assert Anytime(first_route=None).phase(math.inf) is None
 
 
@@ -186,8 +161,8 @@ def test_the_phase_options_are_checked():
         Anytime(first_route="zigzag")
     with pytest.raises(PlanningError, match="reach"):
         Anytime(reach=0.0)
-    with pytest.raises(PlanningError, match="turns"):
-        Anytime(turns=1.5)
+    with pytest.raises(PlanningError, match="first_horizon"):
+        Anytime(first_horizon=0.0)
     with pytest.raises(PlanningError, match="then_penalty"):
         Anytime(then_penalty=-1.0)
 

@@ -30,6 +30,21 @@ def test_a_straight_path_is_flown_to_the_reach():
                                (65.0, 10.0))
 
 
+def test_the_flight_goes_at_most_half_the_way_to_the_goal():
+    """With the goal given: at most half the scout's distance to it (300 m away: the
+    reach, 120 m, is shorter; 80 m away: 40 m), and never less than 20 m."""
+    path = [(5.0, 10.0), (305.0, 10.0)]
+    t = corridor_target(np.array([5.0, 10.0]), np.array(path), np.zeros(SHAPE, bool),
+                        ORIGIN, RES, 40.0, 120.0, goal=(305.0, 10.0))
+    np.testing.assert_allclose(t, (125.0, 10.0))
+    t = corridor_target(np.array([5.0, 10.0]), np.array(path), np.zeros(SHAPE, bool),
+                        ORIGIN, RES, 40.0, 120.0, goal=(85.0, 10.0))
+    np.testing.assert_allclose(t, (45.0, 10.0))
+    t = corridor_target(np.array([5.0, 10.0]), np.array(path), np.zeros(SHAPE, bool),
+                        ORIGIN, RES, 40.0, 120.0, goal=(35.0, 10.0))
+    np.testing.assert_allclose(t, (25.0, 10.0))
+
+
 def test_a_bend_is_cut_as_far_as_the_corner_stays_in_view():
     """Path (0, 0) -> (100, 0) -> (100, 100); the flight to (100, y) passes the corner
     (100, 0) at 100 y / sqrt(100^2 + y^2), which is the tolerance 20 - 4 = 16 m at
