@@ -76,7 +76,9 @@ class Anytime(ProofAware):
     Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
     rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
     0) its first path came at 78.5 s, where the straight flight from start to the goal's
-    view takes about 40 s. The corridor sees the same path cells in a few long flights.
+    view takes about 40 s. The corridor sees the same path cells in a few long flights,
+    each at most half the way to the goal: on a closed box a flight to the goal crosses
+    the wall that must be seen whole, and the path then flips from side to side.
 
     Why the whole threat set, and not proof_aware's band: proof_aware draws its band
     (bound below 1.1 LB) before any UB exists; here UB is known, and a cell whose bound
@@ -86,28 +88,32 @@ class Anytime(ProofAware):
 
     Measured on the tuning scenes (``experiments/dev/anytime_tune.py``,
     ``results/proof/anytime_tuning.txt``, grid A*, budget 1500 s; ratios of means to
-    path_aware's), mars:20-29, start and goal in opposite corners (seeds 0-2): with the
-    corridor (reach 120 m) tau_first 0.71x, tau* 0.66x, tau_inf 0.63x; with path_aware's
-    own first phase (``first_route=None``) 1.00x, 0.71x, 0.67x; with the other placements
-    (seed 0) 0.64x, 0.57x, 0.58x against 1.00x, 0.55x, 0.63x. Reach 60 m: 0.93x, 0.73x,
-    0.67x (corners); 200 m: 0.70x, 0.62x, 0.64x. Variants that did not help: exact bound
-    fields (``block=1``), only the deeper half of the threat set, the nearest-stretch
-    lanes route, proof_aware's own band after the first path (tau_inf 0.69x), legs only
-    (0.75x), lanes at 45 degrees (0.84x), lane ends cut where a view holds fewer than
-    64 or 256 threat cells (0.64x, 0.63x), a corridor target at most 40 m (along the
-    path) beyond the first unexplored point (0.68x; closed boxes, seeds 10-19, 1.07x
-    against 1.12x). On infeasible scenes no feasible path ever exists, so it flies the
-    first phase to the end. The sweep costs most of the time: the proof ends inside it,
-    at 64-100 % coverage, and the corridor's strip, diagonal to the lanes, saves the
-    sweep little.
+    path_aware's, tau_first, tau*, tau_inf): on mars:20-29 with start and goal in
+    opposite corners (seeds 0-2) 0.79x, 0.63x, 0.61x; with the other placements (seed 0)
+    0.80x, 0.54x, 0.59x; on closed boxes (infeasible, seeds 10-19) tau_inf 0.93x; on
+    mars:20-24 at 1280 x 960 0.50x, 0.63x, 0.64x (path_aware unproven at the budget).
+    Without the share of the way (``share=inf``): 0.71x, 0.66x, 0.63x; 0.64x, 0.57x,
+    0.58x; closed boxes 1.12x. With path_aware's own first phase (``first_route=None``):
+    1.00x, 0.71x, 0.67x (corners). Legs over eq. 7's path gain as the first phase
+    (``first_route="legs", first_horizon=inf``): closed boxes 0.76x, corners 0.82x,
+    0.68x, 0.65x, but at 1280 x 960 tau_first 0.91x against 0.50x. Variants that did
+    not help: exact bound fields (``block=1``), only the deeper half of the threat set,
+    the nearest-stretch lanes route, proof_aware's own band after the first path
+    (tau_inf 0.69x), legs only (0.75x), lanes at 45 degrees (0.84x, branch ``diag``),
+    lane ends cut where a view holds few threat cells, a corridor reach of 60 m or
+    200 m. On infeasible scenes no feasible path ever exists, so it flies the first
+    phase to the end. The sweep costs most of the time: the proof ends inside it, at
+    64-100 % coverage, and the corridor's strip, diagonal to the lanes, saves the sweep
+    little.
 
     Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
-    three sizes, five placements, the authors' maps): tau_first 0.37-0.90x, tau*
-    0.46-0.93x, tau_inf 0.47-0.78x path_aware's; the issue's bars (1.1x, 0.8x, 0.65x)
-    hold at 1280 x 960 and 2560 x 1920 but not at 640 x 480 (tau_inf 0.66x, 0.72x) nor
-    on the authors' maps (0.78x), and on the closed boxes tau_inf is 1.13x path_aware's
-    (the corridor flies on past the wall it must see whole). Hence not the default
-    method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
+    three sizes, five placements, the authors' maps): tau_first 0.38-0.82x, tau*
+    0.46-0.93x, tau_inf 0.46-0.79x path_aware's, and 0.89x on the closed boxes; the
+    issue's bars (1.1x, 0.8x, 0.65x, and no worse on the boxes) hold at 640 x 480 with
+    start and goal in corners, at 1280 x 960, at 2560 x 1920 and on the boxes, but not
+    with the other placements (tau* 0.85x, tau_inf 0.74x) nor on the authors' maps
+    (0.93x, 0.79x). Hence not the default method
+    (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
 
     The episode's recorded configuration is the episode's route and reveal penalty
     (the fallback of route "corridor"); the phases' routes are this gain's options.

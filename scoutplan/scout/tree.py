@@ -80,9 +80,10 @@ class TreeConfig:
         nearer the line from start to goal, around which the band lies); once no lane
         holds any of it, "legs" for good. A gain without a band flies legs from the
         start.
-        "corridor": straight along the optimistic path, to the farthest point of it up
-        to 120 m away that keeps every path point from the first unexplored one on in
-        the camera's view on the way (:func:`scoutplan.scout.corridor.corridor_target`);
+        "corridor": straight along the optimistic path, to the farthest point of it
+        (at most 120 m and half the way to the goal away) that keeps every path point
+        from the first unexplored one on in the camera's view on the way
+        (:func:`scoutplan.scout.corridor.corridor_target`);
         "legs" when no point of the path is unexplored (or the target is where the
         scout is). ``anytime`` flies it until
         the first feasible path.
