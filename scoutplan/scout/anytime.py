@@ -27,10 +27,11 @@ class Anytime(ProofAware):
        infinite, the episode in ``c_max`` mode), the gain is :class:`PathAware`'s and the
        scout flies route ``first_route`` (default ``"corridor"``,
        :func:`~scoutplan.scout.corridor.corridor_target`): straight flights along the
-       optimistic path, each to the farthest point of it (up to ``reach`` m away) that
-       keeps the path in view on the way. ``first_route=None`` flies the episode's own
-       route and reveal penalty instead (our defaults: ``direct``, 2): then, up to the
-       first path, exactly the targets ``path_aware`` flies with the same seed.
+       optimistic path, each to the farthest point of it (up to ``reach`` m away and
+       ``share`` of the way to the goal) that keeps the path in view on the way.
+       ``first_route=None`` flies the episode's own route and reveal penalty instead
+       (our defaults: ``direct``, 2): then, up to the first path, exactly the targets
+       ``path_aware`` flies with the same seed.
     2. **Proof.** From the first planning step that has a feasible path on, the gain is
        :class:`ProofAware`'s (the threat set weighted) and the route becomes
        ``then_route`` at reveal penalty ``then_penalty`` (default: ``band``, 8, as

@@ -17,8 +17,9 @@ import numpy as np
 __all__ = ["CORRIDOR_LEAST", "CORRIDOR_REACH", "CORRIDOR_SHARE", "corridor_target"]
 
 #: The longest corridor flight (m): three footprints. Chosen on the tuning scenes
-#: mars:20-29 (``experiments/dev/anytime_tune.py``, anytime's first phase): 60 m gave
-#: tau_first 0.93x path_aware's, 120 m 0.71x, 200 m 0.70x but a later proof.
+#: mars:20-29 (``experiments/dev/anytime_tune.py``, anytime's first phase, no share
+#: limit): 60 m gave tau_first 0.93x path_aware's, 120 m 0.71x, 200 m 0.70x but a later
+#: proof.
 CORRIDOR_REACH = 120.0
 #: Nor farther than this share of the way from the scout to the goal (at least
 #: ``CORRIDOR_LEAST`` m): the path's far part is the likeliest to move once more is
