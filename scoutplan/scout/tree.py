@@ -85,8 +85,7 @@ class TreeConfig:
         from the first unexplored one on in the camera's view on the way
         (:func:`scoutplan.scout.corridor.corridor_target`);
         "legs" when no point of the path is unexplored (or the target is where the
-        scout is). ``anytime`` flies it until
-        the first feasible path.
+        scout is). ``anytime`` flies it until the first feasible path.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float

@@ -9,7 +9,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import scoutplan as sp
 from scoutplan.scout.corridor import corridor_target
+from tests.test_episode import check_guarantees
 
 RES = 0.5
 ORIGIN = (0.0, 0.0)
@@ -105,3 +107,14 @@ def test_the_flight_keeps_the_path_in_view_and_within_reach(path, pos, seen_x, r
     flight = np.asarray(pos) + s * (np.asarray(t) - np.asarray(pos))
     for p in pts[first:k + 1]:
         assert np.hypot(*(flight - p).T).min() <= 16.0 + 0.06
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 1000), st.sampled_from(["corners", "sides", "random"]),
+       st.booleans())
+def test_any_method_may_fly_it_and_the_verdict_is_right(n, placement, feasible):
+    """``route="corridor"`` as a scout option (here path_aware's gain): the episode
+    ends with a verdict that the scipy reference confirms."""
+    scene = sp.load_scene(f"mars:{n}?size=240x180&obstacles=0.25&placement={placement}"
+                          f"&feasible={feasible}")
+    check_guarantees(scene, sp.scout(scene, method="path_aware", route="corridor", seed=n))
