@@ -46,24 +46,20 @@ SCENES += [("640x480, other placements", f"mars:{n}?placement={q}") for n, q in 
 SCENES += [("authors' maps", f"paper:map_{n}") for n in (102, 112, 122)]
 
 
-class _Stop(Exception):
-    """Raised at the first decision with a feasible path, carrying the state."""
+class _NotingFirstPath(GainPolicy):
+    """A built-in method's policy that notes, at its first decision with a feasible path,
+    what the offline planner needs to take over from there (and flies on unchanged)."""
 
-    def __init__(self, state) -> None:
-        super().__init__("first feasible path")
-        ep = state._episode
-        self.t = float(state.t)
-        self.pose = (float(state.pose[0]), float(state.pose[1]))
-        self.explored = np.array(state.explored)
-        self.next_frame = getattr(ep, "_next_frame", None)
-        self.c_min = float(ep.c_min)
-        self.config = ep.config
+    first: dict | None = None
 
-
-class _UntilFirstPath(GainPolicy):
     def next_target(self, state):
-        if np.isfinite(state.upper_bound):
-            raise _Stop(state)
+        if self.first is None and np.isfinite(state.upper_bound):
+            ep = state._episode
+            self.first = {"t": float(state.t),
+                          "pose": (float(state.pose[0]), float(state.pose[1])),
+                          "explored": np.array(state.explored),
+                          "next_frame": getattr(ep, "_next_frame", None),
+                          "c_min": float(ep.c_min), "config": ep.config}
         return super().next_target(state)
 
 
@@ -71,15 +67,15 @@ def limit_row(spec: str, method: str, seed: int) -> dict:
     """The method's episode, path_aware's, and the clairvoyant rest after the method's
     first path, on one scene."""
     scene = sp.load_scene(spec)
-    full = sp.scout(scene, method=method, seed=seed)
+    policy = _NotingFirstPath(make_gain(method), method)
+    full = sp.scout(scene, method=policy, seed=seed)
     ref = sp.scout(scene, method="path_aware", seed=seed)
-    try:
-        sp.scout(scene, method=_UntilFirstPath(make_gain(method), method), seed=seed)
-    except _Stop as s:
-        cfg = s.config
-        plan = plan_flight(scene.grid, scene.start, scene.goal, s.explored, cfg.camera,
-                           cfg.motion, s.c_min, s.t, s.next_frame, scout_at=s.pose)
-        limit, switch = plan.verdict_time, s.t
+    f = policy.first
+    if f is not None:
+        cfg = f["config"]
+        plan = plan_flight(scene.grid, scene.start, scene.goal, f["explored"], cfg.camera,
+                           cfg.motion, f["c_min"], f["t"], f["next_frame"], scout_at=f["pose"])
+        limit, switch = plan.verdict_time, f["t"]
     else:  # no feasible path before the verdict (infeasible, or proven at once)
         limit, switch = full.tau_term, None
     return {"spec": spec, "method": method, "seed": seed, "switch_t": switch,

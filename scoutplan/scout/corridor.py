@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scoutplan.scout.gains import path_samples
+
 __all__ = ["CORRIDOR_LEAST", "CORRIDOR_REACH", "CORRIDOR_SHARE", "corridor_target"]
 
 #: The longest corridor flight (m): three footprints. Chosen on the tuning scenes
@@ -71,10 +73,8 @@ def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarr
     """
     if path is None or len(path) < 2:
         return None
-    pts = _densify(np.asarray(path, dtype=np.float64), 0.5 * resolution)
-    h, w = explored.shape
-    j = np.clip(np.floor((pts[:, 0] - origin[0]) / resolution).astype(np.int64), 0, w - 1)
-    i = np.clip(np.floor((pts[:, 1] - origin[1]) / resolution).astype(np.int64), 0, h - 1)
+    pts, _, i, j = path_samples(np.asarray(path, dtype=np.float64), origin, resolution,
+                                explored.shape)
     unseen = np.flatnonzero(~explored[i, j])
     if not unseen.size:
         return None
@@ -93,15 +93,6 @@ def corridor_target(pos: np.ndarray, path: np.ndarray | None, explored: np.ndarr
             break
         best = k
     return pts[best].copy()
-
-
-def _densify(path: np.ndarray, step: float) -> np.ndarray:
-    """The polyline's points every ``step`` metres or closer (its vertices kept)."""
-    seg = np.diff(path, axis=0)
-    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
-    k = np.repeat(np.arange(len(seg)), n)
-    frac = (np.arange(k.size) - np.repeat(np.cumsum(n) - n, n)) / n[k]
-    return np.vstack([path[:-1][k] + seg[k] * frac[:, None], path[-1:]])
 
 
 def _max_offset(a: np.ndarray, b: np.ndarray, pts: np.ndarray) -> float:

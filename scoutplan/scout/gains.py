@@ -48,6 +48,7 @@ __all__ = [
     "unexplored_table",
     "list_methods",
     "make_gain",
+    "path_samples",
     "register_method",
     "window_sums",
 ]
@@ -198,6 +199,26 @@ def window_sums(table: np.ndarray, windows: np.ndarray) -> np.ndarray:
 Scorer = Callable[[np.ndarray], np.ndarray]
 
 
+def path_samples(path: np.ndarray, origin: tuple[float, float], resolution: float,
+                 shape: tuple[int, int]
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Points every half cell or closer along a world polyline (any follower's path:
+    grid steps or long straight segments; its vertices kept), with their arc length
+    and their cells (clipped to the map): ``(points (N, 2), arc (N,), i (N,), j (N,))``.
+    """
+    seg = np.diff(path, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    n_per = np.maximum(np.ceil(length / (0.5 * resolution)).astype(np.int64), 1)
+    k = np.repeat(np.arange(len(seg)), n_per)
+    frac = (np.arange(k.size) - np.repeat(np.cumsum(n_per) - n_per, n_per)) / n_per[k]
+    pts = np.vstack([path[:-1][k] + seg[k] * frac[:, None], path[-1:]])
+    arc = np.concatenate([[0.0], np.cumsum(length)])
+    s = np.append(arc[:-1][k] + length[k] * frac, arc[-1])
+    ij = np.floor((pts - np.asarray(origin)) / resolution).astype(np.int64)
+    h, w = shape
+    return pts, s, np.clip(ij[:, 1], 0, h - 1), np.clip(ij[:, 0], 0, w - 1)
+
+
 class GainStrategy(abc.ABC):
     """Scores camera footprints. Subclasses implement :meth:`prepare`.
 
@@ -338,20 +359,8 @@ class PathAware(_WeightSum):
         ``far_weight``."""
         t = partial.truth
         h, w = t.shape
-        r = t.resolution
-        # Points every half cell along the polyline (any follower's path: grid steps or
-        # long straight segments), their arc length and whether they are explored.
-        seg = np.diff(path, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        n_per = np.maximum(np.ceil(length / (0.5 * r)).astype(np.int64), 1)
-        k = np.repeat(np.arange(len(seg)), n_per)
-        frac = (np.arange(k.size) - np.repeat(np.cumsum(n_per) - n_per, n_per)) / n_per[k]
-        pts = np.vstack([path[:-1][k] + seg[k] * frac[:, None], path[-1:]])
-        arc = np.concatenate([[0.0], np.cumsum(length)])
-        s = np.append(arc[:-1][k] + length[k] * frac, arc[-1])
-        ij = np.floor((pts - np.asarray(t.origin)) / r).astype(np.int64)
-        i = np.clip(ij[:, 1], 0, h - 1)
-        j = np.clip(ij[:, 0], 0, w - 1)
+        # Points along the path, their arc length and whether they are explored.
+        _, s, i, j = path_samples(path, t.origin, t.resolution, t.shape)
         seen = partial.explored[i, j]
         # Distance along the path to the nearest explored point, forwards and backwards.
         before = np.maximum.accumulate(np.where(seen, s, -np.inf))
