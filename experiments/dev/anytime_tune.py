@@ -100,7 +100,7 @@ class _LeastBand(Anytime):
 
 def _least(n: int) -> Callable[[], GainStrategy]:
     def make() -> GainStrategy:
-        g = _LeastBand(share=math.inf)
+        g = _LeastBand(first_route="corridor", share=math.inf)
         g.least = n
         return g
     return make
@@ -113,12 +113,14 @@ _PA = {"first_route": None, "first_horizon": 40.0}
 VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
-    "anytime": (Anytime, {}),  # its defaults: the corridor, then the threat set swept
-    "share_inf": ((lambda: Anytime(share=math.inf)), {}),
-    "share0.33": ((lambda: Anytime(share=1 / 3)), {}),
+    "anytime": (Anytime, {}),  # its defaults: the elbow, then the threat set swept
+    # The corridor from the start (last stop's default), and its variants:
+    "corridor": ((lambda: Anytime(first_route="corridor")), {}),
+    "share_inf": ((lambda: Anytime(first_route="corridor", share=math.inf)), {}),
+    "share0.33": ((lambda: Anytime(first_route="corridor", share=1 / 3)), {}),
     # With share=inf (the corridor's first trials):
-    "reach60": ((lambda: Anytime(reach=60.0, share=math.inf)), {}),
-    "reach200": ((lambda: Anytime(reach=200.0, share=math.inf)), {}),
+    "reach60": ((lambda: Anytime(first_route="corridor", reach=60.0, share=math.inf)), {}),
+    "reach200": ((lambda: Anytime(first_route="corridor", reach=200.0, share=math.inf)), {}),
     "least64": (_least(64), {}),
     "least256": (_least(256), {}),
     "legs_h40": ((lambda: Anytime(first_route="legs", first_horizon=40.0)), {}),
@@ -138,6 +140,9 @@ def scenes() -> list[tuple[str, str, int]]:
     """(set, spec, seed) of the tuning episodes."""
     out = [("corners", f"mars:{n}", s) for n in range(20, 30) for s in range(3)]
     out += [("placed", f"mars:{n}?placement={PLACEMENTS[n % 4]}", 0) for n in range(20, 30)]
+    # More layouts with the other placements (seed 0): the set above met the bars where
+    # the held-out placements did not, so it did not predict them.
+    out += [("placed2", f"mars:{n}?placement={PLACEMENTS[n % 4]}", 0) for n in range(40, 60)]
     # Infeasible: walls around the start (even seeds) or the goal (odd), seed 0.
     out += [("boxes", f"box:closed?seed={n}" + ("&around=goal" if n % 2 else ""), 0)
             for n in range(10, 20)]
@@ -147,7 +152,7 @@ def scenes() -> list[tuple[str, str, int]]:
 
 
 # The variants flown on the larger maps too (each episode costs about ten at 640 x 480).
-LARGE = ("path_aware", "proof_aware", "anytime", "share_inf", "share0.33", "legs_h40",
+LARGE = ("path_aware", "proof_aware", "anytime", "corridor", "share_inf", "share0.33", "legs_h40",
          "legs_h120", "legs_h200", "legs_hinf")
 
 
@@ -187,7 +192,7 @@ def summary(path: Path) -> str:
     lines = [f"anytime tuning: means over the episodes both ran (budget {BUDGET:g} s; a "
              "time not reached counts as the budget); ratios = mean / path_aware's mean",
              ""]
-    for group in ("corners", "placed", "boxes", "large"):
+    for group in ("corners", "placed", "placed2", "boxes", "large"):
         eps = [(spec, seed) for g, spec, seed in scenes() if g == group]
         lines.append(f"set {group}: {len(eps)} episodes")
         lines.append(f"{'variant':14s} {'n':>3s} {'tau1':>7s} {'tau*':>7s} {'tauinf':>7s}"

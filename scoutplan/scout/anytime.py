@@ -18,19 +18,24 @@ __all__ = ["Anytime"]
 
 
 class Anytime(ProofAware):
-    """Fly straight along the optimistic path to the first feasible path, then sweep
-    what can still hide a cheaper one.
+    """Fly to the first feasible path along lanes of the sweep to come, then sweep what
+    can still hide a cheaper one.
 
     Two phases, one episode:
 
     1. **Feasibility.** While the follower side has no feasible path (``upper_bound``
        infinite, the episode in ``c_max`` mode), the gain is :class:`PathAware`'s and the
-       scout flies route ``first_route`` (default ``"corridor"``,
-       :func:`~scoutplan.scout.corridor.corridor_target`): straight flights along the
-       optimistic path, each to the farthest point of it (up to ``reach`` m away and
-       ``share`` of the way to the goal) that keeps the path in view on the way.
-       ``first_route=None`` flies the episode's own route and reveal penalty instead
-       (our defaults: ``direct``, 2): then, up to the first path, exactly the targets
+       scout flies route ``first_route``. The default, ``"elbow"``
+       (:func:`~scoutplan.scout.elbow.elbow_targets`): across the proof phase's lanes
+       from the start to the goal's lane, then along that lane to the goal, two straight
+       flights; then route ``"corridor"`` (:func:`~scoutplan.scout.corridor.corridor_target`:
+       straight flights along the optimistic path, each to the farthest point of it, up
+       to ``reach`` m away and ``share`` of the way to the goal, that keeps the path in
+       view on the way) until the first path. When start and goal lie less than four
+       footprints apart there is no elbow: the corridor from the start.
+       ``first_route="corridor"`` flies the corridor from the start (the previous
+       default); ``first_route=None`` the episode's own route and reveal penalty (our
+       defaults: ``direct``, 2): then, up to the first path, exactly the targets
        ``path_aware`` flies with the same seed.
     2. **Proof.** From the first planning step that has a feasible path on, the gain is
        :class:`ProofAware`'s (the threat set weighted) and the route becomes
@@ -42,7 +47,7 @@ class Anytime(ProofAware):
 
     Parameters
     ----------
-    first_route : {"corridor", "direct", "tree", "lanes", "legs", "band"} or None
+    first_route : {"elbow", "corridor", "direct", "tree", "lanes", "legs", "band"} or None
         The route of the feasibility phase (None: the episode's ``route`` option).
     first_horizon : float or None
         The ``horizon`` of the feasibility phase's path-aware gain (None: ``horizon``;
@@ -52,7 +57,7 @@ class Anytime(ProofAware):
     share : float
         Nor farther than this share of the scout's distance to the goal (at least 20 m;
         ``inf``: no such limit).
-    then_route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
+    then_route : {"direct", "tree", "lanes", "legs", "band", "corridor", "elbow"}
         The route of the proof phase.
     then_penalty : float
         The reveal penalty of the proof phase (>= 0).
@@ -74,6 +79,17 @@ class Anytime(ProofAware):
     route it had left. proof_aware sweeps a band from the first second, which sees what
     the proof needs at full speed but finds no path until the sweep crosses one.
 
+    Why the elbow: the proof phase's sweep costs most of the time (the proof ends
+    inside it, at 64-100 % coverage), and the corridor's strip, diagonal to its lanes,
+    saved it little: after the corridor the sweep still flew every lane whole. The
+    elbow's two flights are lanes of that sweep (the spine stands for the lanes' near
+    ends, the goal's lane is swept), so the flight to the first path is also flight of
+    the proof. It is longer than the diagonal, but straight and with two stops; with
+    start and goal in opposite corners its strip was passable on 7 of 10 tuning
+    layouts. On a short way (under four footprints, the closed boxes' 92.5 m) the sweep
+    is short too and the corridor is quicker: on the tuning boxes tau_inf 1.04x
+    path_aware's with the elbow, 0.93x without.
+
     Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
     rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
     0) its first path came at 78.5 s, where the straight flight from start to the goal's
@@ -90,10 +106,13 @@ class Anytime(ProofAware):
     Measured on the tuning scenes (``experiments/dev/anytime_tune.py``,
     ``results/proof/anytime_tuning.txt``, grid A*, budget 1500 s; ratios of means to
     path_aware's, tau_first, tau*, tau_inf): on mars:20-29 with start and goal in
-    opposite corners (seeds 0-2) 0.79x, 0.63x, 0.61x; with the other placements (seed 0)
-    0.80x, 0.54x, 0.59x; on closed boxes (infeasible, seeds 10-19) tau_inf 0.93x; on
-    mars:20-24 at 1280 x 960 0.50x, 0.63x, 0.64x (path_aware unproven at the budget).
-    Without the share of the way (``share=inf``): 0.71x, 0.66x, 0.63x; 0.64x, 0.57x,
+    opposite corners (seeds 0-2) 0.73x, 0.63x, 0.56x; with the other placements (seed 0)
+    0.63x, 0.55x, 0.52x, and on mars:40-59 0.59x, 0.66x, 0.51x; on closed boxes
+    (infeasible, seeds 10-19) tau_inf 0.93x; on mars:20-24 at 1280 x 960 0.48x, 0.58x,
+    0.60x (path_aware unproven at the budget). With the corridor from the start
+    (``first_route="corridor"``, the previous default): 0.79x, 0.63x, 0.61x; 0.80x,
+    0.54x, 0.59x; 0.76x, 0.73x, 0.58x; 0.93x; 0.50x, 0.63x, 0.64x; that corridor
+    without the share of the way (``share=inf``): 0.71x, 0.66x, 0.63x; 0.64x, 0.57x,
     0.58x; closed boxes 1.12x. With path_aware's own first phase (``first_route=None``):
     1.00x, 0.71x, 0.67x (corners). Legs over eq. 7's path gain as the first phase
     (``first_route="legs", first_horizon=inf``): closed boxes 0.76x, corners 0.82x,
@@ -102,10 +121,11 @@ class Anytime(ProofAware):
     the nearest-stretch lanes route, proof_aware's own band after the first path
     (tau_inf 0.69x), legs only (0.75x), lanes at 45 degrees (0.84x, branch ``diag``),
     lane ends cut where a view holds few threat cells, a corridor reach of 60 m or
-    200 m. On infeasible scenes no feasible path ever exists, so it flies the first
-    phase to the end. The sweep costs most of the time: the proof ends inside it, at
-    64-100 % coverage, and the corridor's strip, diagonal to the lanes, saves the sweep
-    little.
+    200 m; after the elbow, the sweep begun at the lane nearer the start (not the
+    scout), or lanes parallel to the line from start to goal swept from the middle out
+    (prototypes: no better on the tuning corners, worse with the other placements). On
+    infeasible scenes no feasible path ever exists, so it flies the first phase to the
+    end.
 
     Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
     three sizes, five placements, the authors' maps): tau_first 0.38-0.82x, tau*
@@ -124,7 +144,7 @@ class Anytime(ProofAware):
     # The first phase flies path_aware's settings: the toolkit's defaults.
     scout_defaults: dict = {}
 
-    def __init__(self, first_route: str | None = "corridor", first_horizon: float | None = None,
+    def __init__(self, first_route: str | None = "elbow", first_horizon: float | None = None,
                  reach: float = CORRIDOR_REACH, share: float = CORRIDOR_SHARE,
                  then_route: str = "band", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,

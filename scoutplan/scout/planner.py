@@ -12,6 +12,7 @@ import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.scout.corridor import CORRIDOR_REACH, CORRIDOR_SHARE, corridor_target
+from scoutplan.scout.elbow import elbow_targets
 from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
 from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.motion import MotionModel
@@ -30,8 +31,9 @@ class SegmentPlanner:
     whole flight), to Schmid et al.'s best root child (``"tree"``), along the next lane
     of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown), or first along the lanes
     of the gain's band in order and then on legs (``"band"``), or straight along the
-    optimistic path (``"corridor"``, no tree grown while it has a target); when nothing
-    is seen that way, a lattice fallback keeps the scout complete.
+    optimistic path (``"corridor"``, no tree grown while it has a target), or first
+    across the lanes to the goal's lane and along it (``"elbow"``), then the corridor;
+    when nothing is seen that way, a lattice fallback keeps the scout complete.
 
     Parameters
     ----------
@@ -79,12 +81,13 @@ class SegmentPlanner:
         self._lanes: Lanes | None = None
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # route "band": the band's sweep is over
-        if route in ("lanes", "band"):
+        self._elbow: list[np.ndarray] | None = None  # route "elbow": targets left
+        if route in ("lanes", "band", "elbow"):
             # The band lies around the line from start to goal: its lanes run along the
             # axis nearer that line, so that a few long lanes cover it.
             truth, start, goal = self.partial.truth, self.start, self.goal
             along_x = None
-            if route == "band" and start is not None:
+            if route in ("band", "elbow") and start is not None:
                 along_x = abs(goal[0] - start[0]) >= abs(goal[1] - start[1])
             self._lanes = Lanes(truth.bounds, self.camera.footprint, truth.resolution,
                                 along_x)
@@ -135,7 +138,11 @@ class SegmentPlanner:
         target = None
         if self.route == "lanes":
             target = self._lane(score, unexplored)  # no tree is grown
-        elif self.route == "corridor":
+        elif self.route == "elbow":
+            target = self._elbow_target()  # nor along the elbow
+            if target is None:  # its two flights are flown: the corridor from here
+                self._set_route("corridor")
+        if self.route == "corridor":
             target = self._corridor(optimistic_path)  # nor along the corridor
         elif band is not None:
             target = self._lane(band, unexplored, sweep=True)  # nor during the band
@@ -193,6 +200,21 @@ class SegmentPlanner:
         if target is None:
             return None
         return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))
+
+    def _elbow_target(self) -> int | None:
+        """The elbow's next flight (:func:`~scoutplan.scout.elbow.elbow_targets`, laid
+        out from where the scout is when the route begins) as a new node below the
+        root; None when both are flown (or there is no elbow)."""
+        assert self._lanes is not None
+        tree, t = self.tree, self.partial.truth
+        root = tree.pos[tree.root]
+        if self._elbow is None:
+            self._elbow = elbow_targets(root, self.goal, self._lanes, self.start)
+        while self._elbow:
+            target = self._elbow.pop(0)
+            if np.hypot(*(target - root)) >= t.resolution:
+                return tree.add(target, tree.root, 0.0)
+        return None
 
     def _corridor(self, path: np.ndarray | None) -> int | None:
         """The next straight flight along the optimistic path as a new node below the

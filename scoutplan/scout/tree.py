@@ -21,7 +21,7 @@ from scoutplan.errors import PlanningError
 __all__ = ["ROUTES", "TreeConfig", "ViewpointTree"]
 
 #: The scout's routes (see :class:`TreeConfig` ``route``).
-ROUTES = ("direct", "tree", "lanes", "legs", "band", "corridor")
+ROUTES = ("direct", "tree", "lanes", "legs", "band", "corridor", "elbow")
 
 _VALUE_EPS = 1e-12  # values closer than this count as equal
 
@@ -52,7 +52,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree", "lanes", "legs", "band", "corridor"}
+    route : {"direct", "tree", "lanes", "legs", "band", "corridor", "elbow"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -85,7 +85,13 @@ class TreeConfig:
         from the first unexplored one on in the camera's view on the way
         (:func:`scoutplan.scout.corridor.corridor_target`);
         "legs" when no point of the path is unexplored (or the target is where the
-        scout is). ``anytime`` flies it until the first feasible path.
+        scout is).
+        "elbow": first across the lanes of "band" (the axis nearer the line from start
+        to goal) to the goal's lane, then along it to the goal: two straight flights
+        that are part of the sweep a proof flies after (see
+        :func:`scoutplan.scout.elbow.elbow_targets`; none when start and goal lie less
+        than four footprints apart); then "corridor". ``anytime`` flies it until the
+        first feasible path.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float

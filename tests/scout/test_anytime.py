@@ -16,7 +16,9 @@ from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
 from scoutplan.scout.anytime import Anytime
 from scoutplan.scout.corridor import CORRIDOR_REACH, corridor_target
+from scoutplan.scout.elbow import elbow_targets
 from scoutplan.scout.gains import GainContext, make_gain
+from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.policy import GainPolicy
 from tests.test_episode import SMALL, _without_wall_time, check_guarantees, small_scenes
 
@@ -101,11 +103,11 @@ def test_first_route_none_flies_path_aware_until_the_first_feasible_path(spec):
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240",
                                   "mars:7?size=320x240&placement=sides"])
 def test_flies_the_corridor_until_the_first_feasible_path(spec):
-    """By default every decision before the first feasible path is a corridor flight:
-    the target corridor_target gives from the decision's state (or, when it gives
-    none, the route's fallback at the episode's penalty 2)."""
+    """With ``first_route="corridor"`` every decision before the first feasible path is
+    a corridor flight: the target corridor_target gives from the decision's state (or,
+    when it gives none, the route's fallback at the episode's penalty 2)."""
     scene = sp.load_scene(spec)
-    policy = _Recording("anytime")
+    policy = _Recording("anytime", Anytime(first_route="corridor"))
     expected = []
     record = policy.next_target
 
@@ -130,6 +132,34 @@ def test_flies_the_corridor_until_the_first_feasible_path(spec):
     assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
 
 
+@pytest.mark.parametrize("spec", ["mars:3?size=320x240",
+                                  "mars:8?size=320x240&placement=sides",
+                                  "mars:5?size=320x240&placement=vertical"])
+def test_flies_the_elbow_then_the_corridor_until_the_first_feasible_path(spec):
+    """By default the first decisions are the elbow's two flights, computed here from the
+    scene alone (a 20 m footprint: lanes 20 m apart along the axis nearer the line from
+    start to goal), then corridor flights; from the first feasible path on, the band at
+    penalty 8."""
+    scene = sp.load_scene(spec)
+    policy = _Recording("anytime")
+    res = sp.scout(scene, method=policy, seed=1, altitude=10.0)
+    assert res.status is sp.EpisodeStatus.OPTIMAL
+    (sx, sy), (gx, gy) = scene.start, scene.goal
+    lanes = Lanes(scene.grid.bounds, 20.0, scene.grid.resolution,
+                  abs(gx - sx) >= abs(gy - sy))
+    expected = elbow_targets(np.asarray(scene.start), scene.goal, lanes)
+    assert len(expected) == 2
+    routes = [e[2] for e in policy.log]
+    n = routes.count("elbow")
+    assert routes[:n] == ["elbow"] * n and 1 <= n <= 2
+    # The targets logged are the elbow's (the spine is skipped when it is too short).
+    flown = [np.asarray(e[4]) for e in policy.log[:n]]
+    np.testing.assert_allclose(flown, expected[2 - n:] if n == 1 else expected)
+    before = [e for e in policy.log if math.isinf(e[1])]
+    assert all(e[2] in ("elbow", "corridor") for e in before)
+    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+
+
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240", "box:closed?seed=10"])
 def test_legs_over_eq7_until_the_first_feasible_path(spec):
     """``first_route="legs", first_horizon=inf``: the first phase flies route legs at
@@ -148,7 +178,7 @@ def test_legs_over_eq7_until_the_first_feasible_path(spec):
 
 def test_the_phase_switches_once_on_a_finite_upper_bound():
     gain = Anytime(then_route="legs", then_penalty=4.0)
-    assert gain.phase(math.inf) == ("corridor", None)  # the episode's penalty kept
+    assert gain.phase(math.inf) == ("elbow", None)  # the episode's penalty kept
     assert gain.phase(12.5) == ("legs", 4.0)
     assert Anytime(first_route="legs").phase(math.inf) == ("legs", None)
     assert Anytime(first_route=None).phase(math.inf) is None
