@@ -1,10 +1,12 @@
 """Issue 29's tuning trials: anytime variants against path_aware on the tuning scenes.
 
-The variants: ``anytime`` the method's defaults (route ``corridor``, flights of at most
-120 m and half the way to the goal, to the first feasible path; then the whole threat
-set swept lane by lane, bound fields on 4 x 4 blocks, then legs at penalty 8);
-``share_inf`` and ``share0.33`` other limits to the share of the way (with
-``share_inf``, the corridor's first trials: ``reach60`` and ``reach200`` other reaches;
+The variants: ``anytime`` the method's defaults (route ``elbow``: across the sweep's
+lanes to the goal's lane and along it, then route ``corridor`` to the first feasible
+path; then the whole threat set swept lane by lane, bound fields on 4 x 4 blocks, then
+legs at penalty 8); ``corridor`` the previous defaults (the corridor from the start:
+flights of at most 120 m and half the way to the goal); ``share_inf`` and ``share0.33``
+that corridor with other limits to the share of the way (with ``share_inf``, the
+corridor's first trials: ``reach60`` and ``reach200`` other reaches;
 ``least64`` and ``least256`` lane ends cut where a view holds fewer threat cells than
 that);
 ``legs_h40``, ``legs_h120``, ``legs_h200`` and ``legs_hinf`` fly route ``legs`` to the
@@ -21,8 +23,10 @@ not merged: tau_inf 0.84x on the corners set with the corridor first.)
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
 corners: set ``corners``), the same layouts with the other placements (seed 0: set
-``placed``) and closed boxes ``box:closed?seed=10``-``19`` (set ``boxes``, infeasible:
-only tau_inf means anything there, the other times count as the budget), and for the
+``placed``; and ``mars:40``-``mars:59``, set ``placed2``, added when ``placed`` had met
+the bars where the held-out placements did not) and closed boxes
+``box:closed?seed=10``-``19`` (set ``boxes``, infeasible: only tau_inf means anything
+there, the other times count as the budget), and for the
 first-phase variants (``LARGE``) ``mars:20``-``24`` at 1280 x 960 (seed 0: set
 ``large``); none of them is in the held-out study. ``run`` appends one JSON line per
 episode to ``--out`` (a killed run resumes: episodes already there are skipped);
@@ -100,37 +104,43 @@ class _LeastBand(Anytime):
 
 def _least(n: int) -> Callable[[], GainStrategy]:
     def make() -> GainStrategy:
-        g = _LeastBand(first_route="corridor", share=math.inf)
+        g = _LeastBand(share=math.inf, **_C)
         g.least = n
         return g
     return make
 
 
 # name -> (gain factory, scout options). The proof-phase variants after path_aware's
-# own first phase (first_route=None) were the first trials; then the corridor ("anytime",
-# the defaults) and other first phases.
+# own first phase (first_route=None) were the first trials; then the corridor and other
+# first phases, all with the axis lanes' sweep (then_route="band"); then the defaults
+# ("anytime": the beeline, then lanes aligned with the line from start to goal).
+_C = {"first_route": "corridor", "then_route": "band"}  # the previous defaults
 _PA = {"first_route": None, "first_horizon": 40.0}
+_B = {"then_route": "band"}
 VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "path_aware": (PathAware, {}),
     "proof_aware": (ProofAware, ProofAware.scout_defaults),
-    "anytime": (Anytime, {}),  # its defaults: the elbow, then the threat set swept
-    # The corridor from the start (last stop's default), and its variants:
-    "corridor": ((lambda: Anytime(first_route="corridor")), {}),
-    "share_inf": ((lambda: Anytime(first_route="corridor", share=math.inf)), {}),
-    "share0.33": ((lambda: Anytime(first_route="corridor", share=1 / 3)), {}),
+    "anytime": (Anytime, {}),  # its defaults: the beeline, then the aligned lanes' sweep
+    "beeline_axis": ((lambda: Anytime(then_route="band")), {}),  # axis lanes after it
+    "corridor_aligned": ((lambda: Anytime(first_route="corridor")), {}),
+    # The corridor from the start and the axis lanes' sweep (the previous defaults):
+    "corridor": ((lambda: Anytime(**_C)), {}),
+    "share_inf": ((lambda: Anytime(share=math.inf, **_C)), {}),
+    "share0.33": ((lambda: Anytime(share=1 / 3, **_C)), {}),
     # With share=inf (the corridor's first trials):
-    "reach60": ((lambda: Anytime(first_route="corridor", reach=60.0, share=math.inf)), {}),
-    "reach200": ((lambda: Anytime(first_route="corridor", reach=200.0, share=math.inf)), {}),
+    "reach60": ((lambda: Anytime(reach=60.0, share=math.inf, **_C)), {}),
+    "reach200": ((lambda: Anytime(reach=200.0, share=math.inf, **_C)), {}),
     "least64": (_least(64), {}),
     "least256": (_least(256), {}),
-    "legs_h40": ((lambda: Anytime(first_route="legs", first_horizon=40.0)), {}),
-    "legs_h120": ((lambda: Anytime(first_route="legs", first_horizon=120.0)), {}),
-    "legs_h200": ((lambda: Anytime(first_route="legs", first_horizon=200.0)), {}),
-    "legs_hinf": ((lambda: Anytime(first_route="legs", first_horizon=math.inf)), {}),
-    "anytime_pa": ((lambda: Anytime(**_PA)), {}),  # path_aware's flight to the first path
-    "pb_band": ((lambda: _UncutBand(band=1.1, **_PA)), {}),
-    "anytime_b1": ((lambda: Anytime(block=1, **_PA)), {}),
-    "gap0.5": ((lambda: _GapBand(**_PA)), {}),
+    "legs_h40": ((lambda: Anytime(first_route="legs", first_horizon=40.0, **_B)), {}),
+    "legs_h120": ((lambda: Anytime(first_route="legs", first_horizon=120.0, **_B)), {}),
+    "legs_h200": ((lambda: Anytime(first_route="legs", first_horizon=200.0, **_B)), {}),
+    "legs_hinf": ((lambda: Anytime(first_route="legs", first_horizon=math.inf, **_B)), {}),
+    # path_aware's flight to the first path:
+    "anytime_pa": ((lambda: Anytime(**_PA, **_B)), {}),
+    "pb_band": ((lambda: _UncutBand(band=1.1, **_PA, **_B)), {}),
+    "anytime_b1": ((lambda: Anytime(block=1, **_PA, **_B)), {}),
+    "gap0.5": ((lambda: _GapBand(**_PA, **_B)), {}),
     "lanes": ((lambda: Anytime(then_route="lanes", **_PA)), {}),
     "legs8": ((lambda: Anytime(then_route="legs", then_penalty=8.0, **_PA)), {}),
 }
@@ -152,7 +162,8 @@ def scenes() -> list[tuple[str, str, int]]:
 
 
 # The variants flown on the larger maps too (each episode costs about ten at 640 x 480).
-LARGE = ("path_aware", "proof_aware", "anytime", "corridor", "share_inf", "share0.33", "legs_h40",
+LARGE = ("path_aware", "proof_aware", "anytime", "beeline_axis", "corridor_aligned",
+         "corridor", "share_inf", "share0.33", "legs_h40",
          "legs_h120", "legs_h200", "legs_hinf")
 
 

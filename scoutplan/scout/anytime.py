@@ -18,36 +18,40 @@ __all__ = ["Anytime"]
 
 
 class Anytime(ProofAware):
-    """Fly to the first feasible path along lanes of the sweep to come, then sweep what
-    can still hide a cheaper one.
+    """Fly straight from start to goal to the first feasible path, then sweep what can
+    still hide a cheaper one on lanes parallel to that line, from the middle out.
 
     Two phases, one episode:
 
     1. **Feasibility.** While the follower side has no feasible path (``upper_bound``
        infinite, the episode in ``c_max`` mode), the gain is :class:`PathAware`'s and the
-       scout flies route ``first_route``. The default, ``"elbow"``
-       (:func:`~scoutplan.scout.elbow.elbow_targets`): across the proof phase's lanes
-       from the start to the goal's lane, then along that lane to the goal, two straight
-       flights; then route ``"corridor"`` (:func:`~scoutplan.scout.corridor.corridor_target`:
-       straight flights along the optimistic path, each to the farthest point of it, up
-       to ``reach`` m away and ``share`` of the way to the goal, that keeps the path in
-       view on the way) until the first path. When start and goal lie less than four
-       footprints apart there is no elbow: the corridor from the start.
-       ``first_route="corridor"`` flies the corridor from the start (the previous
-       default); ``first_route=None`` the episode's own route and reveal penalty (our
-       defaults: ``direct``, 2): then, up to the first path, exactly the targets
-       ``path_aware`` flies with the same seed.
+       scout flies route ``first_route``. The default, ``"beeline"``: straight along the
+       line from start to goal (the middle lane of
+       :class:`~scoutplan.scout.aligned.AlignedLanes`, bending along the map's edge where
+       the line runs out), then route ``"corridor"``
+       (:func:`~scoutplan.scout.corridor.corridor_target`: straight flights along the
+       optimistic path, each to the farthest point of it, up to ``reach`` m away and
+       ``share`` of the way to the goal, that keeps the path in view on the way) until
+       the first path. When start and goal lie less than four footprints apart there is
+       no beeline: the corridor from the start. ``first_route="corridor"`` flies the
+       corridor from the start; ``first_route=None`` the episode's own route and reveal
+       penalty (our defaults: ``direct``, 2): then, up to the first path, exactly the
+       targets ``path_aware`` flies with the same seed.
     2. **Proof.** From the first planning step that has a feasible path on, the gain is
        :class:`ProofAware`'s (the threat set weighted) and the route becomes
-       ``then_route`` at reveal penalty ``then_penalty`` (default: ``band``, 8, as
-       proof_aware flies): a sweep, lane by lane from the scout's position, of the
-       threat set (the unexplored cells through which a path cheaper than the feasible
-       one may still run, :func:`~scoutplan.scout.proof.threat_set`), then
-       threat-weighted legs until the proof.
+       ``then_route`` at reveal penalty ``then_penalty`` (default: ``aligned``, 8): a
+       sweep of the threat set (the unexplored cells through which a path cheaper than
+       the feasible one may still run, :func:`~scoutplan.scout.proof.threat_set`) on the
+       lanes parallel to the line from start to goal, from the middle out (each lane
+       over its extent that holds threat cells, the next one always beside the lanes
+       flown), then threat-weighted legs until the proof. ``then_route="band"`` sweeps
+       axis lanes instead, lane by lane from the scout's position (the previous
+       default, as proof_aware flies).
 
     Parameters
     ----------
-    first_route : {"elbow", "corridor", "direct", "tree", "lanes", "legs", "band"} or None
+    first_route : {"beeline", "corridor", "direct", "tree", "lanes", "legs", "band", \
+"aligned"} or None
         The route of the feasibility phase (None: the episode's ``route`` option).
     first_horizon : float or None
         The ``horizon`` of the feasibility phase's path-aware gain (None: ``horizon``;
@@ -57,7 +61,8 @@ class Anytime(ProofAware):
     share : float
         Nor farther than this share of the scout's distance to the goal (at least 20 m;
         ``inf``: no such limit).
-    then_route : {"direct", "tree", "lanes", "legs", "band", "corridor", "elbow"}
+    then_route : {"aligned", "band", "direct", "tree", "lanes", "legs", "corridor", \
+"beeline"}
         The route of the proof phase.
     then_penalty : float
         The reveal penalty of the proof phase (>= 0).
@@ -79,16 +84,18 @@ class Anytime(ProofAware):
     route it had left. proof_aware sweeps a band from the first second, which sees what
     the proof needs at full speed but finds no path until the sweep crosses one.
 
-    Why the elbow: the proof phase's sweep costs most of the time (the proof ends
-    inside it, at 64-100 % coverage), and the corridor's strip, diagonal to its lanes,
-    saved it little: after the corridor the sweep still flew every lane whole. The
-    elbow's two flights are lanes of that sweep (the spine stands for the lanes' near
-    ends, the goal's lane is swept), so the flight to the first path is also flight of
-    the proof. It is longer than the diagonal, but straight and with two stops; with
-    start and goal in opposite corners its strip was passable on 7 of 10 tuning
-    layouts. On a short way (under four footprints, the closed boxes' 92.5 m) the sweep
-    is short too and the corridor is quicker: on the tuning boxes tau_inf 1.04x
-    path_aware's with the elbow, 0.93x without.
+    Why the beeline and the aligned lanes: the proof phase's sweep costs most of the
+    time (the proof ends inside it, at 64-100 % coverage), and the first path and the
+    optimum most often run near the line from start to goal. Axis lanes serve neither:
+    the corridor's strip, diagonal to them, saved the sweep little (it still flew every
+    lane whole), and a diagonal optimum crosses every lane, so it was complete, and the
+    threat set cut by it, only when the sweep was. On lanes along that line the beeline
+    is the sweep's middle lane, the optimum lies within its first lanes, the upper bound
+    falls early and the outer lanes are cut short; and the camera's axis-aligned square
+    sweeps a wider strip on a slanted lane (1.4 footprints along a 4:3 map's diagonal).
+    On a short way (under four footprints, the closed boxes' 92.5 m) the corridor's
+    flights of at most half the way are quicker than a flight straight to the goal,
+    which crosses the walls that must be seen whole.
 
     Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
     rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
@@ -144,9 +151,10 @@ class Anytime(ProofAware):
     # The first phase flies path_aware's settings: the toolkit's defaults.
     scout_defaults: dict = {}
 
-    def __init__(self, first_route: str | None = "elbow", first_horizon: float | None = None,
+    def __init__(self, first_route: str | None = "beeline",
+                 first_horizon: float | None = None,
                  reach: float = CORRIDOR_REACH, share: float = CORRIDOR_SHARE,
-                 then_route: str = "band", then_penalty: float = 8.0,
+                 then_route: str = "aligned", then_penalty: float = 8.0,
                  threat_weight: float = 0.05, power: float = 2.0,
                  horizon: float = 40.0, far_weight: float = 0.1, block: int = 4,
                  gap: float = math.inf, band: float = math.inf) -> None:

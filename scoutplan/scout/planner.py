@@ -11,12 +11,12 @@ from dataclasses import replace
 import numpy as np
 
 from scoutplan.core.knowledge import PartialMap
+from scoutplan.scout.aligned import AlignedLanes
 from scoutplan.scout.corridor import CORRIDOR_REACH, CORRIDOR_SHARE, corridor_target
-from scoutplan.scout.elbow import elbow_targets
 from scoutplan.scout.gains import GainContext, GainStrategy, Scorer, unexplored_table, window_sums
 from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.motion import MotionModel
-from scoutplan.scout.sensor import Camera
+from scoutplan.scout.sensor import Camera, square_windows
 from scoutplan.scout.tree import ViewpointTree
 
 __all__ = ["SegmentPlanner"]
@@ -32,8 +32,10 @@ class SegmentPlanner:
     of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown), or first along the lanes
     of the gain's band in order and then on legs (``"band"``), or straight along the
     optimistic path (``"corridor"``, no tree grown while it has a target), or first
-    across the lanes to the goal's lane and along it (``"elbow"``), then the corridor;
-    when nothing is seen that way, a lattice fallback keeps the scout complete.
+    straight along the line from start to goal (``"beeline"``), then the corridor, or
+    first along lanes parallel to that line from the middle out over the gain's band
+    (``"aligned"``), then on legs; when nothing is seen that way, a lattice fallback
+    keeps the scout complete.
 
     Parameters
     ----------
@@ -63,6 +65,7 @@ class SegmentPlanner:
         truth = partial.truth
         # Cells the camera sweeps per second at full speed (the reveal penalty's unit).
         self._sweep_rate = camera.footprint * motion.v_max / truth.resolution**2
+        self._frame_gap = motion.v_max / camera.frame_rate  # between frames at full speed
         # Candidate viewpoints for the fallback: a lattice at the minimum node spacing.
         step = tree.config.min_node_distance
         xmin, ymin, xmax, ymax = truth.bounds
@@ -78,16 +81,27 @@ class SegmentPlanner:
     def _set_route(self, route: str) -> None:
         """Fly ``route`` from the next step on (its lanes laid out afresh)."""
         self.route = route
-        self._lanes: Lanes | None = None
+        self._lanes: Lanes | AlignedLanes | None = None
         self._lane_windows: list[np.ndarray] = []
-        self._band_done = False  # route "band": the band's sweep is over
-        self._elbow: list[np.ndarray] | None = None  # route "elbow": targets left
-        if route in ("lanes", "band", "elbow"):
+        self._band_done = False  # routes "band", "aligned": the band's sweep is over
+        self._beeline: list[np.ndarray] | None = None  # route "beeline": targets left
+        truth, start, goal = self.partial.truth, self.start, self.goal
+        aligned = None
+        if route in ("aligned", "beeline") and start is not None:
+            aligned = AlignedLanes(truth.bounds, self.camera.footprint, truth.resolution,
+                                   start, goal, self._frame_gap)
+        if aligned is not None and aligned.usable:
+            # Lanes along the line from start to goal; they weigh through a square of
+            # their own (AlignedLanes.view), so that a lane flown holds nothing more.
+            lanes = self._lanes = aligned
+            self._lane_windows = [
+                square_windows(p, lanes.view, truth.origin, truth.resolution, truth.shape)
+                for p in lanes.points]
+        elif route in ("lanes", "band", "aligned", "beeline"):
             # The band lies around the line from start to goal: its lanes run along the
             # axis nearer that line, so that a few long lanes cover it.
-            truth, start, goal = self.partial.truth, self.start, self.goal
             along_x = None
-            if route in ("band", "elbow") and start is not None:
+            if route == "band" and start is not None:
                 along_x = abs(goal[0] - start[0]) >= abs(goal[1] - start[1])
             self._lanes = Lanes(truth.bounds, self.camera.footprint, truth.resolution,
                                 along_x)
@@ -129,7 +143,7 @@ class SegmentPlanner:
         tree.gain[:n] = np.where(tree.closed[:n], 0.0, score(windows))
         tree.gain[tree.root] = 0.0
         band = None
-        if self.route == "band" and not self._band_done:
+        if self.route in ("band", "aligned") and not self._band_done:
             band = self.gain.band_scorer(ctx)
             self._band_done = band is None
         timings["gains_s"] += time.perf_counter() - tg
@@ -138,9 +152,9 @@ class SegmentPlanner:
         target = None
         if self.route == "lanes":
             target = self._lane(score, unexplored)  # no tree is grown
-        elif self.route == "elbow":
-            target = self._elbow_target()  # nor along the elbow
-            if target is None:  # its two flights are flown: the corridor from here
+        elif self.route == "beeline":
+            target = self._beeline_target()  # nor along the beeline
+            if target is None:  # flown (or none): the corridor from here
                 self._set_route("corridor")
         if self.route == "corridor":
             target = self._corridor(optimistic_path)  # nor along the corridor
@@ -149,7 +163,7 @@ class SegmentPlanner:
             self._band_done = target is None  # for good: legs from now on
         if target is None and self.route != "lanes":
             self._grow(score, unexplored)
-            if self.route in ("direct", "legs", "band", "corridor"):
+            if self.route in ("direct", "legs", "band", "corridor", "aligned"):
                 target = self._direct(unexplored, None if self.route == "direct" else score)
             else:
                 target = self._tree_child()
@@ -201,17 +215,17 @@ class SegmentPlanner:
             return None
         return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))
 
-    def _elbow_target(self) -> int | None:
-        """The elbow's next flight (:func:`~scoutplan.scout.elbow.elbow_targets`, laid
-        out from where the scout is when the route begins) as a new node below the
-        root; None when both are flown (or there is no elbow)."""
-        assert self._lanes is not None
+    def _beeline_target(self) -> int | None:
+        """The beeline's next flight (:meth:`AlignedLanes.beeline`, laid out from where
+        the scout is when the route begins) as a new node below the root; None when it
+        is flown (or there is none)."""
         tree, t = self.tree, self.partial.truth
         root = tree.pos[tree.root]
-        if self._elbow is None:
-            self._elbow = elbow_targets(root, self.goal, self._lanes, self.start)
-        while self._elbow:
-            target = self._elbow.pop(0)
+        if self._beeline is None:
+            lanes = self._lanes
+            self._beeline = lanes.beeline(root) if isinstance(lanes, AlignedLanes) else []
+        while self._beeline:
+            target = self._beeline.pop(0)
             if np.hypot(*(target - root)) >= t.resolution:
                 return tree.add(target, tree.root, 0.0)
         return None

@@ -9,7 +9,26 @@ import numpy as np
 
 from scoutplan.errors import PlanningError
 
-__all__ = ["Camera"]
+__all__ = ["Camera", "square_windows"]
+
+
+def square_windows(points: np.ndarray, side: float, origin: tuple[float, float],
+                   resolution: float, shape: tuple[int, int]) -> np.ndarray:
+    """The cells whose centres lie inside the axis-aligned square of ``side`` m centred
+    on each of an (N, 2) array of points, as (N, 4) int64 windows ``(i0, i1, j0, j1)``
+    (rows ``i0:i1``, columns ``j0:j1``), clipped to a grid of ``shape``."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    half = 0.5 * side
+    h, w = shape
+    r = resolution
+    u = (p[:, 0] - origin[0]) / r - 0.5
+    v = (p[:, 1] - origin[1]) / r - 0.5
+    j0 = np.maximum(np.ceil(u - half / r), 0)
+    j1 = np.minimum(np.floor(u + half / r) + 1, w)
+    i0 = np.maximum(np.ceil(v - half / r), 0)
+    i1 = np.minimum(np.floor(v + half / r) + 1, h)
+    out = np.column_stack((i0, np.maximum(i1, i0), j0, np.maximum(j1, j0)))
+    return out.astype(np.int64)
 
 
 @dataclass(frozen=True)
@@ -64,15 +83,4 @@ class Camera:
         shape: tuple[int, int],
     ) -> np.ndarray:
         """:meth:`window` for an (N, 2) array of points at once: (N, 4) int64."""
-        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        half = 0.5 * self.footprint
-        h, w = shape
-        r = resolution
-        u = (p[:, 0] - origin[0]) / r - 0.5
-        v = (p[:, 1] - origin[1]) / r - 0.5
-        j0 = np.maximum(np.ceil(u - half / r), 0)
-        j1 = np.minimum(np.floor(u + half / r) + 1, w)
-        i0 = np.maximum(np.ceil(v - half / r), 0)
-        i1 = np.minimum(np.floor(v + half / r) + 1, h)
-        out = np.column_stack((i0, np.maximum(i1, i0), j0, np.maximum(j1, j0)))
-        return out.astype(np.int64)
+        return square_windows(points, self.footprint, origin, resolution, shape)

@@ -21,7 +21,7 @@ from scoutplan.errors import PlanningError
 __all__ = ["ROUTES", "TreeConfig", "ViewpointTree"]
 
 #: The scout's routes (see :class:`TreeConfig` ``route``).
-ROUTES = ("direct", "tree", "lanes", "legs", "band", "corridor", "elbow")
+ROUTES = ("direct", "tree", "lanes", "legs", "band", "corridor", "beeline", "aligned")
 
 _VALUE_EPS = 1e-12  # values closer than this count as equal
 
@@ -52,7 +52,7 @@ class TreeConfig:
         sampling), or only above cells already observed (the authors' code). "observed"
         explores less but proves optimality later on most maps (measured in
         ``results/README.md``).
-    route : {"direct", "tree", "lanes", "legs", "band", "corridor", "elbow"}
+    route : {"direct", "tree", "lanes", "legs", "band", "corridor", "beeline", "aligned"}
         How the next flight is chosen. "tree" (Schmid et al.): the root child whose
         subtree holds the best value (accumulated gain / accumulated cost along tree
         edges), one edge at a time. "direct": the node of best value when flown to
@@ -86,12 +86,14 @@ class TreeConfig:
         (:func:`scoutplan.scout.corridor.corridor_target`);
         "legs" when no point of the path is unexplored (or the target is where the
         scout is).
-        "elbow": first across the lanes of "band" (the axis nearer the line from start
-        to goal) to the goal's lane, then along it to the goal: two straight flights
-        that are part of the sweep a proof flies after (see
-        :func:`scoutplan.scout.elbow.elbow_targets`; none when start and goal lie less
-        than four footprints apart); then "corridor". ``anytime`` flies it until the
-        first feasible path.
+        "beeline": first straight along the line from start to goal (the middle lane of
+        "aligned", bending along the map's edge where it runs out; none when start and
+        goal lie less than four footprints apart), then "corridor". ``anytime`` flies
+        it until the first feasible path.
+        "aligned": like "band", but its lanes run parallel to the line from start to
+        goal and are swept from the middle out
+        (:class:`scoutplan.scout.aligned.AlignedLanes`): the optimum usually lies in
+        the first of them. ``anytime`` flies it from the first feasible path on.
         ``proof_aware`` flies the band by default (see
         :attr:`scoutplan.scout.gains.GainStrategy.scout_defaults`).
     reveal_penalty : float

@@ -14,11 +14,10 @@ from hypothesis import strategies as st
 import scoutplan as sp
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
+from scoutplan.scout.aligned import AlignedLanes
 from scoutplan.scout.anytime import Anytime
 from scoutplan.scout.corridor import CORRIDOR_REACH, corridor_target
-from scoutplan.scout.elbow import elbow_targets
 from scoutplan.scout.gains import GainContext, make_gain
-from scoutplan.scout.lanes import Lanes
 from scoutplan.scout.policy import GainPolicy
 from tests.test_episode import SMALL, _without_wall_time, check_guarantees, small_scenes
 
@@ -91,10 +90,10 @@ def test_first_route_none_flies_path_aware_until_the_first_feasible_path(spec):
     # ... and so the flight, frame for frame, up to tau_first.
     n = int(np.searchsorted(p.scout_path[:, 0], p.tau_first, side="right"))
     np.testing.assert_array_equal(a.scout_path[:n], p.scout_path[:n])
-    # From the first decision with a feasible path on: the band route at penalty 8.
+    # From the first decision with a feasible path on: the aligned lanes at penalty 8.
     after = mine.log[len(before):]
     assert after and all(math.isfinite(e[1]) for e in after)
-    assert all(e[2:4] == ("band", 8.0) for e in after)
+    assert all(e[2:4] == ("aligned", 8.0) for e in after)
     assert after[0][0] >= a.tau_first
     # The proof phase flies elsewhere than path_aware does from there.
     assert [e[4] for e in after] != [e[4] for e in theirs.log[len(before):]]
@@ -129,35 +128,32 @@ def test_flies_the_corridor_until_the_first_feasible_path(spec):
     for target, x in flown:
         np.testing.assert_allclose(target, x)
     # (On mars:7 the first path is the optimum and proves itself: no decision after.)
-    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+    assert all(e[2:4] == ("aligned", 8.0) for e in policy.log[len(before):])
 
 
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240",
                                   "mars:8?size=320x240&placement=sides",
-                                  "mars:5?size=320x240&placement=vertical"])
-def test_flies_the_elbow_then_the_corridor_until_the_first_feasible_path(spec):
-    """By default the first decisions are the elbow's two flights, computed here from the
-    scene alone (a 20 m footprint: lanes 20 m apart along the axis nearer the line from
-    start to goal), then corridor flights; from the first feasible path on, the band at
-    penalty 8."""
+                                  "mars:5?size=320x240&placement=random"])
+def test_flies_the_beeline_then_the_corridor_until_the_first_feasible_path(spec):
+    """By default the first decisions are the beeline's flights (the middle lane of the
+    lanes along the line from start to goal, for a 20 m footprint), then corridor
+    flights; from the first feasible path on, the aligned lanes' sweep at penalty 8."""
     scene = sp.load_scene(spec)
     policy = _Recording("anytime")
     res = sp.scout(scene, method=policy, seed=1, altitude=10.0)
     assert res.status is sp.EpisodeStatus.OPTIMAL
-    (sx, sy), (gx, gy) = scene.start, scene.goal
-    lanes = Lanes(scene.grid.bounds, 20.0, scene.grid.resolution,
-                  abs(gx - sx) >= abs(gy - sy))
-    expected = elbow_targets(np.asarray(scene.start), scene.goal, lanes)
-    assert len(expected) == 2
+    g = scene.grid
+    lanes = AlignedLanes(g.bounds, 20.0, g.resolution, scene.start, scene.goal, 10.0 / 2.0)
+    expected = [p for p in lanes.beeline(np.asarray(scene.start))
+                if math.dist(p, scene.start) >= g.resolution]
+    assert expected
     routes = [e[2] for e in policy.log]
-    n = routes.count("elbow")
-    assert routes[:n] == ["elbow"] * n and 1 <= n <= 2
-    # The targets logged are the elbow's (the spine is skipped when it is too short).
-    flown = [np.asarray(e[4]) for e in policy.log[:n]]
-    np.testing.assert_allclose(flown, expected[2 - n:] if n == 1 else expected)
+    n = routes.count("beeline")
+    assert routes[:n] == ["beeline"] * n and 1 <= n <= len(expected)
+    np.testing.assert_allclose([e[4] for e in policy.log[:n]], expected[:n])
     before = [e for e in policy.log if math.isinf(e[1])]
-    assert all(e[2] in ("elbow", "corridor") for e in before)
-    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+    assert all(e[2] in ("beeline", "corridor") for e in before)
+    assert all(e[2:4] == ("aligned", 8.0) for e in policy.log[len(before):])
 
 
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240", "box:closed?seed=10"])
@@ -172,13 +168,13 @@ def test_legs_over_eq7_until_the_first_feasible_path(spec):
     assert math.isinf(policy.gain._path.horizon)
     before = [e for e in policy.log if math.isinf(e[1])]
     assert before and all(e[2:4] == ("legs", 2.0) for e in before)
-    assert all(e[2:4] == ("band", 8.0) for e in policy.log[len(before):])
+    assert all(e[2:4] == ("aligned", 8.0) for e in policy.log[len(before):])
     assert (res.status is sp.EpisodeStatus.INFEASIBLE) == spec.startswith("box")
 
 
 def test_the_phase_switches_once_on_a_finite_upper_bound():
     gain = Anytime(then_route="legs", then_penalty=4.0)
-    assert gain.phase(math.inf) == ("elbow", None)  # the episode's penalty kept
+    assert gain.phase(math.inf) == ("beeline", None)  # the episode's penalty kept
     assert gain.phase(12.5) == ("legs", 4.0)
     assert Anytime(first_route="legs").phase(math.inf) == ("legs", None)
     assert Anytime(first_route=None).phase(math.inf) is None
