@@ -185,8 +185,8 @@ def main(argv: list[str] | None = None) -> int:
     small = {"rrtstar": {"iterations": 100}, "ompl_prmstar": {"iterations": 300},
              "ompl_rrtstar": {"iterations": 100}}
     for _, plugin, _ in followers:
-        sp.scout(warm, follower=plugin, follower_options=small.get(plugin, {}), seed=0,
-                 budget=10)
+        sp.scout(warm, method="path_aware", follower=plugin,
+                 follower_options=small.get(plugin, {}), seed=0, budget=10)
     scene = sp.load_scene(a.scene, maps_dir=a.maps_dir)
     hdr = (f"{'follower':9} {'seed':>4} {'status':10} {'sim_s':>6} {'wall_s':>7} "
            f"{'ratio':>6} {'plans':>5} {'ms/plan':>7} {'follow%':>7} {'ref%':>5} "
@@ -197,8 +197,10 @@ def main(argv: list[str] | None = None) -> int:
     for ident, plugin, opts in followers:
         runs[ident] = []
         for seed in a.seeds:
-            r = sp.scout(scene, follower=plugin, follower_options=opts, seed=seed,
-                         budget=a.budget)
+            # path_aware, as the committed results were measured (not the default
+            # method, which changed with issue 29).
+            r = sp.scout(scene, method="path_aware", follower=plugin, follower_options=opts,
+                         seed=seed, budget=a.budget)
             runs[ident].append(r)
             tm, wall = r.timings, r.wall_time_s
             plans = _plans(r)

@@ -12,6 +12,7 @@ import pytest
 
 import scoutplan as sp
 from scoutplan.cli import main
+from scoutplan.scout.policy import DEFAULT_METHOD
 
 TINY = "mars:2?size=64x48&resolution=2"
 RUN_FIELDS = ("scene", "method", "follower", "seed", "status", "tau_first", "tau_opt",
@@ -89,7 +90,7 @@ def test_run_writes_the_contract_json_and_a_plot(capsys, tmp_path):
     d = json.loads(out.read_text())
     for key in RUN_FIELDS:
         assert key in d
-    assert (d["scene"], d["method"], d["follower"], d["seed"]) == (TINY, "path_aware",
+    assert (d["scene"], d["method"], d["follower"], d["seed"]) == (TINY, DEFAULT_METHOD,
                                                                    "grid_astar", 1)
     assert d["status"] == "OPTIMAL"
     assert 0 <= d["tau_first"] <= d["tau_opt"] <= d["tau_term"] == d["sim_time_s"]

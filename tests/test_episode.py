@@ -122,7 +122,7 @@ def test_open_box_coverage(paper_runs):
     Measured over seeds 0-19: mean 0.288, 16 of 20 runs <= 0.30, max 0.321; every
     run is checked against the reference as well."""
     scene, first = paper_runs["map_115"]
-    runs = [first] + [sp.scout(scene, seed=s) for s in range(1, 5)]
+    runs = [first] + [sp.scout(scene, method="path_aware", seed=s) for s in range(1, 5)]
     for res in runs:
         check_guarantees(scene, res)
     assert np.mean([r.coverage for r in runs]) <= 0.30
@@ -353,22 +353,32 @@ def test_proof_methods_with_a_sampling_follower(method):
     assert res.tau_first <= res.tau_opt <= res.tau_term
 
 
-# Regression snapshot: tau_first, tau_opt, tau_term (s) of README command 1 (path_aware,
-# seed 0, the default scene) as this code printed them, not an independent reference.
-SNAPSHOT_DEFAULT_SCENE_TAUS = (79.0, 115.0, 235.0)
+# Regression snapshots: tau_first, tau_opt, tau_term (s) on the default scene, seed 0, as
+# this code printed them, not an independent reference: README command 1 (the default
+# method, anytime), and path_aware's.
+SNAPSHOT_DEFAULT_SCENE_TAUS = (46.0, 122.5, 165.5)
+SNAPSHOT_PATH_AWARE_DEFAULT_SCENE_TAUS = (79.0, 115.0, 235.0)
+
+
+def test_readme_command_one_snapshot():
+    """README command 1 flies the default method on the default scene (seed 0)."""
+    r = sp.scout(sp.load_scene("default"), seed=0)
+    assert r.method == "anytime"
+    assert r.status is EpisodeStatus.OPTIMAL
+    assert (r.tau_first, r.tau_opt, r.tau_term) == SNAPSHOT_DEFAULT_SCENE_TAUS
 
 
 def test_holding_witnesses_keeps_the_episode_of_replanning_every_frame():
     """The default ("hold" with grid A*) makes far fewer optimistic re-plans than
     re-planning at every changing frame, and here flies the same episode to the same
-    times (README command 1's figures)."""
+    times (path_aware's figures on the default scene)."""
     scene = sp.load_scene("default")
     frame = sp.scout(scene, method="path_aware", seed=0, replan="frame")
     hold = sp.scout(scene, method="path_aware", seed=0)
     for r in (frame, hold):
-        # Regression snapshot of this code's output (README command 1), not an independent
-        # reference; what is checked independently here is that both modes agree.
-        assert (r.tau_first, r.tau_opt, r.tau_term) == SNAPSHOT_DEFAULT_SCENE_TAUS
+        # Regression snapshot of this code's output, not an independent reference; what
+        # is checked independently here is that both modes agree.
+        assert (r.tau_first, r.tau_opt, r.tau_term) == SNAPSHOT_PATH_AWARE_DEFAULT_SCENE_TAUS
     assert np.array_equal(frame.scout_path, hold.scout_path)
     assert hold.follower_cost == frame.follower_cost
     assert frame.timings["held_paths"] == 0 < hold.timings["held_paths"]

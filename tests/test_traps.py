@@ -282,7 +282,7 @@ def test_dask_workers_without_the_clients_maps_folder(tmp_path, maps_dir, monkey
     for seed in (0, 1):
         key = f"paper_map_112__path_aware__astar__{seed}"
         rec = json.loads((tmp_path / "out" / "runs" / f"{key}.json").read_text())
-        here = sp.scout(scene, seed=seed, budget=5).to_dict(arrays=False)
+        here = sp.scout(scene, method="path_aware", seed=seed, budget=5).to_dict(arrays=False)
         for k in ("status", "coverage", "follower_cost", "sim_time_s", "tau_first"):
             assert rec[k] == to_jsonable({k: here[k]})[k]
         assert "maps_dir" not in rec  # the record is as before: the config named none

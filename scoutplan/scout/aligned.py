@@ -14,8 +14,9 @@ heading of a 4:3 map's diagonal, 1.4 footprints).
 
 Measured on the tuning scenes (``experiments/dev/anytime_tune.py``; anytime's
 tau_first, tau*, tau_inf over path_aware's, mars:20-29 with start and goal in opposite
-corners): 0.57x, 0.63x, 0.54x with these lanes, against 0.73x, 0.63x, 0.56x with axis
-lanes after an elbow of two lane flights, and 0.79x, 0.63x, 0.61x after the corridor.
+corners): 0.57x, 0.51x, 0.47x with the beeline and these lanes; 0.57x, 0.63x, 0.56x with
+the beeline and axis lanes; 0.79x, 0.61x, 0.61x with the corridor and these lanes; 0.79x,
+0.63x, 0.61x with the corridor and axis lanes.
 """
 
 from __future__ import annotations
@@ -93,14 +94,16 @@ class AlignedLanes:
     ``h = F/2 (|cos t| + |sin t|) - g |cos t sin t| - r`` (one cell ``r`` less, for the
     cells' discrete centres); lanes lie ``2 h`` apart, lane ``k`` at offset ``2 h k``
     across from the start (``k = 0``: through start and goal), as many as reach the map.
-    Each lane is the part of its line over the map, sampled every ``r``, its points
-    clamped onto the map shrunk by ``F/2`` (where the line runs out near an edge the
-    lane bends along it: clamping a view onto that rectangle moves it toward the map,
-    never away from a map cell it held); ``bends`` are the indices where a lane changes
-    direction, flown to as targets, since a straight flight across a bend would leave
-    the strip. A lane *weighs* (``weighs`` in :meth:`sweep_target`) through a square of
-    side ``view``, within its own strip and within the frame nearest any of its points,
-    so that a lane once flown holds nothing more to see. Together the lanes' frames see
+    Each lane is its line over the map, as far as its strip reaches (the strip's edges
+    run on over the map beyond the line's own ends), sampled every ``r`` and where the
+    line crosses the edges of the map shrunk by ``F/2``; its points are clamped onto
+    that rectangle (where the line runs out near an edge the lane bends along it:
+    clamping a view onto the rectangle moves it toward the map, never away from a map
+    cell it held). ``bends`` are the indices where a lane changes direction, flown to as
+    targets, since a straight flight across a bend would leave the strip. A lane
+    *weighs* (``weighs`` in :meth:`sweep_target`) through a square of side ``view``,
+    within its own strip and within the frame nearest any of its points, so that a lane
+    once flown holds nothing more to see. Together the lanes' frames see
     the whole map but slivers along its edge, where a bend's frames fall short by a
     fraction of a cell (in 400 random draws on a 160 x 120 m map at most 0.05 % of the
     cells, all within 5 m of the edge; ``tests/scout/test_aligned.py``); the legs after

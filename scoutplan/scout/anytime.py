@@ -113,35 +113,35 @@ class Anytime(ProofAware):
     Measured on the tuning scenes (``experiments/dev/anytime_tune.py``,
     ``results/proof/anytime_tuning.txt``, grid A*, budget 1500 s; ratios of means to
     path_aware's, tau_first, tau*, tau_inf): on mars:20-29 with start and goal in
-    opposite corners (seeds 0-2) 0.73x, 0.63x, 0.56x; with the other placements (seed 0)
-    0.63x, 0.55x, 0.52x, and on mars:40-59 0.59x, 0.66x, 0.51x; on closed boxes
-    (infeasible, seeds 10-19) tau_inf 0.93x; on mars:20-24 at 1280 x 960 0.48x, 0.58x,
-    0.60x (path_aware unproven at the budget). With the corridor from the start
-    (``first_route="corridor"``, the previous default): 0.79x, 0.63x, 0.61x; 0.80x,
-    0.54x, 0.59x; 0.76x, 0.73x, 0.58x; 0.93x; 0.50x, 0.63x, 0.64x; that corridor
-    without the share of the way (``share=inf``): 0.71x, 0.66x, 0.63x; 0.64x, 0.57x,
-    0.58x; closed boxes 1.12x. With path_aware's own first phase (``first_route=None``):
-    1.00x, 0.71x, 0.67x (corners). Legs over eq. 7's path gain as the first phase
+    opposite corners (seeds 0-2) 0.57x, 0.51x, 0.47x; with the other placements (seed 0)
+    0.56x, 0.39x, 0.49x, and on mars:40-59 0.55x, 0.41x, 0.46x; on closed boxes
+    (infeasible, seeds 10-19) tau_inf 0.93x; on mars:20-24 at 1280 x 960 0.31x, 0.34x,
+    0.43x (path_aware unproven at the budget). Each half alone gives little: the beeline
+    before the axis lanes' sweep (``then_route="band"``) 0.57x, 0.63x, 0.56x on the
+    corners; the corridor before the aligned sweep (``first_route="corridor"``) 0.79x,
+    0.61x, 0.61x. The previous default, the corridor before the axis sweep
+    (``first_route="corridor", then_route="band"``): 0.79x, 0.63x, 0.61x; 0.80x, 0.54x,
+    0.59x; 0.76x, 0.73x, 0.58x; 0.93x; 0.50x, 0.63x, 0.64x; that corridor without the
+    share of the way (``share=inf``): 0.71x, 0.66x, 0.63x; 0.64x, 0.57x, 0.58x; closed
+    boxes 1.12x. With path_aware's own first phase (``first_route=None``): 1.00x, 0.71x,
+    0.67x (corners). Legs over eq. 7's path gain as the first phase
     (``first_route="legs", first_horizon=inf``): closed boxes 0.76x, corners 0.82x,
     0.68x, 0.65x, but at 1280 x 960 tau_first 0.91x against 0.50x. Variants that did
     not help: exact bound fields (``block=1``), only the deeper half of the threat set,
     the nearest-stretch lanes route, proof_aware's own band after the first path
-    (tau_inf 0.69x), legs only (0.75x), lanes at 45 degrees (0.84x, branch ``diag``),
-    lane ends cut where a view holds few threat cells, a corridor reach of 60 m or
-    200 m; after the elbow, the sweep begun at the lane nearer the start (not the
-    scout), or lanes parallel to the line from start to goal swept from the middle out
-    (prototypes: no better on the tuning corners, worse with the other placements). On
-    infeasible scenes no feasible path ever exists, so it flies the first phase to the
+    (tau_inf 0.69x), legs only (0.75x), lanes at 45 degrees swept from corner to corner
+    after the corridor (0.84x, branch ``diag``), lane ends cut where a view holds few
+    threat cells, a corridor reach of 60 m or 200 m, and an elbow before the axis sweep
+    (across the lanes to the goal's lane, then along it; branch ``elbow-route``: 0.73x,
+    0.63x, 0.56x on the corners; held out it found the optimum late, tau* up to 1.01x).
+    On infeasible scenes no feasible path ever exists, so it flies the first phase to the
     end.
 
     Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
-    three sizes, five placements, the authors' maps): tau_first 0.38-0.82x, tau*
-    0.46-0.93x, tau_inf 0.46-0.79x path_aware's, and 0.89x on the closed boxes; the
-    issue's bars (1.1x, 0.8x, 0.65x, and no worse on the boxes) hold at 640 x 480 with
-    start and goal in corners, at 1280 x 960, at 2560 x 1920 and on the boxes, but not
-    with the other placements (tau* 0.85x, tau_inf 0.74x) nor on the authors' maps
-    (0.93x, 0.79x). Hence not the default method
-    (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
+    three sizes, five placements, the authors' maps): tau_first 0.22-0.66x, tau*
+    0.27-0.52x, tau_inf 0.30-0.48x path_aware's, and 0.89x on the closed boxes: the
+    issue's bars (1.1x, 0.8x, 0.65x, and no worse on the boxes) hold on every class.
+    Hence the default method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`).
 
     The episode's recorded configuration is the episode's route and reveal penalty
     (the fallback of route "corridor"); the phases' routes are this gain's options.

@@ -65,8 +65,12 @@ __all__ = [
 
 ENTRY_POINT_GROUP = "scoutplan.methods"
 
-#: The method a run flies when it names none (``scoutplan run``, :func:`scoutplan.scout`).
-DEFAULT_METHOD = "path_aware"
+#: The method a run flies when it names none (``scoutplan run``, :func:`scoutplan.scout`):
+#: the anytime scout, which on the held-out study (``results/sweeps/anytime/report.md``)
+#: finds the first path, the optimum and the proof sooner than path_aware on every scene
+#: class (issue 29's bars: tau_first <= 1.1x, tau* <= 0.8x, tau_inf <= 0.65x path_aware's,
+#: no worse on infeasible scenes).
+DEFAULT_METHOD = "anytime"
 #: The paper's own method, which ``preset=paper`` flies when no method is named.
 PAPER_METHOD = "path_aware"
 
