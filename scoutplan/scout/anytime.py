@@ -95,7 +95,8 @@ class Anytime(ProofAware):
     sweeps a wider strip on a slanted lane (1.4 footprints along a 4:3 map's diagonal).
     On a short way (under four footprints, the closed boxes' 92.5 m) the corridor's
     flights of at most half the way are quicker than a flight straight to the goal,
-    which crosses the walls that must be seen whole.
+    which crosses the walls that must be seen whole (tuning boxes: tau_inf 0.93x
+    path_aware's, 1.06x with a beeline on every way).
 
     Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
     rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
