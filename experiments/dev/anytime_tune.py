@@ -1,12 +1,14 @@
 """Issue 29's tuning trials: anytime variants against path_aware on the tuning scenes.
 
-The variants: ``anytime`` the method's defaults (route ``elbow``: across the sweep's
-lanes to the goal's lane and along it, then route ``corridor`` to the first feasible
-path; then the whole threat set swept lane by lane, bound fields on 4 x 4 blocks, then
-legs at penalty 8); ``corridor`` the previous defaults (the corridor from the start:
-flights of at most 120 m and half the way to the goal); ``share_inf`` and ``share0.33``
-that corridor with other limits to the share of the way (with ``share_inf``, the
-corridor's first trials: ``reach60`` and ``reach200`` other reaches;
+The variants: ``anytime`` the method's defaults (route ``beeline``: straight along the
+line from start to goal, then route ``corridor`` to the first feasible path; then the
+whole threat set swept on lanes parallel to that line from the middle out, route
+``aligned``, bound fields on 4 x 4 blocks, then legs at penalty 8); ``beeline_axis`` the
+beeline before the axis lanes' sweep (route ``band``), ``corridor_aligned`` the corridor
+before the aligned sweep; ``corridor`` the previous defaults (the corridor from the
+start, flights of at most 120 m and half the way to the goal, before the axis sweep);
+``share_inf`` and ``share0.33`` that corridor with other limits to the share of the way
+(with ``share_inf``, the corridor's first trials: ``reach60`` and ``reach200`` other reaches;
 ``least64`` and ``least256`` lane ends cut where a view holds fewer threat cells than
 that);
 ``legs_h40``, ``legs_h120``, ``legs_h200`` and ``legs_hinf`` fly route ``legs`` to the
@@ -19,7 +21,9 @@ not cut to the threat set: the obvious first design); ``anytime_b1`` exact field
 LB)); ``lanes`` the nearest-stretch lanes route over the proof-aware gain instead of the
 band's sweep; ``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
 ``proof_aware`` are the references. (Lanes at 45 degrees were tried on branch ``diag``,
-not merged: tau_inf 0.84x on the corners set with the corridor first.)
+not merged: tau_inf 0.84x on the corners set with the corridor first; an elbow, across
+axis lanes to the goal's lane and along it, before the axis sweep on branch
+``elbow-route``: 0.73x, 0.63x, 0.56x on the corners set.)
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
 corners: set ``corners``), the same layouts with the other placements (seed 0: set

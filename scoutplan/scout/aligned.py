@@ -201,15 +201,17 @@ class AlignedLanes:
         tol = self.resolution
         slack = int(self.half_width / self.resolution) + 1
         on: tuple[float, int, int] | None = None
+        fin = self._finishing
         for i, (i0, i1) in ext.items():
             d = np.hypot(*(self.points[i] - pos).T)
             j = int(np.argmin(d))
-            if d[j] < tol and i0 - slack <= j <= i1 + slack and (on is None or d[j] < on[0]):
-                on = (float(d[j]), i, j)
+            # On two lanes at once (tails along the same edge), the one being flown.
+            key = -1.0 if fin is not None and fin[0] == i else float(d[j])
+            if d[j] < tol and i0 - slack <= j <= i1 + slack and (on is None or key < on[0]):
+                on = (key, i, j)
         if on is not None:
             _, i, j = on
             i0, i1 = ext[i]
-            fin = self._finishing
             going = fin is not None and fin[0] == i
             if going:
                 far = i1 if fin[1] > 0 else i0  # keep the direction taken

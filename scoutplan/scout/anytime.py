@@ -67,8 +67,8 @@ class Anytime(ProofAware):
     then_penalty : float
         The reveal penalty of the proof phase (>= 0).
     band : float
-        Route ``band`` sweeps the unexplored cells whose bound is below ``band`` times
-        LB and below UB (default ``inf``: the whole threat set).
+        Routes ``aligned`` and ``band`` sweep the unexplored cells whose bound is below
+        ``band`` times LB and below UB (default ``inf``: the whole threat set).
     threat_weight, power, horizon, far_weight, block, gap
         Those of :class:`ProofAware`; ``horizon`` and ``far_weight`` also shape the
         first phase's path-aware gain.

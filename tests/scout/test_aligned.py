@@ -102,6 +102,22 @@ def test_the_sweep_grows_from_the_middle_out():
                      (20, 159), (300, 159), (300, 198), (20, 198), (20, 220), (300, 220)]
 
 
+def test_on_two_lanes_at_once_the_one_being_flown_goes_on():
+    """From (4, 120) to (316, 100) the two lowest lanes share a point (their tails meet
+    at the shrunk map's corner): there the scout goes on along the lane it is flying."""
+    lanes = AlignedLanes(BOUNDS, 40.0, 0.5, (4.0, 120.0), (316.0, 100.0), 5.0)
+    a, b = lanes.points[0], lanes.points[1]
+    d = np.hypot(*(a[:, None, :] - b[None, :, :]).transpose(2, 0, 1))
+    ja, jb = np.argwhere(d < 1e-9)[0]
+    pos = a[ja].copy()
+    for lane, j, pts in ((0, ja, a), (1, jb, b)):
+        direction = 1 if j < len(pts) - 1 else -1
+        lanes._finishing, lanes._block = (lane, direction), (lane, lane)
+        target = lanes.sweep_target(pos, lambda k: np.ones(len(lanes.points[k]), bool))
+        assert np.isclose(np.hypot(*(pts - target).T), 0.0).any()  # a point of that lane
+        assert not np.allclose(target, pos)
+
+
 def _frames(a: np.ndarray, b: np.ndarray, gap: float) -> np.ndarray:
     """Frames along a straight flight a -> b at most ``gap`` apart, both ends included."""
     n = max(int(math.ceil(math.dist(a, b) / gap)), 1)
