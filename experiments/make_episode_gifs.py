@@ -42,7 +42,10 @@ def main(argv: list[str] | None = None) -> int:
     for name in a.maps:
         js = a.out / f"{name}.json"
         if not (js.is_file() and "path_snapshots" in load_result(js)):
-            argv_run = ["run", "--scene", f"paper:{name}", "--seed", "0", "-q", "--out", str(js)]
+            # path_aware by name: the default method changed (issue 29), these stay the
+            # paper's method's episodes.
+            argv_run = ["run", "--scene", f"paper:{name}", "--method", "path_aware", "--seed",
+                        "0", "-q", "--out", str(js)]
             if a.maps_dir:
                 argv_run += ["--maps-dir", a.maps_dir]
             if scoutplan(argv_run) != 0:

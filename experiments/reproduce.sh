@@ -28,12 +28,13 @@ if [[ $part == all || $part == sweeps ]]; then
     $SP pack results/sweeps/$cfg  # one runs.jsonl.gz: what git keeps
     $SP plot results/sweeps/$cfg --out results/sweeps/$cfg/figures
   done
-  # A* vs RRT* on one episode (with arrays) and the follower study's figures and table.
+  # A* vs RRT* on one episode (with arrays) and the follower study's figures and table;
+  # path_aware by name (the default method is anytime since issue 29).
   ep=results/sweeps/followers/episodes
   mkdir -p $ep
-  $SP run --scene paper:map_112 --maps-dir $MAPS --follower grid_astar --seed 0 -q \
-    --out $ep/map_112_astar.json
-  $SP run --scene paper:map_112 --maps-dir $MAPS --follower rrtstar \
+  $SP run --scene paper:map_112 --maps-dir $MAPS --method path_aware --follower grid_astar \
+    --seed 0 -q --out $ep/map_112_astar.json
+  $SP run --scene paper:map_112 --maps-dir $MAPS --method path_aware --follower rrtstar \
     --follower-option iterations=1000 --seed 0 -q --out $ep/map_112_rrtstar.json
   $PY experiments/plot_followers.py --maps-dir $MAPS \
     --episodes $ep/map_112_astar.json $ep/map_112_rrtstar.json \
@@ -52,7 +53,8 @@ if [[ $part == all || $part == studies ]]; then
   tmp=$(mktemp -d)
   for m in map_115 map_116; do
     for preset in default paper; do
-      $SP run --scene paper:$m --maps-dir $MAPS --seed 0 -q --scout-option preset=$preset \
+      $SP run --scene paper:$m --maps-dir $MAPS --method path_aware --seed 0 -q \
+        --scout-option preset=$preset \
         --out "$tmp/$m.json" --plot results/sweeps/box/figures/explored_${m}_$preset.png
     done
   done
