@@ -123,7 +123,7 @@ class AlignedLanes:
         c, si = abs(float(u[0])), abs(float(u[1]))
         h = 0.5 * footprint * (c + si) - frame_gap * c * si - resolution
         spacing = 2.0 * h
-        self.start, self.u, self.n, self.half_width = s, u, n, h
+        self.half_width = h
         self.way = float(np.hypot(*(t - s)))  # from start to goal
         self.footprint, self.resolution = footprint, resolution
         self.view = min(2.0 * h / (c + si), footprint - frame_gap * max(c, si) - 2.0 * resolution)

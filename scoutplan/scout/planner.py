@@ -84,20 +84,25 @@ class SegmentPlanner:
         self._lanes: Lanes | AlignedLanes | None = None
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # routes "band", "aligned": the band's sweep is over
-        self._beeline: list[np.ndarray] | None = None  # route "beeline": targets left
+        self._beeline: list[np.ndarray] = []  # route "beeline": its flights left
         truth, start, goal = self.partial.truth, self.start, self.goal
         aligned = None
         if route in ("aligned", "beeline") and start is not None:
             aligned = AlignedLanes(truth.bounds, self.camera.footprint, truth.resolution,
                                    start, goal, self._frame_gap)
-        if aligned is not None and aligned.usable:
+        if route == "beeline":
+            # Laid out from where the scout is now (a route begins at a step's start);
+            # the lanes themselves are not flown.
+            if aligned is not None:
+                self._beeline = aligned.beeline(self.tree.pos[self.tree.root])
+        elif aligned is not None and aligned.usable:
             # Lanes along the line from start to goal; they weigh through a square of
             # their own (AlignedLanes.view), so that a lane flown holds nothing more.
             lanes = self._lanes = aligned
             self._lane_windows = [
                 square_windows(p, lanes.view, truth.origin, truth.resolution, truth.shape)
                 for p in lanes.points]
-        elif route in ("lanes", "band", "aligned", "beeline"):
+        elif route in ("lanes", "band", "aligned"):
             # The band lies around the line from start to goal: its lanes run along the
             # axis nearer that line, so that a few long lanes cover it.
             along_x = None
@@ -216,14 +221,10 @@ class SegmentPlanner:
         return tree.add(target, tree.root, float(score(self.windows(target[None, :]))[0]))
 
     def _beeline_target(self) -> int | None:
-        """The beeline's next flight (:meth:`AlignedLanes.beeline`, laid out from where
-        the scout is when the route begins) as a new node below the root; None when it
-        is flown (or there is none)."""
+        """The beeline's next flight (:meth:`AlignedLanes.beeline`) as a new node below
+        the root; None when it is flown (or there is none)."""
         tree, t = self.tree, self.partial.truth
         root = tree.pos[tree.root]
-        if self._beeline is None:
-            lanes = self._lanes
-            self._beeline = lanes.beeline(root) if isinstance(lanes, AlignedLanes) else []
         while self._beeline:
             target = self._beeline.pop(0)
             if np.hypot(*(target - root)) >= t.resolution:
