@@ -27,17 +27,23 @@ The argument, step by step (``h = footprint / 2``, ``dt = 1 / frame_rate``):
    left). On a feasible scene the goal cell must be seen (the verdict's path lies in
    explored space and ends there). The optimal path itself is not counted: with several
    optima the follower may prove another one.
-4. **Reach.** A must-see cell ``c`` is seen from a point of the square ``Q(c)`` of half
-   side ``h`` around its centre; the scout cannot be there before ``S^-1(dist(start,
-   Q(c)))``.
-5. **Tour.** The positions of the frames that see the chosen must-see cells ``c_1..c_m``
-   lie in ``Q(c_1)..Q(c_m)``; the flight through them in its order, from the start, is at
-   least as long as the cheapest spanning tree over the start and the squares, with
-   square-to-square (Euclidean set) distances as edge weights (a path visiting one point
-   per square is a spanning tree whose edges are at least those distances, and the
-   spanning tree weight is monotone in the edge weights). So the last of those frames
-   comes no sooner than ``S^-1(MST)``. The cells are chosen farthest first (any choice is
-   valid; far apart ones make the tree long).
+3b. **What must be blocked** (infeasible scenes, :mod:`scoutplan.scout.cuts`). A wall
+   two cells thick leaves no single cell of step 3, but every 4-connected walk from the
+   start to the goal has a blocked cell the scout must have seen at the verdict
+   (unseen, the walk is an optimistic path): a *group* of cells of which one must be
+   seen. A must-see cell of step 3 is a group of one. Walks already blocked by the
+   first frame give no group.
+4. **Reach.** A cell ``c`` is seen from a point of the square ``Q(c)`` of half side
+   ``h`` around its centre, a group ``G`` from a point of ``U(G)``, the union of its
+   cells' squares; the scout cannot be there before ``S^-1(dist(start, U(G)))``.
+5. **Tour.** The positions of the frames that see one cell of each chosen group
+   ``G_1..G_m`` lie in ``U(G_1)..U(G_m)``; the flight through them in its order, from the
+   start, is at least as long as the cheapest spanning tree over the start and those
+   sets, with Euclidean set distances as edge weights (a path visiting one point per set
+   is a spanning tree whose edges are at least those distances, and the spanning tree
+   weight is monotone in the edge weights). So the last of those frames comes no sooner
+   than ``S^-1(MST)``. The groups are chosen farthest first (any choice is valid; far
+   apart ones make the tree long).
 6. **Sweep.** A frame reveals only cells outside the previous frame's window. A window
    has at most ``m = floor(2h / r) + 1`` cells a side; a shift by ``(dx, dy)`` leaves at
    most ``a = ceil(|dx| / r)`` new columns and ``b = ceil(|dy| / r)`` new rows, so at
@@ -62,20 +68,27 @@ from scoutplan.core.episode import make_config
 from scoutplan.core.knowledge import PartialMap
 from scoutplan.errors import PlanningError
 from scoutplan.scenes import Scene
+from scoutplan.scout.cuts import blocking_groups
 from scoutplan.scout.proof import must_see_cells, time_from_rest
 
 __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 
-# How many must-see cells the tour bound chains (farthest first): the spanning tree
-# over them costs O(n^2), and beyond a few dozen far-apart cells it grows little.
+# How many groups (must-see cells, blocking walks) the tour bound chains (farthest
+# first): the spanning tree over them costs O(n^2), and beyond a few dozen far-apart
+# groups it grows little.
 _TOUR_CELLS = 64
+# Rays per end for the blocking walks of an infeasible scene (step 3b): 5.6 degrees
+# apart, so that neighbouring walks cross a wall within a footprint of each other up to
+# several hundred metres away.
+_RAYS = 64
 # The visibility half side is widened by this fraction of a cell (float-safe, step 6).
 _SLACK = 1e-6
 
 
 class LimitParts(dict):
     """The parts of :func:`proof_lower_bound` (s): ``reach``, ``tour``, ``sweep`` and
-    ``bound`` (their largest), and ``must_see`` (cells beyond the first frame)."""
+    ``bound`` (their largest), ``must_see`` (cells beyond the first frame) and
+    ``walks`` (blocking walks of an infeasible scene, step 3b)."""
 
 
 def proof_lower_bound(scene: Scene, **scout_options: Any) -> float:
@@ -128,17 +141,27 @@ def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
         must[truth.cell_of(*scene.goal)] = True
     must &= ~partial.explored
     ii, jj = np.nonzero(must)
-    parts = LimitParts(reach=0.0, tour=0.0, sweep=0.0, bound=0.0, must_see=int(ii.size))
-    if not ii.size:
+    # Step 3b: on an infeasible scene, the groups of the blocking walks.
+    walks = [] if math.isfinite(proof.optimum) else blocking_groups(
+        ~truth.traversable, partial.explored, truth.cell_of(*scene.start),
+        truth.cell_of(*scene.goal), _RAYS)
+    parts = LimitParts(reach=0.0, tour=0.0, sweep=0.0, bound=0.0, must_see=int(ii.size),
+                       walks=len(walks))
+    if not ii.size and not walks:
         return parts
+    w = truth.shape[1]
+    flat = np.concatenate([ii * w + jj, *walks])  # singletons first, then the walks
+    sizes = np.concatenate([np.ones(ii.size, np.int64),
+                            np.array([g.size for g in walks], np.int64)])
+    first = np.concatenate(([0], np.cumsum(sizes)[:-1]))
     h = 0.5 * camera.footprint + _SLACK * r
-    centres = np.column_stack((truth.origin[0] + (jj + 0.5) * r,
-                               truth.origin[1] + (ii + 0.5) * r))
+    centres = np.column_stack((truth.origin[0] + (flat % w + 0.5) * r,
+                               truth.origin[1] + (flat // w + 0.5) * r))
     start = np.asarray(scene.start, dtype=np.float64)
-    to_start = _to_square(centres - start, h)
+    to_start = np.minimum.reduceat(_to_square(centres - start, h), first)
     reach = time_from_rest(float(to_start.max()), motion.v_max, motion.a_max)
-    chosen = _farthest_first(centres, to_start, h, _TOUR_CELLS)
-    tree = _tree_length(centres[chosen], to_start[chosen], h)  # the best over prefixes
+    chosen, pair = _farthest_first(centres, first, to_start, h, _TOUR_CELLS)
+    tree = _tree_length(pair, to_start[chosen])  # the best over prefixes
     tour = time_from_rest(tree, motion.v_max, motion.a_max)
     sweep = _sweep_frames(int(ii.size), camera.footprint, r, motion.v_max, motion.a_max,
                           dt) * dt
@@ -154,28 +177,40 @@ def _to_square(offsets: np.ndarray, h: float) -> np.ndarray:
     return np.hypot(d[:, 0], d[:, 1])
 
 
-def _farthest_first(centres: np.ndarray, to_start: np.ndarray, h: float, n: int
-                    ) -> np.ndarray:
-    """Indices of up to ``n`` cells, each the farthest (square distance) from the start
-    and the cells chosen before it."""
+def _farthest_first(centres: np.ndarray, first: np.ndarray, to_start: np.ndarray,
+                    h: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Up to ``n`` groups, each the farthest (set distance) from the start and the groups
+    chosen before it, and the set distances between them.
+
+    ``centres`` (M, 2) holds the groups' cells one group after another, group ``g``
+    from ``first[g]`` on; ``to_start`` is each group's distance from the start."""
     gap = to_start.copy()
     chosen: list[int] = []
-    for _ in range(min(n, len(centres))):
+    rows: list[np.ndarray] = []
+    ends = np.append(first[1:], len(centres))
+    for _ in range(min(n, len(first))):
         k = int(np.argmax(gap))
         if gap[k] <= 0.0 and chosen:
             break
         chosen.append(k)
-        np.minimum(gap, _to_square(centres - centres[k], 2.0 * h), out=gap)
-    return np.asarray(chosen, dtype=np.int64)
+        # Distance of every cell to U(group k): two squares of half side h are
+        # 2h-square-distance apart.
+        near = _to_square(centres - centres[first[k]], 2.0 * h)
+        for c in range(first[k] + 1, ends[k]):
+            np.minimum(near, _to_square(centres - centres[c], 2.0 * h), out=near)
+        rows.append(np.minimum.reduceat(near, first))
+        np.minimum(gap, rows[-1], out=gap)
+    picked = np.asarray(chosen, dtype=np.int64)
+    return picked, np.array(rows).reshape(len(chosen), len(first))[:, picked]
 
 
-def _tree_length(centres: np.ndarray, to_start: np.ndarray, h: float) -> float:
-    """The largest weight, over the prefixes of ``centres``, of the cheapest spanning
-    tree over the start and the squares of half side ``h`` around the prefix's cells
-    (Prim's algorithm, dense). Every prefix is a valid choice (step 5), and a longer one
-    can weigh less: set distances let a chain of near squares shortcut a far one."""
-    n = len(centres)
-    pair = np.array([_to_square(centres - c, 2.0 * h) for c in centres]).reshape(n, n)
+def _tree_length(pair: np.ndarray, to_start: np.ndarray) -> float:
+    """The largest weight, over the prefixes of the chosen groups, of the cheapest
+    spanning tree over the start and their sets (Prim's algorithm, dense; ``pair`` the
+    set distances between the groups, ``to_start`` theirs from the start). Every prefix
+    is a valid choice (step 5), and a longer one can weigh less: set distances let a
+    chain of near sets shortcut a far one."""
+    n = len(to_start)
     longest = 0.0
     for m in range(1, n + 1):
         best = to_start[:m].astype(np.float64).copy()  # distance to the tree (start first)

@@ -20,8 +20,9 @@ SIZES = ["160x120", "200x150", "240x180"]
 scene_specs = st.one_of(
     st.builds(lambda k, size, place: f"mars:{k}?size={size}&placement={place}",
               st.integers(0, 400), st.sampled_from(SIZES), st.sampled_from(PLACEMENTS)),
-    st.builds(lambda kind, k, size: f"box:{kind}?seed={k}&size={size}",
-              st.sampled_from(["open", "closed"]), st.integers(0, 50), st.sampled_from(SIZES)),
+    st.builds(lambda kind, k, size, around: f"box:{kind}?seed={k}&size={size}&around={around}",
+              st.sampled_from(["open", "closed"]), st.integers(0, 50), st.sampled_from(SIZES),
+              st.sampled_from(["start", "goal"])),
 )
 motions = st.fixed_dictionaries({}, optional={
     "v_max": st.sampled_from([5.0, 10.0]), "a_max": st.sampled_from([3.0, 100.0]),
@@ -41,7 +42,8 @@ def test_bound_below_every_verdict(spec, method, seed, options):
 
 
 @pytest.mark.parametrize("spec", ["mars:3?size=200x150&placement=random",
-                                  "box:open?size=200x150"])
+                                  "box:open?size=200x150",
+                                  "box:closed?size=400x300&around=goal"])
 def test_bound_below_all_methods(spec):
     scene = sp.load_scene(spec)
     bound = sp.proof_lower_bound(scene)
@@ -75,6 +77,34 @@ def test_hand_checked_corridor():
     # stops make it later, never earlier.
     run = sp.scout(corridor(), "path_aware")
     assert 20.0 <= run.tau_term
+
+
+def ringed_goal() -> sp.Scene:
+    """A corridor 300 m x 20 m at 1 m cells, cost 1, with a ring two cells thick around
+    the goal (rows 2-17, columns 268-291): infeasible, and no single blocked cell would
+    open it, so no cell is must-see; only the blocking walks (step 3b) bound it."""
+    free = np.ones((20, 300), dtype=bool)
+    free[2:18, 268:292] = False
+    free[4:16, 270:290] = True
+    grid = sp.GridMap(np.ones((20, 300)), free, resolution=1.0)
+    return sp.Scene("ringed goal", grid, grid.cell_center(10, 0), grid.cell_center(10, 280))
+
+
+def test_hand_checked_ring_around_the_goal():
+    parts = limit_parts(ringed_goal())
+    assert parts["must_see"] == 0 and parts["walks"] > 0
+    # The farthest walk is the goal's ray east: its wall cells (10, 290), (10, 291) are
+    # seen from x >= 290.5 - 20 = 270.5 m, 270 m beyond the start's centre (0.5 m):
+    # 10/3 s ramp (16.67 m), then 253.33 m at 10 m/s: 28.67 s -> tick 29.0. No walk's
+    # wall lies farther (column 291 is the last blocked one), and the spanning tree
+    # over the walks' sets is shorter (the ring's sets overlap): the bound is the reach.
+    assert parts["reach"] == pytest.approx(29.0)
+    assert parts["tour"] == pytest.approx(29.0)
+    assert parts["bound"] == pytest.approx(29.0)
+    for method in METHODS:
+        run = sp.scout(ringed_goal(), method)
+        assert run.status is sp.EpisodeStatus.INFEASIBLE
+        assert 29.0 <= run.tau_term, method
 
 
 def test_new_cells_by_brute_force():
