@@ -31,6 +31,12 @@ machine load (the machine these figures come from is shared: compare the ratios,
 the absolute times). ``--together`` runs the two at the same time instead, one per
 core: for long episodes, where load changes between two runs in a row.
 
+``--repeat N`` runs every (size, seed, method, code) N times, the methods of one size
+and seed one after another in each round, and ends the printout with each method's
+real-time factor over all its runs (median, lowest, highest) and the median of its
+same-round ratios to path_aware's: a single short episode's timing scatters with the
+load of this shared machine, by 2x between runs, and the median is the figure to read.
+
 Results are appended to ``--out`` (JSON lines) as they come, and runs already there are
 skipped: an interrupted benchmark resumes where it stopped. Print the table of a saved
 file with ``--table``; plot it with ``experiments/plot_scale.py``.
@@ -178,6 +184,11 @@ def table(records: list[dict]) -> str:
     if method_lines:
         lines += ["", "methods in the same run (this code): sim/wall, their ratio to "
                   "path_aware's, peak memory"] + method_lines
+    summary = _repeat_lines(records)
+    if summary:
+        lines += ["", "over all runs of this code (seeds and --repeat rounds): sim/wall "
+                  "median [lowest, highest], and the median ratio to path_aware's of the "
+                  "same round"] + summary
     if step_lines:
         lines += ["", "speed-up of replan=step over per-frame re-planning (this code; "
                   "the episodes differ: verdicts wait for the end of a flight):"] + step_lines
@@ -194,10 +205,10 @@ def _method_lines(records: list[dict]) -> list[str]:
     factor beside path_aware's of the same run, and its peak memory."""
     groups: dict[tuple, dict[str, dict]] = {}
     for r in records:
-        groups.setdefault((r["size"], r["seed"], r.get("budget"), r["code"]), {})[
-            _method(r)] = r
+        groups.setdefault((r["size"], r["seed"], r.get("budget"), r["code"],
+                           r.get("repeat", 0)), {})[_method(r)] = r
     out = []
-    for (size, seed, _, code), g in groups.items():
+    for (size, seed, _, code, k), g in groups.items():
         if len(g) < 2:
             continue
         ref = g.get("path_aware")
@@ -207,7 +218,38 @@ def _method_lines(records: list[dict]) -> list[str]:
             rel = "" if ref is None or m == "path_aware" else \
                 f" ({rt / (ref['sim_s'] / ref['wall_s']):.2f}x path_aware's)"
             parts.append(f"{m} {rt:.0f}x{rel}, tau_inf {_tau(r)}, {r['maxrss_mib']:.0f} MiB")
-        out.append(f"{size:>10} seed {seed} {code}: " + "; ".join(parts))
+        again = f" round {k}" if k else ""
+        out.append(f"{size:>10} seed {seed} {code}{again}: " + "; ".join(parts))
+    return out
+
+
+def _repeat_lines(records: list[dict]) -> list[str]:
+    """Per size and method (this code, whole episodes) with more than one run: the
+    real-time factor's median, lowest and highest, and the median of its ratios to
+    path_aware's in the same (seed, round)."""
+    factors: dict[tuple[str, str], list[float]] = {}
+    ratios: dict[tuple[str, str], list[float]] = {}
+    rounds: dict[tuple, dict[str, float]] = {}
+    for r in records:
+        if r["code"] == "ref" or r.get("budget") is not None:
+            continue
+        rt = r["sim_s"] / r["wall_s"]
+        factors.setdefault((r["size"], _method(r)), []).append(rt)
+        rounds.setdefault((r["size"], r["seed"], r["code"], r.get("repeat", 0)), {})[
+            _method(r)] = rt
+    for (size, *_), g in rounds.items():
+        if "path_aware" in g:
+            for m, rt in g.items():
+                ratios.setdefault((size, m), []).append(rt / g["path_aware"])
+    out = []
+    for (size, m), fs in factors.items():
+        if len(fs) < 2:
+            continue
+        rel = ratios.get((size, m))
+        rel_s = "" if m == "path_aware" or not rel else \
+            f", {statistics.median(rel):.2f}x path_aware's"
+        out.append(f"{size:>10} {m:>11}: {len(fs)} runs, {statistics.median(fs):.0f}x "
+                   f"[{min(fs):.0f}x, {max(fs):.0f}x]{rel_s}")
     return out
 
 
@@ -272,6 +314,8 @@ def main() -> int:
                          "every frame (code 'step' / 'hold'); auto: the scout's default")
     ap.add_argument("--methods", nargs="+", default=["path_aware"],
                     help="scout methods, each run per size and seed (default: %(default)s)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="rounds: every run this many times (default: %(default)s)")
     ap.add_argument("--together", action="store_true",
                     help="with --ref: run the two codes of a run at the same time, one per "
                          "core, so that both see the same load (for long runs)")
@@ -295,25 +339,34 @@ def main() -> int:
     if a.budget is not None and not a.budget > 0:
         print(f"bench_scale: --budget must be > 0, got {a.budget}", file=sys.stderr)
         return 2
-    done = {(r["size"], r["seed"], r["code"], r.get("budget"), _method(r))
-            for r in _load(out)}
+    if a.repeat < 1:
+        print(f"bench_scale: --repeat must be >= 1, got {a.repeat}", file=sys.stderr)
+        return 2
+    done = {(r["size"], r["seed"], r["code"], r.get("budget"), _method(r),
+             r.get("repeat", 0)) for r in _load(out)}
     out.parent.mkdir(parents=True, exist_ok=True)
     own = a.replan if a.replan in _MODES else "new"
     codes = [own, "ref"] if a.ref else [own]
-    for (size, seed), method in ((r, m) for r in runs for m in a.methods):
-        todo = [c for c in codes if (size, seed, c, a.budget, method) not in done]
+    for k, (size, seed), method in ((k, r, m) for k in range(a.repeat) for r in runs
+                                    for m in a.methods):
+        todo = [c for c in codes if (size, seed, c, a.budget, method, k) not in done]
         if not todo:
             continue
-        print(f"bench_scale: {size} seed {seed} {method} ({', '.join(todo)}"
+        again = f" round {k}" if a.repeat > 1 else ""
+        print(f"bench_scale: {size} seed {seed} {method}{again} ({', '.join(todo)}"
               f"{' together' if a.together else ''}) ...", file=sys.stderr, flush=True)
         if a.together:
             with ThreadPoolExecutor(len(todo)) as pool:
                 futures = [pool.submit(_run, size, seed, c, a.ref, a.budget, method)
                            for c in todo]
-                _append(out, [f.result() for f in futures])
-        else:
-            for c in todo:  # each record as it comes: an interrupted run resumes there
-                _append(out, [_run(size, seed, c, a.ref, a.budget, method)])
+                recs = [f.result() for f in futures]
+        else:  # each record as it comes: an interrupted run resumes there
+            recs = None
+            for c in todo:
+                rec = _run(size, seed, c, a.ref, a.budget, method)
+                _append(out, [{**rec, "repeat": k} if k else rec])
+        if recs is not None:
+            _append(out, [{**rec, "repeat": k} if k else rec for rec in recs])
     print(table(_load(out)))
     return 0
 

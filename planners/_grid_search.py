@@ -16,6 +16,8 @@ import math
 import numba
 import numpy as np
 
+from scoutplan._arrays import sorted_unique
+
 SQRT2 = math.sqrt(2.0)
 
 # Neighbour offsets: 4 orthogonal first, then 4 diagonal (di, dj).
@@ -868,7 +870,7 @@ def support_flat(cells: np.ndarray, width: int) -> np.ndarray:
         diag = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
         a, b = a[diag], b[diag]
         flat = np.concatenate((flat, a[:, 0] * width + b[:, 1], b[:, 0] * width + a[:, 1]))
-    return np.unique(flat)
+    return sorted_unique(flat)
 
 
 @numba.njit(cache=True)

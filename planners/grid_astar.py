@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from scoutplan._arrays import sorted_unique
 from scoutplan.errors import PlanningError
 from scoutplan.followers import Capabilities, FollowerPlanner
 from scoutplan.maps.grid import GridMap, Lineage, differing_cells, path_cost
@@ -405,7 +406,7 @@ class GridAStar(FollowerPlanner):
         now, before = cost.reshape(-1)[cells], old.reshape(-1)[cells]
         if (now > before).any():
             return None
-        fell = np.unique(cells[now < before])  # sorted: a whole-map scan's order
+        fell = sorted_unique(cells[now < before])  # sorted: a whole-map scan's order
         if fell.size > limit:
             return None
         return np.column_stack(np.divmod(fell, cost.shape[1]))
@@ -458,7 +459,7 @@ class GridAStar(FollowerPlanner):
             elif old.shape == cost.shape:
                 cells = differing_cells(grid.lineage, lineage)
                 if cells is not None and 4 * cells.size <= cost.size:
-                    cells = np.unique(cells)
+                    cells = sorted_unique(cells)
                     count = (n_open + int(np.isfinite(cost.reshape(-1)[cells]).sum())
                              - int(np.isfinite(old.reshape(-1)[cells]).sum()))
         if count is None:
@@ -474,7 +475,7 @@ class GridAStar(FollowerPlanner):
         cells = grid.world_to_cells(path)
         w = grid.shape[1]
         if self.options.corner_cutting:
-            return np.unique(cells[:, 0] * w + cells[:, 1])
+            return sorted_unique(cells[:, 0] * w + cells[:, 1])
         return support_flat(cells, w)
 
     _DETOUR_MARGIN = 8  # cells of the path kept clear of the cut, and around the window

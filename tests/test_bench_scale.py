@@ -48,3 +48,19 @@ def test_hold_against_this_checkouts_default_gives_the_step_speed_up():
 def test_old_step_records_are_still_read_as_per_step():
     text = _bench().table([_rec("new", 130.0), _rec("step", 100.0)])
     assert "per-frame/step cpu 1.30x, wall 1.30x" in text
+
+
+def test_repeats_give_medians_and_same_round_ratios():
+    # Two seeds, two rounds: anytime's factors 100, 200, 50, 150 (median 125) against
+    # path_aware's 100, 100, 100, 50 in the same rounds (ratios 1, 2, 0.5, 3: median 1.5).
+    recs = []
+    for k, (pa, an) in enumerate([(1.0, 1.0), (1.0, 0.5), (1.0, 2.0), (2.0, 2 / 3)]):
+        for method, wall in (("path_aware", pa), ("anytime", an)):
+            r = {**_rec("new", wall, size="640x480", seed=k % 2), "method": method}
+            if k // 2:
+                r["repeat"] = k // 2
+            recs.append(r)
+    text = _bench().table(recs)
+    assert "640x480  path_aware: 4 runs, 100x [50x, 100x]" in text
+    assert "640x480     anytime: 4 runs, 125x [50x, 200x], 1.50x path_aware's" in text
+    assert "640x480 seed 0 new round 1: path_aware 100x" in text

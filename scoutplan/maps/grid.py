@@ -15,6 +15,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from scoutplan._arrays import sorted_unique
 from scoutplan.errors import MapError, PlanningError
 
 __all__ = ["CellLog", "GridMap", "Lineage", "differing_cells", "path_cells", "path_cost"]
@@ -530,7 +531,7 @@ def path_cells(grid: GridMap, path: Any) -> np.ndarray:
         ij = np.floor(uv[:, ::-1]).astype(np.int64)
         ok = (ij[:, 0] >= 0) & (ij[:, 0] < h) & (ij[:, 1] >= 0) & (ij[:, 1] < w)
         flat = ij[ok, 0] * w + ij[ok, 1]
-    return np.unique(flat)
+    return sorted_unique(flat)
 
 
 def path_cost(grid: GridMap, path: Any) -> float:
