@@ -44,6 +44,9 @@ REFERENCE = "path_aware"
 NEW = "anytime"
 BARS = {"tau_first": 1.1, "tau_opt": 0.8, "tau_term": 0.65}  # the issue's, new / reference
 TAUS = ("tau_first", "tau_opt", "tau_term")
+# Layouts added to the study after the anytime scout's design was chosen, never flown
+# before (stop 36): the bars are also given for them alone and for the earlier ones.
+ADDED = {"stop 36": range(317, 333)}
 MARKERS = {"anytime": "*", "path_aware": "o", "proof_aware": "s", "oracle": "^",
            "offline": "D", "lawnmower": "v"}
 
@@ -150,6 +153,18 @@ def report(runs: list[dict[str, Any]], bounds: dict[str, float] | None) -> str:
         row = _bars_row(by, cls)
         if row:
             lines.append(row)
+    for name, numbers in ADDED.items():
+        for label, keep in ((f"the layouts added at {name} (mars:{numbers[0]}-"
+                             f"{numbers[-1]}) alone", True), ("the earlier ones alone", False)):
+            part = defaultdict(list)
+            for r in runs:
+                if _layout(r["scene"]) is not None and (_layout(r["scene"]) in numbers) == keep:
+                    part[r["class"], r["method"]].append(r)
+            rows = [row for cls in CLASSES if (row := _bars_row(part, cls))]
+            if rows:
+                lines += ["", f"The same, {label}:", "",
+                          "| class | runs | tau_1 | tau* | tau_inf | met |",
+                          "|---|---|---|---|---|---|", *rows]
     lines += ["", "## Every method per class", "",
               "tau_inf as a multiple of the lower bound (mean over runs of tau_inf / bound) "
               "and of the offline planner (ratio of the means); ratios to path_aware as "
@@ -209,6 +224,12 @@ def _ratios(by: dict, cls: str, m: str) -> list[float]:
         a, b = _paired(by, cls, m, REFERENCE, key)
         out.append(_mean(a) / _mean(b) if a and _mean(b) > 0 else math.nan)
     return out
+
+
+def _layout(spec: str) -> int | None:
+    """The layout number of a ``mars:N...`` spec (None for other kinds)."""
+    head = spec.split("?", 1)[0]
+    return int(head[5:]) if head.startswith("mars:") and head[5:].isdigit() else None
 
 
 def _bars_row(by: dict, cls: str) -> str | None:

@@ -6,7 +6,9 @@ with the tau_inf of the methods.
         # proof_aware, oracle on mars:20-29 (640x480, seed 0): bound / tau_inf per run;
         # --out results/proof/bound_tightness.txt keeps the table
 
-Uses the tuning scenes mars:20-29 only (mars:300-399 and the authors' maps are held out).
+Uses the tuning scenes mars:20-29 and two tuning boxes (infeasible: the bound of the
+blocking walks) only (mars:300-399, the boxes of seeds 300-304 and the authors' maps are
+held out).
 The first call pays the JIT compilation of the floods; it is timed apart.
 """
 
@@ -22,6 +24,7 @@ from scoutplan.runs.results_io import write_text_atomic
 from scoutplan.scout.limit import limit_parts
 
 SCENES = [f"mars:{k}" for k in range(20, 30)]
+BOXES = ["box:closed?seed=10", "box:closed?seed=11&around=goal"]  # 640 x 480 only
 SIZES = ["640x480", "1280x960"]
 METHODS = ["path_aware", "proof_aware", "oracle"]
 
@@ -37,7 +40,7 @@ def timing(scenes: list[str], sizes: list[str]) -> list[str]:
     lines = [f"first call (JIT warm-up included): {time.perf_counter() - t0:.2f} s"]
     for size in sizes:
         walls = []
-        for scene in scenes:
+        for scene in scenes + (BOXES if size == "640x480" else []):
             s = sp.load_scene(_spec(scene, size))
             t0 = time.perf_counter()
             p = limit_parts(s)
@@ -51,8 +54,8 @@ def timing(scenes: list[str], sizes: list[str]) -> list[str]:
 
 def tightness(scenes: list[str], seed: int) -> list[str]:
     """bound / tau_inf per scene and method (640x480), and the means."""
-    lines = ["scene        bound  " + "  ".join(f"{m:>22s}" for m in METHODS),
-             "                    " + "  ".join(f"{'tau_inf   ratio':>22s}" for _ in METHODS)]
+    lines = [f"{'scene':31s}  bound  " + "  ".join(f"{m:>22s}" for m in METHODS),
+             " " * 40 + "  ".join(f"{'tau_inf   ratio':>22s}" for _ in METHODS)]
     ratios: dict[str, list[float]] = {m: [] for m in METHODS}
     for scene in scenes:
         s = sp.load_scene(scene)
@@ -67,7 +70,7 @@ def tightness(scenes: list[str], seed: int) -> list[str]:
                 raise AssertionError(f"bound {bound} above tau_inf {r.tau_term} ({scene}, {m})")
             ratios[m].append(bound / r.tau_term)
             cells.append(f"{r.tau_term:14.1f}  {bound / r.tau_term:6.3f}")
-        lines.append(f"{scene:10s} {bound:6.1f}  " + "  ".join(cells))
+        lines.append(f"{scene:31s} {bound:6.1f}  " + "  ".join(cells))
     lines.append("mean ratio bound / tau_inf: " + ", ".join(
         f"{m} {statistics.mean(v):.3f}" for m, v in ratios.items() if v))
     return lines
@@ -82,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     for line in timing(SCENES, SIZES):
         print(line, flush=True)
     if args.tightness:
-        lines = tightness(SCENES, args.seed)
+        lines = tightness(SCENES, args.seed) + [""] + tightness(BOXES, args.seed)
         print("\n".join(lines))
         if args.out:
             write_text_atomic(args.out, "\n".join(

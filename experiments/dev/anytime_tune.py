@@ -20,7 +20,9 @@ not cut to the threat set: the obvious first design); ``anytime_b1`` exact field
 ``gap0.5`` the sweep over the threat set's deeper half only (bound below LB + 0.5 (UB -
 LB)); ``lanes`` the nearest-stretch lanes route over the proof-aware gain instead of the
 band's sweep; ``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
-``proof_aware`` are the references. (Lanes at 45 degrees were tried on branch ``diag``,
+``proof_aware`` are the references. ``band1.1`` and ``band1.2`` (stop 36) sweep the
+aligned lanes over the cells whose bound is below that multiple of LB only, as
+proof_aware's band: no better (corners tau_inf 0.53x and 0.48x against 0.47x). (Lanes at 45 degrees were tried on branch ``diag``,
 not merged: tau_inf 0.84x on the corners set with the corridor first; an elbow, across
 axis lanes to the goal's lane and along it, before the axis sweep on branch
 ``elbow-route``: 0.73x, 0.63x, 0.56x on the corners set.)
@@ -127,6 +129,9 @@ VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "anytime": (Anytime, {}),  # its defaults: the beeline, then the aligned lanes' sweep
     "beeline_axis": ((lambda: Anytime(then_route="band")), {}),  # axis lanes after it
     "corridor_aligned": ((lambda: Anytime(first_route="corridor")), {}),
+    # The aligned sweep over the cells whose bound is below band x LB only (stop 36):
+    "band1.1": ((lambda: Anytime(band=1.1)), {}),
+    "band1.2": ((lambda: Anytime(band=1.2)), {}),
     # The corridor from the start and the axis lanes' sweep (the previous defaults):
     "corridor": ((lambda: Anytime(**_C)), {}),
     "share_inf": ((lambda: Anytime(share=math.inf, **_C)), {}),
