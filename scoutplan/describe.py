@@ -171,7 +171,7 @@ def describe_methods() -> list[PluginInfo]:
             continue
         cls = type(instance)
         summary = summary_of(cls)
-        if not inspect.isclass(factory):
+        if not (inspect.isclass(factory) or getattr(factory, "late_class", False)):
             summary = f"[a preset of {getattr(cls, 'name', cls.__name__)}] {summary}"
         out.append(PluginInfo(name, summary, _signature_options(cls, instance)))
     return out

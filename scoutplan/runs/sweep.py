@@ -316,8 +316,12 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         try:
             # A plug-in's own options are its own; one that cannot be loaded fails its
             # runs (recorded FAILED with the reason), not the whole sweep.
-            _own, opts = _split_method_options(spec["plugin"], opts)
+            own, opts = _split_method_options(spec["plugin"], opts)
             make_config(**layer_options([scout_options, opts]))
+            if own and _is_builtin_gain(spec["plugin"]):  # checked now, not in each run
+                from scoutplan.scout.policy import make_policy
+
+                make_policy(spec["plugin"], **own)
         except ScoutplanError as e:
             raise _fail(where, f"methods.{mid}: {one_line(e)}") from None
     arrays = raw.get("arrays", False)
@@ -344,6 +348,12 @@ def check_run_timeout(value: Any, where: str = "config") -> float:
         raise ConfigError(f"{where}: 'run_timeout_s' must be a number of seconds > 0, "
                           f"got {value!r}")
     return float(value)
+
+
+def _is_builtin_gain(plugin: str) -> bool:
+    from scoutplan.scout.gains import _METHODS
+
+    return plugin in _METHODS
 
 
 def _split_method_options(plugin: str, opts: dict[str, Any]

@@ -490,18 +490,38 @@ _METHODS["path_aware_eq7"] = lambda: PathAware(horizon=math.inf)
 # (no parameters: the scout's ``horizon`` option does not reach it, eq. 7 stays eq. 7)
 
 
-def _proof(name: str) -> GainStrategy:
-    from scoutplan.scout import anytime, proof  # they import this module: load late
+class _LateClass:
+    """The factory of a gain class in a module that imports this one (so it is loaded
+    at the first call). Its parameters are the class's own, less the scout options
+    ``horizon`` and ``far_weight``: those never reached these gains (their path-aware
+    part keeps its own 40 m), and a scout option must not change them now."""
 
-    return {"proof_aware": proof.ProofAware, "oracle": proof.Oracle,
-            "anytime": anytime.Anytime}[name]()
+    _SCOUT_OPTIONS = ("horizon", "far_weight")
+    late_class = True  # for scoutplan.describe: the class itself, not a preset of it
+
+    def __init__(self, module: str, attr: str) -> None:
+        self.module, self.attr = module, attr
+
+    def _cls(self) -> type:
+        import importlib
+
+        return getattr(importlib.import_module(self.module), self.attr)
+
+    @property
+    def __signature__(self) -> inspect.Signature:
+        sig = inspect.signature(self._cls())
+        return sig.replace(parameters=[p for p in sig.parameters.values()
+                                       if p.name not in self._SCOUT_OPTIONS])
+
+    def __call__(self, **options: Any) -> GainStrategy:
+        return self._cls()(**options)
 
 
 # Beyond the paper (scoutplan.scout.proof): the threat-set gain, and the clairvoyant
-# reference (a limit, not a method for users).
-_METHODS["proof_aware"] = lambda: _proof("proof_aware")
-_METHODS["oracle"] = lambda: _proof("oracle")
-_METHODS["anytime"] = lambda: _proof("anytime")  # scoutplan.scout.anytime
+# reference (a limit, not a method for users); the anytime scout.
+_METHODS["proof_aware"] = _LateClass("scoutplan.scout.proof", "ProofAware")
+_METHODS["oracle"] = _LateClass("scoutplan.scout.proof", "Oracle")
+_METHODS["anytime"] = _LateClass("scoutplan.scout.anytime", "Anytime")
 
 
 def list_methods() -> list[str]:

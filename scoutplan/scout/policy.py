@@ -463,15 +463,20 @@ def split_options(method: Any, options: Mapping[str, Any]) -> tuple[dict[str, An
     """``options`` as (the plug-in method's own options, the scout options).
 
     A plug-in's own options are those its factory takes that are no scout option (a
-    scout option of the same name goes to both, as a gain's ``horizon`` does). Built-in
-    methods take only scout options, so for them the first part is empty.
+    scout option of the same name goes to both, as a gain's ``horizon`` does). A
+    built-in method's own options are its gain's parameters that are no scout option
+    (``anytime``'s ``first_route``, ``then_route``...; ``path_aware`` has none: its
+    ``horizon`` and ``far_weight`` are scout options).
     """
     from scoutplan.core.episode import scout_option_names
 
-    if isinstance(method, ScoutPolicy) or (isinstance(method, str)
-                                           and method in _gains._METHODS):
+    if isinstance(method, ScoutPolicy):
         return {}, dict(options)
     names = set(scout_option_names())
+    if isinstance(method, str) and method in _gains._METHODS:
+        accepted = set(_gains.gain_parameters(method)) - names
+        return ({k: v for k, v in options.items() if k in accepted},
+                {k: v for k, v in options.items() if k not in accepted})
     accepted = set(policy_parameters(method))
     own = {k: v for k, v in options.items() if k in accepted}
     rest = {k: v for k, v in options.items() if k in names or k not in accepted}
@@ -503,7 +508,8 @@ def make_policy(method: Any, gain_options: Mapping[str, Any] | None = None,
         For a gain method: the scout's gain options (:class:`GainConfig` fields); the
         gain takes those it has parameters for.
     **options
-        For a plug-in: its own options (see :func:`split_options`).
+        The method's own options (see :func:`split_options`): a plug-in's, or a
+        built-in gain's own parameters (``anytime``'s ``then_route``...).
 
     Raises
     ------
@@ -522,7 +528,16 @@ def make_policy(method: Any, gain_options: Mapping[str, Any] | None = None,
         raise PolicyError(f"method must be a name, an import path or a ScoutPolicy, "
                           f"got {_show(method)}")
     if method in _gains._METHODS:
-        return GainPolicy(_gains.make_gain(method, **dict(gain_options or {})), method)
+        from scoutplan.core.episode import scout_option_names
+
+        own = set(_gains.gain_parameters(method)) - set(scout_option_names())
+        unknown = sorted(set(options) - own)
+        if unknown:
+            raise PolicyError(f"unknown option {unknown[0]!r} for method {method!r}"
+                              f"{did_you_mean(unknown[0], own)} (options: "
+                              f"{', '.join(sorted(own)) or 'none'})")
+        return GainPolicy(_gains.make_gain(method, **{**dict(gain_options or {}),
+                                                      **options}), method)
     factory = _resolve(method)
     accepted = set(policy_parameters(method))
     unknown = sorted(set(options) - accepted)
