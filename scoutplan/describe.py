@@ -173,7 +173,13 @@ def describe_methods() -> list[PluginInfo]:
         summary = summary_of(cls)
         if not (inspect.isclass(factory) or getattr(factory, "late_class", False)):
             summary = f"[a preset of {getattr(cls, 'name', cls.__name__)}] {summary}"
-        out.append(PluginInfo(name, summary, _signature_options(cls, instance)))
+        options = _signature_options(cls, instance)
+        if getattr(factory, "late_class", False):  # only what the method takes
+            from scoutplan.scout.gains import gain_parameters
+
+            takes = set(gain_parameters(name))
+            options = tuple(o for o in options if o.name in takes)
+        out.append(PluginInfo(name, summary, options))
     return out
 
 
