@@ -619,8 +619,8 @@ def _no_stray_options(method: str, rest: dict[str, Any]) -> None:
     names = set(scout_option_names())
     own = sorted(set(gain_parameters(method)) - names)
     for key in (k for k in rest if k not in names):
-        hint = did_you_mean(key, own)
-        if hint:
+        hint = did_you_mean(key, [*own, *names])
+        if hint and hint in {did_you_mean(key, [o]) for o in own}:  # nearest is its own
             raise PlanningError(f"unknown option {key!r} for method {method!r}{hint} "
                                 f"(its options: {', '.join(own)}; and the scout options)")
 
