@@ -22,10 +22,16 @@ LB)); ``lanes`` the nearest-stretch lanes route over the proof-aware gain instea
 band's sweep; ``legs8`` no sweep, threat-weighted legs at penalty 8. ``path_aware`` and
 ``proof_aware`` are the references. ``band1.1`` and ``band1.2`` (stop 36) sweep the
 aligned lanes over the cells whose bound is below that multiple of LB only, as
-proof_aware's band: no better (corners tau_inf 0.53x and 0.48x against 0.47x). (Lanes at 45 degrees were tried on branch ``diag``,
-not merged: tau_inf 0.84x on the corners set with the corridor first; an elbow, across
-axis lanes to the goal's lane and along it, before the axis sweep on branch
-``elbow-route``: 0.73x, 0.63x, 0.56x on the corners set.)
+proof_aware's band: no better (corners tau_inf 0.53x and 0.48x against 0.47x). Two more
+tried at stop 36 on branches, not merged: choosing the lane beside the flown ones by its
+depth-weighted threat per metre (branch ``order-worth``: tau_inf 0.457x, 0.465x,
+0.449x, 0.429x against 0.473x, 0.487x, 0.459x, 0.433x on corners, placed, placed2,
+large; tau* mixed), and sweeping proof_aware's band once the goal is seen with no path
+(branch ``stuck-phase``: closed boxes around the goal 68.5 s -> 103.5 s). (Lanes at 45
+degrees were tried on branch ``diag``, not merged: tau_inf 0.84x on the corners set
+with the corridor first; an elbow, across axis lanes to the goal's lane and along it,
+before the axis sweep on branch ``elbow-route``: 0.73x, 0.63x, 0.56x on the corners
+set.)
 
 The tuning scenes are ``mars:20``-``mars:29`` (seeds 0-2, start and goal in opposite
 corners: set ``corners``), the same layouts with the other placements (seed 0: set

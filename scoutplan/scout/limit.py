@@ -27,12 +27,13 @@ The argument, step by step (``h = footprint / 2``, ``dt = 1 / frame_rate``):
    left). On a feasible scene the goal cell must be seen (the verdict's path lies in
    explored space and ends there). The optimal path itself is not counted: with several
    optima the follower may prove another one.
-3b. **What must be blocked** (infeasible scenes, :mod:`scoutplan.scout.cuts`). A wall
-   two cells thick leaves no single cell of step 3, but every 4-connected walk from the
+
+   **What must be blocked** (infeasible scenes, :mod:`scoutplan.scout.cuts`). A wall
+   two cells thick leaves no single must-see cell, but every 4-connected walk from the
    start to the goal has a blocked cell the scout must have seen at the verdict
    (unseen, the walk is an optimistic path): a *group* of cells of which one must be
-   seen. A must-see cell of step 3 is a group of one. Walks already blocked by the
-   first frame give no group.
+   seen. A must-see cell is a group of one. Walks already blocked by the first frame
+   give no group.
 4. **Reach.** A cell ``c`` is seen from a point of the square ``Q(c)`` of half side
    ``h`` around its centre, a group ``G`` from a point of ``U(G)``, the union of its
    cells' squares; the scout cannot be there before ``S^-1(dist(start, U(G)))``.
@@ -77,7 +78,7 @@ __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 # first): the spanning tree over them costs O(n^2), and beyond a few dozen far-apart
 # groups it grows little.
 _TOUR_CELLS = 64
-# Rays per end for the blocking walks of an infeasible scene (step 3b): 5.6 degrees
+# Rays per end for the blocking walks of an infeasible scene (step 3): 5.6 degrees
 # apart, so that neighbouring walks cross a wall within a footprint of each other up to
 # several hundred metres away.
 _RAYS = 64
@@ -88,7 +89,7 @@ _SLACK = 1e-6
 class LimitParts(dict):
     """The parts of :func:`proof_lower_bound` (s): ``reach``, ``tour``, ``sweep`` and
     ``bound`` (their largest), ``must_see`` (cells beyond the first frame) and
-    ``walks`` (blocking walks of an infeasible scene, step 3b)."""
+    ``walks`` (blocking walks of an infeasible scene, step 3)."""
 
 
 def proof_lower_bound(scene: Scene, **scout_options: Any) -> float:
@@ -141,7 +142,7 @@ def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
         must[truth.cell_of(*scene.goal)] = True
     must &= ~partial.explored
     ii, jj = np.nonzero(must)
-    # Step 3b: on an infeasible scene, the groups of the blocking walks.
+    # Step 3, on an infeasible scene: the groups of the blocking walks.
     walks = [] if math.isfinite(proof.optimum) else blocking_groups(
         ~truth.traversable, partial.explored, truth.cell_of(*scene.start),
         truth.cell_of(*scene.goal), _RAYS)

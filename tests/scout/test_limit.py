@@ -82,7 +82,7 @@ def test_hand_checked_corridor():
 def ringed_goal() -> sp.Scene:
     """A corridor 300 m x 20 m at 1 m cells, cost 1, with a ring two cells thick around
     the goal (rows 2-17, columns 268-291): infeasible, and no single blocked cell would
-    open it, so no cell is must-see; only the blocking walks (step 3b) bound it."""
+    open it, so no cell is must-see; only the blocking walks (step 3) bound it."""
     free = np.ones((20, 300), dtype=bool)
     free[2:18, 268:292] = False
     free[4:16, 270:290] = True
