@@ -3,18 +3,11 @@ the layouts added later and the earlier ones."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[1]
+from experiment_scripts import load_script
 
 
 def _report_module():
-    spec = importlib.util.spec_from_file_location("anytime_report",
-                                                  REPO / "experiments" / "anytime_report.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("anytime_report")
 
 
 def _run(scene, method, t1, ts, tt):

@@ -4,18 +4,11 @@ maps, so a pair can compare two modes)."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[1]
+from experiment_scripts import load_script
 
 
 def _bench():
-    spec = importlib.util.spec_from_file_location("bench_scale",
-                                                  REPO / "experiments" / "bench_scale.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("bench_scale")
 
 
 def _rec(code, wall, replan=None, sim=100.0, size="2560x1920", seed=0):

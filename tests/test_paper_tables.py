@@ -4,16 +4,10 @@ hand."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
+from experiment_scripts import load_script
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("paper_tables",
-                                               REPO / "experiments" / "paper_tables.py")
-pt = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(pt)
+pt = load_script("paper_tables")
 
 
 def run(scene, method, seed, tau_opt, tau_term, coverage, preset="default"):

@@ -4,20 +4,17 @@ tuning summary's ratios, checked against numbers worked out by hand."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
+from experiment_scripts import load_script
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def _load(name: str, folder: str = "experiments"):
-    spec = importlib.util.spec_from_file_location(name, REPO / folder / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script(name, folder)
 
 
 pr = _load("proof_report")

@@ -4,7 +4,6 @@ old behaviour (named in each test's docstring)."""
 from __future__ import annotations
 
 import csv
-import importlib.util
 import io
 import json
 import os
@@ -13,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from experiment_scripts import load_script
 from PIL import Image
 
 import scoutplan as sp
@@ -216,11 +216,7 @@ def test_animate_progress_and_final_count_agree(capsys, run_json, tmp_path):
 
 # -- paper_tables.py table1 names what it leaves out ---------------------------------------
 def _paper_tables():
-    spec = importlib.util.spec_from_file_location("paper_tables_traps",
-                                                  REPO / "experiments" / "paper_tables.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("paper_tables", as_name="paper_tables_traps")
 
 
 def _run(scene: str, seed: int) -> dict:
