@@ -145,8 +145,8 @@ def blocking_groups(blocked: np.ndarray, seen: np.ndarray, start: tuple[int, int
     Returns
     -------
     list of ndarray of int64
-        One group per walk that a seen cell does not already block (none if the ends
-        are joined by free cells: the scene is feasible).
+        One group per walk that a seen cell does not already block (none if a
+        4-connected walk of free cells joins the ends: then nothing needs blocking).
     """
     blocked = np.ascontiguousarray(blocked)
     seen_flat = seen.reshape(-1)
