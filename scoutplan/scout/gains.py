@@ -494,7 +494,7 @@ class _LateClass:
     """The factory of a gain class in a module that imports this one (so it is loaded
     at the first call). Its parameters are the class's own, less the scout options
     ``horizon`` and ``far_weight``: those never reached these gains (their path-aware
-    part keeps its own 40 m), and a scout option must not change them now."""
+    part keeps its own 40 m), so that the scout options still leave them as they were."""
 
     _SCOUT_OPTIONS = ("horizon", "far_weight")
     late_class = True  # for scoutplan.describe: the class itself, not a preset of it
