@@ -253,6 +253,12 @@ def _repeat_lines(records: list[dict]) -> list[str]:
     return out
 
 
+def _in_round(rec: dict, k: int) -> dict:
+    """The record of round ``k`` of ``--repeat`` (round 0 carries no key: the records of
+    a run without ``--repeat``)."""
+    return {**rec, "repeat": k} if k else rec
+
+
 def _append(path: Path, records: list[dict]) -> None:
     with path.open("a") as f:
         f.writelines(json.dumps(rec) + "\n" for rec in records)
@@ -359,14 +365,10 @@ def main() -> int:
             with ThreadPoolExecutor(len(todo)) as pool:
                 futures = [pool.submit(_run, size, seed, c, a.ref, a.budget, method)
                            for c in todo]
-                recs = [f.result() for f in futures]
+                _append(out, [_in_round(f.result(), k) for f in futures])
         else:  # each record as it comes: an interrupted run resumes there
-            recs = None
             for c in todo:
-                rec = _run(size, seed, c, a.ref, a.budget, method)
-                _append(out, [{**rec, "repeat": k} if k else rec])
-        if recs is not None:
-            _append(out, [{**rec, "repeat": k} if k else rec for rec in recs])
+                _append(out, [_in_round(_run(size, seed, c, a.ref, a.budget, method), k)])
     print(table(_load(out)))
     return 0
 
