@@ -35,5 +35,11 @@ def did_you_mean(name: str, known: Iterable[str]) -> str:
     >>> did_you_mean("zzz", ["path_aware"])
     ''
     """
+    close = closest(name, known)
+    return f"; did you mean {close!r}?" if close is not None else ""
+
+
+def closest(name: str, known: Iterable[str]) -> str | None:
+    """The one of ``known`` that :func:`did_you_mean` would suggest for ``name``, or None."""
     close = difflib.get_close_matches(str(name), [str(k) for k in known], n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    return close[0] if close else None

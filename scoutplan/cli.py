@@ -360,14 +360,12 @@ def _check_run_names(method: str, follower: str, follower_options: dict[str, Any
     plug-in method is imported and built here: one that cannot be is one line, exit 2).
     Returns the scout settings the run will fly: the method's scout defaults beneath the
     given options, a plug-in's own options split off."""
-    from scoutplan.core.episode import _is_gain, _no_stray_options, make_config
+    from scoutplan.core.episode import make_config
     from scoutplan.followers import make_follower
     from scoutplan.scout.gains import with_scout_defaults
     from scoutplan.scout.policy import make_policy, scout_defaults, split_options
 
     own, rest = split_options(method, scout_options)
-    if isinstance(method, str) and _is_gain(method):
-        _no_stray_options(method, rest)
     policy = make_policy(method, **own)
     make_follower(follower, **follower_options)
     return make_config(**with_scout_defaults(scout_defaults(policy), rest))

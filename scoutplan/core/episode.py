@@ -601,28 +601,12 @@ def _policy_and_config(method: Any, config: ScoutConfig | None, options: dict[st
         return make_policy(method, asdict(config.gain)), config
     own, rest = split_options(method, options)
     if isinstance(method, str) and _is_gain(method):
-        _no_stray_options(method, rest)
         # A gain's scout defaults come with its name; its gain options with the config,
         # its own options (anytime's routes...) with the method.
         cfg = make_config(**with_scout_defaults(scout_defaults(make_policy(method)), rest))
         return make_policy(method, asdict(cfg.gain), **own), cfg
     policy = make_policy(method, **own)
     return policy, make_config(**with_scout_defaults(scout_defaults(policy), rest))
-
-
-def _no_stray_options(method: str, rest: dict[str, Any]) -> None:
-    """An option that is neither a scout option nor the method's own but resembles one of
-    the method's own (``then_rout`` for anytime) is named as the method's; any other
-    unknown option is left to make_config (which offers the scout options)."""
-    from scoutplan.scout.gains import gain_parameters
-
-    names = set(scout_option_names())
-    own = sorted(set(gain_parameters(method)) - names)
-    for key in (k for k in rest if k not in names):
-        hint = did_you_mean(key, [*own, *names])
-        if hint and hint in {did_you_mean(key, [o]) for o in own}:  # nearest is its own
-            raise PlanningError(f"unknown option {key!r} for method {method!r}{hint} "
-                                f"(its options: {', '.join(own)}; and the scout options)")
 
 
 def _is_gain(method: str) -> bool:

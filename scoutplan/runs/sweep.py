@@ -230,7 +230,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
         With one line naming the bad key (and a "did you mean" for misspelt keys,
         methods and followers).
     """
-    from scoutplan.core.episode import make_config
+    from scoutplan.core.episode import _is_gain, make_config
     from scoutplan.followers import list_followers, make_follower
     from scoutplan.scenes import load_scene
     from scoutplan.scout.presets import layer_options
@@ -318,7 +318,7 @@ def validate_config(raw: Any, *, base_dir: str | os.PathLike[str] | None = None,
             # runs (recorded FAILED with the reason), not the whole sweep.
             own, opts = _split_method_options(spec["plugin"], opts)
             make_config(**layer_options([scout_options, opts]))
-            if own and _is_builtin_gain(spec["plugin"]):  # checked now, not in each run
+            if own and _is_gain(spec["plugin"]):  # checked now, not in each run
                 from scoutplan.scout.policy import make_policy
 
                 make_policy(spec["plugin"], **own)
@@ -348,12 +348,6 @@ def check_run_timeout(value: Any, where: str = "config") -> float:
         raise ConfigError(f"{where}: 'run_timeout_s' must be a number of seconds > 0, "
                           f"got {value!r}")
     return float(value)
-
-
-def _is_builtin_gain(plugin: str) -> bool:
-    from scoutplan.scout.gains import _METHODS
-
-    return plugin in _METHODS
 
 
 def _split_method_options(plugin: str, opts: dict[str, Any]

@@ -37,8 +37,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from scoutplan._text import did_you_mean, one_line
-from scoutplan.errors import ScoutplanError, UnknownNameError
+from scoutplan._text import closest, did_you_mean, one_line
+from scoutplan.errors import PlanningError, ScoutplanError, UnknownNameError
 from scoutplan.followers import is_import_path
 from scoutplan.scout import gains as _gains
 
@@ -467,6 +467,14 @@ def split_options(method: Any, options: Mapping[str, Any]) -> tuple[dict[str, An
     built-in method's own options are its gain's parameters that are no scout option
     (``anytime``'s ``first_route``, ``then_route``...; ``path_aware`` has none: its
     ``horizon`` and ``far_weight`` are scout options).
+
+    Raises
+    ------
+    PlanningError
+        For a built-in method with options of its own, on an option that is neither a
+        scout option nor the method's but nearest to one of the method's (``then_rout``
+        for anytime): named as the method's. Other unknown options are left for the
+        scout options' own check, which offers those.
     """
     from scoutplan.core.episode import scout_option_names
 
@@ -474,13 +482,27 @@ def split_options(method: Any, options: Mapping[str, Any]) -> tuple[dict[str, An
         return {}, dict(options)
     names = set(scout_option_names())
     if isinstance(method, str) and method in _gains._METHODS:
-        accepted = set(_gains.gain_parameters(method)) - names
+        accepted = _gain_own_options(method)
+        for key in (k for k in options if k not in names and k not in accepted):
+            if closest(key, [*accepted, *names]) in accepted:
+                raise PlanningError(
+                    f"unknown option {key!r} for method {method!r}"
+                    f"{did_you_mean(key, accepted)} (its options: "
+                    f"{', '.join(sorted(accepted))}; and the scout options)")
         return ({k: v for k, v in options.items() if k in accepted},
                 {k: v for k, v in options.items() if k not in accepted})
     accepted = set(policy_parameters(method))
     own = {k: v for k, v in options.items() if k in accepted}
     rest = {k: v for k, v in options.items() if k in names or k not in accepted}
     return own, rest
+
+
+def _gain_own_options(method: str) -> set[str]:
+    """A built-in gain method's own options: its gain's parameters that are no scout
+    option (those reach it through the scout configuration)."""
+    from scoutplan.core.episode import scout_option_names
+
+    return set(_gains.gain_parameters(method)) - set(scout_option_names())
 
 
 def method_label(method: Any) -> str:
@@ -528,9 +550,7 @@ def make_policy(method: Any, gain_options: Mapping[str, Any] | None = None,
         raise PolicyError(f"method must be a name, an import path or a ScoutPolicy, "
                           f"got {_show(method)}")
     if method in _gains._METHODS:
-        from scoutplan.core.episode import scout_option_names
-
-        own = set(_gains.gain_parameters(method)) - set(scout_option_names())
+        own = _gain_own_options(method)
         unknown = sorted(set(options) - own)
         if unknown:
             raise PolicyError(f"unknown option {unknown[0]!r} for method {method!r}"

@@ -77,6 +77,11 @@ def test_sweep_method_instances_with_own_options(tmp_path):
         validate_config({**base, "methods": {"axis": {"plugin": "anytime",
                                                       "then_route": "bogus"}}},
                         check_scenes=False)
+    with pytest.raises(ValueError, match="methods.axis: unknown option 'then_rout' for "
+                                         "method 'anytime'; did you mean 'then_route'"):
+        validate_config({**base, "methods": {"axis": {"plugin": "anytime",
+                                                      "then_rout": "band"}}},
+                        check_scenes=False)
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump({**base, "methods": {
         "axis": {"plugin": "anytime", "then_route": "band"}}}))
