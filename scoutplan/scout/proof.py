@@ -36,6 +36,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.planners._grid_search import (
     cost_to_go,
     flood_from,
+    support_flat,
     walk_parents,
 )
 from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
@@ -393,12 +394,20 @@ def sufficient_set(partial: PartialMap, bound: ProofBound, start: tuple[float, f
     optimistic path undercuts the optimum: one that did would be a real path (all its
     unseen cells at c_min, no blocked corner cut), cheaper than the optimum. Cells at
     c_min need not be seen.
+
+    The set also holds what the optimal path depends on (``bound.path_cells`` and the
+    two cells beside each of its diagonal steps: corners are not cut), so that a path
+    through explored cells costs the optimum: the follower's upper bound, the other half
+    of the proof. The rounds above need not add those corner cells (at ``step`` 0.05 on
+    ``mars:21`` they did not, and no feasible path was left).
     """
     truth = partial.truth
     r = truth.resolution
     si, sj = truth.cell_of(*start)
     gi, gj = truth.cell_of(*goal)
     chosen = bound.must_see.copy()
+    if len(bound.path_cells):
+        chosen.reshape(-1)[support_flat(bound.path_cells, truth.shape[1])] = True
     known = partial.explored | chosen
     dearer = ~(truth.cost <= c_min)  # blocked cells (inf) included
     target = bound.optimum * (1.0 - _TIE_RTOL)  # inf: until no optimistic path is left

@@ -134,6 +134,10 @@ def test_sufficient_set_proves_the_optimum(case):
         assert math.isinf(lb)
     else:
         assert lb == pytest.approx(bound.optimum, rel=1e-9)
+        # The other half: a path through known cells only costs the optimum.
+        feasible = np.where(known & grid.traversable, grid.cost, np.inf)
+        ub = ref_dist(feasible, grid.resolution, (0, 0))[h - 1, w - 1]
+        assert ub == pytest.approx(bound.optimum, rel=1e-9)
 
 
 
