@@ -27,7 +27,14 @@ tried at stop 36 on branches, not merged: choosing the lane beside the flown one
 depth-weighted threat per metre (branch ``order-worth``: tau_inf 0.457x, 0.465x,
 0.449x, 0.429x against 0.473x, 0.487x, 0.459x, 0.433x on corners, placed, placed2,
 large; tau* mixed), and sweeping proof_aware's band once the goal is seen with no path
-(branch ``stuck-phase``: closed boxes around the goal 68.5 s -> 103.5 s). (Lanes at 45
+(branch ``stuck-phase``: closed boxes around the goal 68.5 s -> 103.5 s). Three more at
+stop 37 for the short ways (start and goal under 7 footprints apart, where anytime's
+tau* was worse than path_aware's in 5 of 12 placed episodes), flown on those 12 only:
+``pa_aligned`` path_aware's own first phase before the aligned sweep (tau_first, tau*,
+tau_inf over path_aware's: 1.00x, 0.61x, 0.61x; tau* worse in 3), ``beeline_pb`` the
+beeline before proof_aware's band sweep (0.65x, 0.68x, 0.54x; 6) and ``corr_pb`` the
+corridor before it (0.89x, 0.71x, 0.62x; 3), against anytime's 0.65x, 0.56x, 0.48x (5):
+none better. (Lanes at 45
 degrees were tried on branch ``diag``, not merged: tau_inf 0.84x on the corners set
 with the corridor first; an elbow, across axis lanes to the goal's lane and along it,
 before the axis sweep on branch ``elbow-route``: 0.73x, 0.63x, 0.56x on the corners
@@ -158,6 +165,10 @@ VARIANTS: dict[str, tuple[Callable[[], GainStrategy], dict]] = {
     "gap0.5": ((lambda: _GapBand(**_PA, **_B)), {}),
     "lanes": ((lambda: Anytime(then_route="lanes", **_PA)), {}),
     "legs8": ((lambda: Anytime(then_route="legs", then_penalty=8.0, **_PA)), {}),
+    # Stop 37, on the short ways only (see the docstring):
+    "pa_aligned": ((lambda: Anytime(first_route=None)), {}),
+    "beeline_pb": ((lambda: Anytime(then_route="band", band=1.1)), {}),
+    "corr_pb": ((lambda: Anytime(first_route="corridor", then_route="band", band=1.1)), {}),
 }
 
 

@@ -17,7 +17,13 @@ at once and checks it against the truth before it flies:
    under the rest-to-rest motion model, :class:`~scoutplan.scout.motion.MotionModel`).
    Variants: lanes along x or along y (tiling the map from its edge), swept from either
    side; each is simulated frame by frame (the episode's own camera clock) and the one
-   whose frames prove the verdict soonest is kept.
+   whose frames prove the verdict soonest is kept. Lanes parallel to the line from
+   start to goal (anytime's, :class:`~scoutplan.scout.aligned.AlignedLanes`) were tried
+   as a third family at stop 37 and never kept (mars:20, 21 and 22 with a random
+   placement, seed 0): on mars:20 swept from either side 256 s and 245.5 s against the
+   axis lanes' 199 s, trimmed 211.5 s against 163.5 s. Where a slanted lane meets the
+   map's edge it bends along it, so every lane flies the edge strips again, with a stop
+   at each bend; for a proof set this large, axis lanes waste least.
 3. Trimming: ``P`` is greedy, not minimal. Per axis, each lane end is cut back as far as
    the whole flight's frames still prove the verdict (a bisection; the proof is checked
    on the truth, :func:`proves`), so what is left is a proof the flight sees, whatever
@@ -68,6 +74,16 @@ _END_MARGIN = 0.5
 # Lane trimming is resolved to this (m): finer costs bisection steps for tenths of a
 # second.
 _TRIM_STEP = 2.0
+# The proof set's greedy step (:func:`~scoutplan.scout.proof.sufficient_set`'s ``step``:
+# each round adds the dearer cells whose bound lies in this lowest share of the gap to
+# the optimum), with rounds enough to close it (``6 / step``: 30 at 0.2). Finer steps
+# give smaller sets but not quicker flights (``experiments/dev/offline_tune.py``, stop
+# 37, tau_inf over step 0.2's on the tuning sets corners, placed and the first 11 of
+# placed2: 0.1 1.00x, 0.99x, 0.99x; 0.05 0.95x, 0.99x, 1.02x; 0.02 0.97x, 0.97x, 1.01x,
+# each worse on 1 to 5 scenes of 10-11; at 0.05 the sets hold 55 %, 47 %, 47 % of the
+# map against 66 %, 51 %, 51 %): the lanes sweep whole strips, so a thinner set saves
+# little flight.
+PROOF_STEP = 0.2
 
 
 @dataclass
@@ -441,7 +457,8 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
                 motion: MotionModel | None = None, c_min: float | None = None,
                 t0: float = 0.0, next_frame: float | None = None,
                 trim: bool = True, cut: bool = True,
-                scout_at: tuple[float, float] | None = None) -> FlightPlan:
+                scout_at: tuple[float, float] | None = None,
+                proof_step: float = PROOF_STEP) -> FlightPlan:
     """Plan the whole flight from ``start`` on the true map ``grid``.
 
     Parameters
@@ -467,6 +484,8 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     scout_at : (float, float), optional
         Where the scout is at ``t0``, at rest (default: ``start``): a flight planned in
         the middle of an episode (``experiments/anytime_limit.py``).
+    proof_step : float
+        The proof set's greedy step (:data:`PROOF_STEP`, in (0, 1]).
 
     Returns
     -------
@@ -483,7 +502,8 @@ def plan_flight(grid: GridMap, start: tuple[float, float], goal: tuple[float, fl
     partial = PartialMap(grid)
     partial.explored = explored.copy()
     bound = must_see_cells(partial, start, goal, c_min)
-    need = sufficient_set(partial, bound, start, goal, c_min) & ~explored
+    need = sufficient_set(partial, bound, start, goal, c_min,
+                          rounds=math.ceil(6.0 / proof_step), step=proof_step) & ~explored
     variants: dict[str, float] = {}
     waypoints, v, name = np.empty((0, 2)), None, "none"
 
@@ -530,6 +550,11 @@ class Offline(ScoutPolicy):
     plan's waypoints one by one; after them, if no verdict has come, the nearest
     unexplored cell of the follower's optimistic path (the fallback).
 
+    Parameters
+    ----------
+    proof_step : float
+        The proof set's greedy step (:data:`PROOF_STEP`), for tuning.
+
     Attributes
     ----------
     plan : FlightPlan or None
@@ -540,7 +565,10 @@ class Offline(ScoutPolicy):
 
     name = "offline"
 
-    def __init__(self) -> None:
+    def __init__(self, proof_step: float = PROOF_STEP) -> None:
+        if not (isinstance(proof_step, (int, float)) and 0.0 < proof_step <= 1.0):
+            raise PolicyError(f"proof_step must be a number in (0, 1], got {proof_step!r}")
+        self.proof_step = float(proof_step)
         self.plan: FlightPlan | None = None
         self.n_fallback = 0
         self._scene: Scene | None = None
@@ -562,7 +590,8 @@ class Offline(ScoutPolicy):
             cfg = ep.config
             self.plan = plan_flight(self._scene.grid, self._scene.start, self._scene.goal,
                                     np.array(state.explored), cfg.camera, cfg.motion,
-                                    ep.c_min, state.t, getattr(ep, "_next_frame", None))
+                                    ep.c_min, state.t, getattr(ep, "_next_frame", None),
+                                    proof_step=self.proof_step)
         if self._next < len(self.plan.waypoints):
             p = self.plan.waypoints[self._next]
             self._next += 1

@@ -16,7 +16,8 @@ import scoutplan as sp
 from scoutplan.cli import main
 from scoutplan.core.episode import EpisodeStatus
 from scoutplan.scout.motion import MotionModel
-from scoutplan.scout.offline import Offline, plan_flight, simulate_frames
+from scoutplan.scout.offline import PROOF_STEP, Offline, plan_flight, simulate_frames
+from scoutplan.scout.policy import PolicyError
 from scoutplan.scout.sensor import Camera
 from tests.scout.test_proof import ref_dist
 
@@ -71,17 +72,20 @@ def first_frame(scene: sp.Scene, camera: Camera) -> np.ndarray:
 
 
 @SLOW
-@given(scenes())
-def test_the_tour_sees_its_proof(spec):
+@given(scenes(), st.sampled_from([PROOF_STEP, 0.05]))
+def test_the_tour_sees_its_proof(spec, step):
     """Untrimmed, the lanes' frames see the whole proof set; trimmed, what the frames
     see still proves the verdict on the reference: no path on the map "true where seen,
-    c_min elsewhere" undercuts the optimum, and one through seen cells reaches it."""
+    c_min elsewhere" undercuts the optimum, and one through seen cells reaches it. So
+    the plan proves by itself (a verdict time), at the default proof-set step and a
+    finer one (whose rounds once left out the optimal path's corner cells)."""
     scene = sp.load_scene(spec)
     g, camera = scene.grid, Camera()
     explored = first_frame(scene, camera)
-    full = plan_flight(g, scene.start, scene.goal, explored, camera, trim=False, cut=False)
+    full = plan_flight(g, scene.start, scene.goal, explored, camera, trim=False, cut=False,
+                       proof_step=step)
     assert not (full.proof_set & ~full.covered).any()
-    plan = plan_flight(g, scene.start, scene.goal, explored, camera)
+    plan = plan_flight(g, scene.start, scene.goal, explored, camera, proof_step=step)
     assert plan.verdict_time is not None
     seen = plan.covered
     truth = truth_of(scene)
@@ -130,6 +134,12 @@ def test_the_episode_flies_the_plan_and_ends_where_it_said():
     assert len(frames) == np.count_nonzero(times <= res.tau_term + 1e-9)
     np.testing.assert_allclose(frames[:, 0], times[:len(frames)], atol=1e-9)
     np.testing.assert_allclose(frames[:, 1:], points[:len(frames)], atol=1e-9)
+
+
+@pytest.mark.parametrize("step", [0.0, -0.1, 1.5, "fine"])
+def test_a_bad_proof_step_is_refused(step):
+    with pytest.raises(PolicyError, match="proof_step"):
+        Offline(proof_step=step)
 
 
 def test_simulated_frames_by_hand():
