@@ -45,8 +45,9 @@ NEW = "anytime"
 BARS = {"tau_first": 1.1, "tau_opt": 0.8, "tau_term": 0.65}  # the issue's, new / reference
 TAUS = ("tau_first", "tau_opt", "tau_term")
 # Layouts added to the study after the anytime scout's design was chosen, never flown
-# before (stop 36): the bars are also given for them alone and for the earlier ones.
-ADDED = {"stop 36": range(317, 333)}
+# before (stops 36 and 37): the bars are also given for each addition alone and for the
+# earlier layouts (in none of them) alone.
+ADDED = {"stop 36": range(317, 333), "stop 37": range(333, 343)}
 MARKERS = {"anytime": "*", "path_aware": "o", "proof_aware": "s", "oracle": "^",
            "offline": "D", "lawnmower": "v"}
 
@@ -153,18 +154,22 @@ def report(runs: list[dict[str, Any]], bounds: dict[str, float] | None) -> str:
         row = _bars_row(by, cls)
         if row:
             lines.append(row)
-    for name, numbers in ADDED.items():
-        for label, keep in ((f"the layouts added at {name} (mars:{numbers[0]}-"
-                             f"{numbers[-1]}) alone", True), ("the earlier ones alone", False)):
-            part = defaultdict(list)
-            for r in runs:
-                if _layout(r["scene"]) is not None and (_layout(r["scene"]) in numbers) == keep:
-                    part[r["class"], r["method"]].append(r)
-            rows = [row for cls in CLASSES if (row := _bars_row(part, cls))]
-            if rows:
-                lines += ["", f"The same, {label}:", "",
-                          "| class | runs | tau_1 | tau* | tau_inf | met |",
-                          "|---|---|---|---|---|---|", *rows]
+    first = next(iter(ADDED))
+    parts = [(f"the layouts added at {name} (mars:{numbers[0]}-{numbers[-1]}) alone",
+              (lambda n, numbers=numbers: n in numbers)) for name, numbers in ADDED.items()]
+    parts.append((f"the earlier ones (before {first}) alone",
+                  lambda n: not any(n in numbers for numbers in ADDED.values())))
+    for label, keep in parts:
+        part = defaultdict(list)
+        for r in runs:
+            n = _layout(r["scene"])
+            if n is not None and keep(n):
+                part[r["class"], r["method"]].append(r)
+        rows = [row for cls in CLASSES if (row := _bars_row(part, cls))]
+        if rows:
+            lines += ["", f"The same, {label}:", "",
+                      "| class | runs | tau_1 | tau* | tau_inf | met |",
+                      "|---|---|---|---|---|---|", *rows]
     lines += ["", "## Every method per class", "",
               "tau_inf as a multiple of the lower bound (mean over runs of tau_inf / bound) "
               "and of the offline planner (ratio of the means); ratios to path_aware as "

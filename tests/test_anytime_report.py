@@ -37,5 +37,21 @@ def test_bars_apart_for_the_added_layouts():
     added = text.split("The same, the layouts added at stop 36 (mars:317-332) alone:")[1]
     assert added.split("The same, the earlier")[0].count("| 640x480, corners | 1 | "
                                                           "0.50 | 1.50 | 0.70 | NO |") == 1
-    earlier = text.split("The same, the earlier ones alone:")[1]
+    earlier = text.split("The same, the earlier ones (before stop 36) alone:")[1]
+    assert "| 640x480, corners | 1 | 0.50 | 0.50 | 0.50 | yes |" in earlier
+
+
+def test_each_addition_apart_and_the_earlier_layouts_in_none():
+    """A layout of stop 37 counts in its own part only, not among the earlier ones."""
+    m = _report_module()
+    old, s36, s37 = "mars:300?gradient=low", "mars:320?gradient=low", "mars:335?gradient=low"
+    runs = [_run(old, "path_aware", 100, 200, 400), _run(old, "anytime", 50, 100, 200),
+            _run(s36, "path_aware", 100, 100, 100), _run(s36, "anytime", 50, 150, 70),
+            _run(s37, "path_aware", 100, 100, 100), _run(s37, "anytime", 200, 50, 50)]
+    for r in runs:
+        r["class"] = m.scene_class(r["scene"])
+    text = m.report(runs, None)
+    s37_part = text.split("added at stop 37 (mars:333-342) alone:")[1].split("The same")[0]
+    assert "| 640x480, corners | 1 | 2.00 | 0.50 | 0.50 | NO |" in s37_part
+    earlier = text.split("the earlier ones (before stop 36) alone:")[1].split("##")[0]
     assert "| 640x480, corners | 1 | 0.50 | 0.50 | 0.50 | yes |" in earlier

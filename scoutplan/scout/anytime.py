@@ -139,12 +139,13 @@ class Anytime(ProofAware):
     end.
 
     Held out (``results/sweeps/anytime/report.md``: scenes never used for tuning,
-    three sizes, five placements, the authors' maps): tau_first 0.30-0.60x, tau*
-    0.24-0.74x, tau_inf 0.30-0.56x path_aware's, and 0.89x on the closed boxes: the
+    three sizes, five placements, the authors' maps): tau_first 0.30-0.62x, tau*
+    0.24-0.60x, tau_inf 0.30-0.56x path_aware's, and 0.89x on the closed boxes: the
     issue's bars (1.1x, 0.8x, 0.65x, and no worse on the boxes) hold on every class.
     Hence the default method (:data:`scoutplan.scout.policy.DEFAULT_METHOD`). Its weak
-    spot: the ten 640 x 480 layouts added to the study last (never flown before) with
-    the other placements alone give tau* 1.19x and tau_inf 0.66x. Where start and goal
+    spot: the ten 640 x 480 layouts added to the study at stop 36 (never flown before)
+    with the other placements alone give tau* 1.19x and tau_inf 0.66x (ten more flown at
+    stop 37: 0.53x, 0.56x). Where start and goal
     lie close, path_aware's chase of the optimistic path often finds the optimum at
     once, while the beeline's first path is not optimal and the sweep finds the
     optimum late.
