@@ -811,7 +811,10 @@ def repair_decrease(
                     if yi < 0 or yj < 0 or yi >= h or yj >= w:
                         continue
                     gy = flat[yi * w + yj]
-                    if gy == np.inf:
+                    # Edges cost >= 0, so gy + e < best needs gy < best (this also
+                    # skips gy == inf): the edge is only priced for a neighbour that
+                    # can improve x.
+                    if not gy < best:
                         continue
                     e = _edge(cost, yi, yj, xi, xj, corner_cutting, half_r, diag_r)
                     if gy + e < best:
@@ -835,14 +838,31 @@ def repair_decrease(
         xi = x // w
         xj = x - xi * w
         gx = flat[x]
+        cx = cost[xi, xj]
+        if cx == np.inf:
+            continue
         for k in range(8):
             zi, zj = xi + _DI[k], xj + _DJ[k]
-            e = _edge(cost, xi, xj, zi, zj, corner_cutting, half_r, diag_r)
-            if e == np.inf:
+            if zi < 0 or zj < 0 or zi >= h or zj >= w:
                 continue
             z = zi * w + zj
+            fz = flat[z]
+            # Edges cost >= 0: a neighbour already at gx or below cannot improve, and
+            # most neighbours of a popped cell are (its parent side of the front). The
+            # expressions below are _edge's, with the popped cell's cost read once.
+            if not gx < fz:
+                continue
+            cz = cost[zi, zj]
+            if cz == np.inf:
+                continue
+            if k < 4:
+                e = half_r * (cx + cz)
+            else:
+                if not corner_cutting and (cost[xi, zj] == np.inf or cost[zi, xj] == np.inf):
+                    continue
+                e = diag_r * (cx + cz)
             ng = gx + e
-            if ng < flat[z]:
+            if ng < fz:
                 flat[z] = ng
                 par[z] = x
                 p = pos[z]

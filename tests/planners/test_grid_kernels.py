@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -96,3 +97,103 @@ def test_floods_into_a_used_buffer_equal_floods_into_a_new_one(case, seed):
         assert np.array_equal(a, b)
     if again[0].size:
         assert np.shares_memory(again[2], used) and np.array_equal(again[0], want)
+
+
+@numba.njit
+def _repair_reference(cost, dist, parent, changed, corner_cutting, resolution, ws):
+    """repair_decrease as it was before its pruned relaxations (issue 29): every edge
+    priced with ``_edge``, the same heap."""
+    h, w = cost.shape
+    half_r = 0.5 * resolution
+    diag_r = half_r * gs.SQRT2
+    pos, hk, hn = ws
+    seen = np.empty(9 * changed.shape[0], dtype=np.int64)
+    n_seen = 0
+    size = 0
+    flat = dist.reshape(-1)
+    par = parent.reshape(-1)
+    for c in range(changed.shape[0]):
+        ci, cj = changed[c, 0], changed[c, 1]
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                xi, xj = ci + di, cj + dj
+                if xi < 0 or xj < 0 or xi >= h or xj >= w or cost[xi, xj] == np.inf:
+                    continue
+                x = xi * w + xj
+                if pos[x] != -1:
+                    continue
+                best = flat[x]
+                bp = -1
+                for k in range(8):
+                    yi, yj = xi + gs._DI[k], xj + gs._DJ[k]
+                    if yi < 0 or yj < 0 or yi >= h or yj >= w:
+                        continue
+                    gy = flat[yi * w + yj]
+                    if gy == np.inf:
+                        continue
+                    e = gs._edge(cost, yi, yj, xi, xj, corner_cutting, half_r, diag_r)
+                    if gy + e < best:
+                        best = gy + e
+                        bp = yi * w + yj
+                pos[x] = -3
+                seen[n_seen] = x
+                n_seen += 1
+                if bp >= 0:
+                    flat[x] = best
+                    par[x] = bp
+                    gs._sift_up(hk, hn, pos, size, best, x)
+                    size += 1
+    for k in range(n_seen):
+        if pos[seen[k]] == -3:
+            pos[seen[k]] = -1
+    improved = 0
+    while size > 0:
+        x, size = gs._pop(hk, hn, pos, size, -1)
+        improved += 1
+        xi = x // w
+        xj = x - xi * w
+        gx = flat[x]
+        for k in range(8):
+            zi, zj = xi + gs._DI[k], xj + gs._DJ[k]
+            e = gs._edge(cost, xi, xj, zi, zj, corner_cutting, half_r, diag_r)
+            if e == np.inf:
+                continue
+            z = zi * w + zj
+            ng = gx + e
+            if ng < flat[z]:
+                flat[z] = ng
+                par[z] = x
+                p = pos[z]
+                if p == -1:
+                    p = size
+                    size += 1
+                gs._sift_up(hk, hn, pos, p, ng, z)
+    return improved
+
+
+@settings(max_examples=150, deadline=None)
+@given(cost_maps(), st.integers(0, 2**31 - 1), st.integers(1, 4))
+def test_repair_decrease_equals_the_unpruned_repair_bit_for_bit(case, seed, rounds):
+    """A stream of decreases (cells unblocked, costs lowered: the scout's feasible maps)
+    repaired by the kernel and by the reference gives the same distances, parents and
+    counts after every round, and leaves the workspace clear."""
+    cost, si, sj, cc, r = case
+    h, w = cost.shape
+    rng = np.random.default_rng(seed)
+    dist, parent = gs.flood_from(cost, si, sj, cc, r)
+    d2, p2 = dist.copy(), parent.copy()
+    ws, ws2 = gs.new_repair_workspace(h, w), gs.new_repair_workspace(h, w)
+    for _ in range(rounds):
+        new = cost.copy()
+        pick = rng.random((h, w)) < rng.choice([0.02, 0.1, 0.5])
+        low = rng.uniform(1.0, 4.0, (h, w))
+        if rng.random() < 0.5:
+            low = np.round(low)  # ties: equal-cost paths, where the parent is decided
+        new[pick] = np.minimum(new[pick], low[pick])
+        changed = np.argwhere(new < cost).astype(np.int64)
+        cost = new
+        got = gs.repair_decrease(cost, dist, parent, changed, cc, r, ws)
+        want = _repair_reference(cost, d2, p2, changed, cc, r, ws2)
+        assert got == want
+        assert np.array_equal(dist, d2) and np.array_equal(parent, p2)
+        assert (ws[0] == -1).all()
