@@ -487,3 +487,23 @@ def test_a_flight_that_sees_the_rest_of_the_map_still_gets_its_verdict(spec):
         assert res.status is sp.EpisodeStatus.OPTIMAL
         assert res.follower_cost == pytest.approx(exact, rel=1e-9)
     assert res.tau_term is not None and res.coverage == 1.0
+
+
+@pytest.mark.parametrize("options", [{}, {"incremental": True}, {"resume": False},
+                                     {"background": False}, {"corner_cutting": True}])
+def test_exact_optimum_taken_from_a_plain_grid_astar_reference_is_the_same(options):
+    """A grid A* reference (corners not cut) is exact_optimal_cost's own first search, so
+    the episode takes its cost instead of searching the true map again: the same bits
+    as the search, and the scipy optimum; corner cutting searches again."""
+    scene = sp.load_scene("mars:4?size=48x40&obstacles=0.3")
+    episode_mod._EXACT_CACHE.clear()
+    plain = episode_mod._plain_grid_astar("grid_astar", options)
+    assert plain is not options.get("corner_cutting", False)
+    res = sp.scout(scene, method="path_aware", follower="grid_astar",
+                   follower_options=options, seed=0, budget=1.0)
+    want = sp.make_follower("grid_astar").plan(scene.grid, scene.start, scene.goal).cost
+    assert res.exact_optimal_cost == want
+    assert res.exact_optimal_cost == pytest.approx(
+        reference_optimum(scene.grid, scene.start, scene.goal), rel=1e-12)
+    assert not episode_mod._plain_grid_astar("rrtstar", {})
+    assert not episode_mod._plain_grid_astar(sp.make_follower("grid_astar"), {})

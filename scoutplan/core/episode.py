@@ -632,7 +632,7 @@ def _open(scene: Scene, follower: str | FollowerPlanner, seed: Any,
     follower_name, make = _follower_maker(follower, follower_options or {}, int(seed))
     scene.grid.free_cell_of(*scene.start, "scene start")
     scene.grid.free_cell_of(*scene.goal, "scene goal")
-    episode = _Episode(scene, make, config)
+    episode = _Episode(scene, make, config, _plain_grid_astar(follower, follower_options or {}))
     episode.follower_name = follower_name
     # What the record says ran (_Episode.result): the follower as asked for, the given
     # options, and the scout settings the method starts from (for what differs).
@@ -812,7 +812,7 @@ class _Episode:
     the follower side, record) and fly a segment (a frame at every camera tick)."""
 
     def __init__(self, scene: Scene, make: Callable[[], FollowerPlanner],
-                 config: ScoutConfig) -> None:
+                 config: ScoutConfig, plain_grid_astar: bool = False) -> None:
         self.scene, self.config = scene, config
         truth = scene.grid
         self.timings = {"follower_s": 0.0, "gains_s": 0.0, "tree_s": 0.0, "sensing_s": 0.0,
@@ -831,7 +831,9 @@ class _Episode:
             raise PlanningError(
                 f"{given} {getattr(config, given)!r} leaves c_max ({self.c_max:g}) below "
                 f"c_min ({self.c_min:g}) on {scene.name}")
-        self.exact_optimal_cost = exact_optimal_cost(scene)
+        # A plain grid A* reference made exact_optimal_cost's own search: its cost is it.
+        self.exact_optimal_cost = _exact_cost(
+            scene, self.optimal_cost if plain_grid_astar else None)
         self.partial = PartialMap(truth)
         follower = make()
         # A follower's own clocks (grid A*'s hint fields) at the start: the episode
@@ -1089,16 +1091,35 @@ def exact_optimal_cost(scene: Scene) -> float:
     """The exact 8-connected optimum of ``scene`` (grid A*, no corner cutting, on the
     true map): the reference every run record compares its final cost with. Computed
     once per scene and process (keyed by the map's bytes, start and goal)."""
+    return _exact_cost(scene, None)
+
+
+def _exact_cost(scene: Scene, known: float | None) -> float:
+    """:func:`exact_optimal_cost`, taking ``known`` (the cost of that same search,
+    made by the caller) instead of searching when the scene is not cached."""
     import hashlib
 
     g = scene.grid
     digest = hashlib.sha1(np.ascontiguousarray(g.cost).tobytes()).hexdigest()
     key = (digest, g.shape, g.resolution, g.origin, tuple(scene.start), tuple(scene.goal))
     if key not in _EXACT_CACHE:
-        res = make_follower("grid_astar").plan(g, scene.start, scene.goal)
+        if known is None:
+            known = make_follower("grid_astar").plan(g, scene.start, scene.goal).cost
         _EXACT_CACHE.clear()  # one scene at a time: sweeps run scene by scene
-        _EXACT_CACHE[key] = res.cost
+        _EXACT_CACHE[key] = known
     return _EXACT_CACHE[key]
+
+
+def _plain_grid_astar(follower: str | FollowerPlanner, options: dict[str, Any]) -> bool:
+    """True if the first plan of a fresh follower of this name and these options is the
+    search :func:`exact_optimal_cost` makes: grid A* by name (a fresh instance, no kept
+    work), corners not cut. Its other options do not change a first query's answer: LPA*
+    (``incremental``) waits for a hint, a first search has nothing to resume, and
+    ``background`` only moves hint fields to a thread. The episode then takes its
+    reference cost for the exact optimum instead of searching the true map a second
+    time (on a 640 x 480 scene that search is about 5 % of an episode)."""
+    return (follower == "grid_astar" and not options.get("corner_cutting", False)
+            and set(options) <= {"corner_cutting", "incremental", "resume", "background"})
 
 
 def reachable_cells(grid: Any, start: tuple[float, float]) -> np.ndarray:
