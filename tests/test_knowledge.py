@@ -114,3 +114,33 @@ def test_free_coverage_counts_traversable_cells_only():
     assert partial.free_coverage == pytest.approx(4 / 16)
     partial.reveal(0, 4, 0, 5)
     assert partial.free_coverage == 1.0
+
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.integers(1, 12), st.integers(1, 12),
+       st.lists(st.tuples(*[st.integers(-15, 15)] * 4), min_size=1, max_size=6))
+def test_reveal_kernel_equals_the_numpy_reveal(seed, h, w, windows):
+    """The compiled reveal marks and returns the cells argwhere over the window's slice
+    gives (row-major, slice rules for any bounds), and logs them as flat indices."""
+    rng = np.random.default_rng(seed)
+    truth = sp.GridMap(np.ones((h, w)), rng.random((h, w)) > 0.2, resolution=0.5)
+    pm = PartialMap(truth)
+    pm.explored[:] = rng.random((h, w)) < 0.3
+    mask = pm.explored.copy()
+    before = int(mask.sum())
+    for i0, i1, j0, j1 in windows:
+        rows, cols = range(h)[slice(i0, i1)], range(w)[slice(j0, j1)]
+        win = mask[i0:i1, j0:j1]
+        want = np.argwhere(~win) + (rows.start, cols.start)
+        win[...] = True
+        v = pm.log.version
+        got = pm.reveal(i0, i1, j0, j1)
+        assert got.dtype == np.int64 and got.shape == want.shape
+        assert np.array_equal(got, want)
+        assert np.array_equal(pm.explored, mask)
+        if want.size:
+            assert np.array_equal(pm.log.between(v, v + 1), want[:, 0] * w + want[:, 1])
+        else:
+            assert pm.log.version == v
+    assert pm.n_explored == int(mask.sum()) - before

@@ -6,11 +6,45 @@ from __future__ import annotations
 import sys
 from collections.abc import Hashable
 
+import numba
 import numpy as np
 
 from scoutplan.maps.grid import CellLog, GridMap, Lineage
 
 __all__ = ["PartialMap"]
+
+
+@numba.njit(cache=True)
+def _slice_end(k: int, n: int) -> int:
+    """Where a slice bound ``k`` falls on an axis of length ``n`` (Python's rule)."""
+    if k < 0:
+        k += n
+    return min(max(k, 0), n)
+
+
+@numba.njit(cache=True)
+def _reveal_window(explored: np.ndarray, i0: int, i1: int, j0: int, j1: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Set ``explored[i0:i1, j0:j1]`` and return the cells that were not, in row-major
+    order (``np.argwhere``'s), as (K, 2) ``(i, j)`` and as flat ``i * W + j`` indices.
+    One pass over the window: the NumPy version (argwhere, offset, flat indices) cost
+    about ten times more per camera frame."""
+    h, w = explored.shape
+    i0, i1 = _slice_end(i0, h), _slice_end(i1, h)
+    j0, j1 = _slice_end(j0, w), _slice_end(j1, w)
+    n = max(i1 - i0, 0) * max(j1 - j0, 0)
+    new = np.empty((n, 2), dtype=np.int64)
+    flat = np.empty(n, dtype=np.int64)
+    k = 0
+    for i in range(i0, i1):
+        for j in range(j0, j1):
+            if not explored[i, j]:
+                explored[i, j] = True
+                new[k, 0] = i
+                new[k, 1] = j
+                flat[k] = i * w + j
+                k += 1
+    return new[:k].copy(), flat[:k].copy()
 
 
 class PartialMap:
@@ -78,13 +112,10 @@ class PartialMap:
         ndarray (K, 2)
             The ``(i, j)`` cells that were new.
         """
-        win = self.explored[i0:i1, j0:j1]
-        new = np.argwhere(~win)
+        new, flat = _reveal_window(self.explored, i0, i1, j0, j1)
         if new.size:
-            win[...] = True
-            new += (i0, j0)
             self.n_explored += len(new)
-            self.log.append(new[:, 0] * self.truth.shape[1] + new[:, 1])
+            self.log.append(flat)
         return new
 
     def optimistic(self, c: float) -> GridMap:
