@@ -75,8 +75,23 @@ class Camera:
 
         Cells whose centres ``ox + (j + 0.5) r`` lie within ``[x - F/2, x + F/2]``.
         """
-        i0, i1, j0, j1 = self.windows(np.array([[x, y]]), origin, resolution, shape)[0]
-        return int(i0), int(i1), int(j0), int(j1)
+        x, y = float(x), float(y)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            i0, i1, j0, j1 = self.windows(np.array([[x, y]]), origin, resolution, shape)[0]
+            return int(i0), int(i1), int(j0), int(j1)
+        # square_windows' expressions on one point, in Python floats (the same IEEE
+        # operations, so the same window): the episode asks this at every camera frame,
+        # and NumPy's per-call overhead on (1, 2) arrays was ~20 times the arithmetic.
+        half = 0.5 * self.footprint
+        h, w = shape
+        r = resolution
+        u = (x - origin[0]) / r - 0.5
+        v = (y - origin[1]) / r - 0.5
+        j0 = max(math.ceil(u - half / r), 0)
+        j1 = min(math.floor(u + half / r) + 1, w)
+        i0 = max(math.ceil(v - half / r), 0)
+        i1 = min(math.floor(v + half / r) + 1, h)
+        return int(i0), int(max(i1, i0)), int(j0), int(max(j1, j0))
 
     def windows(
         self, points: np.ndarray, origin: tuple[float, float], resolution: float,

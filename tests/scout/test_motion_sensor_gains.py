@@ -157,3 +157,23 @@ def test_path_aware_rejects_bad_settings(kwargs, message):
 
     with pytest.raises(sp.PlanningError, match=message):
         PathAware(**kwargs)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-30.0, 130.0), st.floats(-30.0, 130.0), st.floats(-5.0, 5.0),
+       st.floats(-5.0, 5.0), st.sampled_from([0.5, 1.0, 0.37, 2.0]),
+       st.integers(1, 200), st.integers(1, 200), st.sampled_from([90.0, 60.0, 120.0, 45.0]),
+       st.integers(0, 3), st.integers(-3, 3))
+def test_camera_window_equals_the_vectorised_windows(x, y, ox, oy, r, h, w, fov, snap, k):
+    """Camera.window (Python floats, one point) gives square_windows' window, also for
+    footprint edges exactly on cell centres (snap) and points off the map."""
+    cam = Camera(fov_deg=fov)
+    half = 0.5 * cam.footprint
+    if snap:  # put an edge of the footprint on a cell centre
+        x = ox + (round((x - ox) / r) + k + 0.5) * r + (half if snap == 1 else -half)
+        if snap == 3:
+            y = oy + (round((y - oy) / r) + k + 0.5) * r - half
+    want = cam.windows(np.array([[x, y]]), (ox, oy), r, (h, w))[0]
+    got = cam.window(x, y, (ox, oy), r, (h, w))
+    assert got == tuple(int(v) for v in want)
+    assert all(type(v) is int for v in got)
