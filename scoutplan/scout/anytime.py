@@ -10,8 +10,8 @@ import math
 
 from scoutplan.errors import PlanningError
 from scoutplan.scout.corridor import CORRIDOR_REACH, CORRIDOR_SHARE
-from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
-from scoutplan.scout.proof import ProofAware, threat_set
+from scoutplan.scout.gains import GainContext, PathAware, Scorer, window_sums
+from scoutplan.scout.proof import ProofAware, band_table
 from scoutplan.scout.tree import ROUTES
 
 __all__ = ["Anytime"]
@@ -217,8 +217,6 @@ class Anytime(ProofAware):
             return None
         b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
         limit = self.band * float(b.min())
-        cells = ~ctx.partial.explored & (b < limit)
-        if math.isfinite(ctx.upper_bound):
-            cells &= threat_set(b, ctx.partial.explored, ctx.upper_bound)
-        table = summed_area(cells)
+        # One pass: summed_area(~explored & (b < limit) [& threat_set(b, explored, UB)]).
+        table = band_table(b, ctx.partial.explored, limit, ctx.upper_bound)
         return lambda windows: window_sums(table, windows)

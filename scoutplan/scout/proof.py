@@ -38,7 +38,7 @@ from scoutplan.planners._grid_search import (
     flood_from,
     walk_parents,
 )
-from scoutplan.scout.gains import GainContext, PathAware, Scorer, summed_area, window_sums
+from scoutplan.scout.gains import GainContext, PathAware, Scorer, window_sums
 
 __all__ = ["BoundFields", "Oracle", "ProofAware", "ProofBound", "footprint_proof_set",
            "must_see_cells", "sufficient_set", "threat_set", "time_from_rest",
@@ -125,6 +125,70 @@ def _block_min(cost: np.ndarray, k: int) -> np.ndarray:
 def threat_set(bound: np.ndarray, explored: np.ndarray, upper_bound: float) -> np.ndarray:
     """Unexplored cells through which a path cheaper than ``upper_bound`` may still run."""
     return ~explored & (bound < upper_bound * (1.0 - _TIE_RTOL))
+
+
+@numba.njit(cache=True)
+def _add_threat_weights(w: np.ndarray, bound: np.ndarray, explored: np.ndarray,
+                        upper_bound: float, weight: float, squared: bool) -> bool:
+    """``w += ProofAware.threat_weights`` in place for ``power`` 2 (``squared``) or 0,
+    in two passes over the map instead of a dozen NumPy ones; False (``w`` untouched)
+    if there is no threat cell. The expressions are threat_weights' per cell (``u**2``
+    is NumPy's ``u * u``), and ``w + 0.0`` off the threat set changes no bit, so ``w``
+    gets the same bits as ``w + threat_weights(...)``."""
+    thr = upper_bound * (1.0 - _TIE_RTOL)
+    b, ex, out = bound.reshape(-1), explored.reshape(-1), w.reshape(-1)
+    lb = np.inf
+    found = False
+    for k in range(b.size):
+        if not ex[k] and b[k] < thr:
+            found = True
+            if b[k] < lb:
+                lb = b[k]
+    if not found:
+        return False
+    den = max(upper_bound - lb, 1e-12 * upper_bound)
+    for k in range(b.size):
+        if not ex[k] and b[k] < thr:
+            if squared:
+                u = (upper_bound - b[k]) / den
+                out[k] = out[k] + weight * (u * u)
+            else:
+                out[k] = out[k] + weight * 1.0
+    return True
+
+
+@numba.njit(cache=True)
+def _band_table_into(bound: np.ndarray, explored: np.ndarray, limit: float,
+                     upper_bound: float, s: np.ndarray) -> None:
+    """``summed_area`` of the unexplored cells with ``bound < limit`` and, for a finite
+    ``upper_bound``, in its threat set, into ``s`` ((H + 1, W + 1)): the band scorers'
+    table without the whole-map masks and float cast. Adding 1.0 only where a cell
+    counts gives summed_area's bits (its ``+ 0.0`` elsewhere changes none)."""
+    h, w = bound.shape
+    thr = upper_bound * (1.0 - _TIE_RTOL) if upper_bound < np.inf else np.inf
+    cut = upper_bound < np.inf
+    col = np.zeros(w)
+    s[0, :] = 0.0
+    for i in range(h):
+        s[i + 1, 0] = 0.0
+        r = 0.0
+        for j in range(w):
+            c = bound[i, j]
+            if not explored[i, j] and c < limit and (not cut or c < thr):
+                col[j] += 1.0
+            r += col[j]
+            s[i + 1, j + 1] = r
+
+
+def band_table(bound: np.ndarray, explored: np.ndarray, limit: float,
+               upper_bound: float = math.inf) -> np.ndarray:
+    """``summed_area(~explored & (bound < limit) [& threat_set(bound, explored,
+    upper_bound)])``, the threat set only for a finite ``upper_bound``."""
+    s = np.empty((bound.shape[0] + 1, bound.shape[1] + 1))
+    ub = float(upper_bound) if math.isfinite(upper_bound) else math.inf
+    _band_table_into(np.ascontiguousarray(bound, dtype=np.float64),
+                     np.ascontiguousarray(explored, dtype=np.bool_), float(limit), ub, s)
+    return s
 
 
 class ProofAware(PathAware):
@@ -227,9 +291,22 @@ class ProofAware(PathAware):
         return self.threat_weight * (u**self.power if self.power else threat)
 
     def weight(self, ctx: GainContext) -> np.ndarray:
-        w = super().weight(ctx)
-        extra = self.threat_weights(ctx)
-        return w if extra is None else w + extra
+        w = super().weight(ctx)  # a new array: ours to add to
+        if self.power not in (0.0, 2.0) or type(self).threat_weights is not (
+                ProofAware.threat_weights):
+            extra = self.threat_weights(ctx)
+            return w if extra is None else w + extra
+        # threat_weights added in place by one kernel (the default power 2, and 0):
+        # the same bits as w + threat_weights(ctx).
+        ub = ctx.upper_bound
+        if not math.isfinite(ub) or ctx.start is None:
+            return w
+        b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
+        if (ub - float(b.min())) > self.gap * ub:
+            return w
+        _add_threat_weights(w, np.ascontiguousarray(b), np.ascontiguousarray(
+            ctx.partial.explored), float(ub), self.threat_weight, self.power == 2.0)
+        return w
 
     def band_scorer(self, ctx: GainContext) -> Scorer | None:
         """The unexplored cells whose bound is below ``band`` times LB, counted.
@@ -241,8 +318,7 @@ class ProofAware(PathAware):
         if ctx.start is None:
             return None
         b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
-        limit = self.band * float(b.min())
-        table = summed_area(~ctx.partial.explored & (b < limit))
+        table = band_table(b, ctx.partial.explored, self.band * float(b.min()))
         return lambda windows: window_sums(table, windows)
 
 

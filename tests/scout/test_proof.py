@@ -322,3 +322,58 @@ def test_the_band_is_the_unexplored_cells_below_band_times_lb(band, count):
     assert ProofAware().band_scorer(GainContext(p, cells, goal, None, None)) is None
     with pytest.raises(sp.PlanningError, match="band must be >= 1"):
         ProofAware(band=0.9)
+
+
+def _weight_before(gain: ProofAware, ctx: GainContext) -> np.ndarray:
+    """ProofAware.weight as it was: the path-aware weight plus threat_weights' array."""
+    from scoutplan.scout.gains import PathAware
+
+    w = PathAware.weight(gain, ctx)
+    extra = gain.threat_weights(ctx)
+    return w if extra is None else w + extra
+
+
+@FAST
+@given(maps(), st.sampled_from([0.0, 2.0, 1.5]), st.floats(0.01, 2.0),
+       st.sampled_from([math.inf, 0.5, 0.05]), st.sampled_from([1, 3, 4]),
+       st.floats(0.9, 1.6), st.booleans())
+def test_threat_weight_kernel_equals_the_numpy_weight(case, power, tw, gap, block, ub_scale,
+                                                      with_path):
+    """The in-place kernel (powers 2 and 0) gives w + threat_weights bit for bit, on
+    block fields whose repeat is cut at the map's edge (non-contiguous) too."""
+    grid, explored = case
+    h, w = grid.shape
+    partial = partial_of(grid, explored)
+    start, goal = grid.cell_center(0, 0), grid.cell_center(h - 1, w - 1)
+    gain = ProofAware(threat_weight=tw, power=power, gap=gap, block=block)
+    b = gain._fields(GainContext(partial, np.empty(0, np.int64), goal, None, start)).bound(
+        partial, 1.0)
+    finite = b[np.isfinite(b)]
+    ub = float(finite.min()) * ub_scale if finite.size else math.inf
+    cells = np.arange(0, h * w, 3, dtype=np.int64)
+    path = np.array([start, goal]) if with_path else None
+    ctx = GainContext(partial, cells, goal, path, start, ub, 1.0)
+    want = _weight_before(gain, ctx)
+    got = gain.weight(ctx)
+    assert got.dtype == want.dtype and np.array_equal(got, want)
+
+
+@FAST
+@given(maps(), st.floats(1.0, 3.0), st.sampled_from([None, 0.9, 1.0, 1.3]))
+def test_band_table_equals_summed_area_of_the_masks(case, band, ub_scale):
+    from scoutplan.scout.gains import summed_area
+    from scoutplan.scout.proof import band_table
+
+    grid, explored = case
+    rng = np.random.default_rng(int(explored.sum()))
+    b = np.where(rng.random(grid.shape) < 0.1, np.inf, np.round(rng.uniform(5, 9, grid.shape)))
+    lb = float(b[np.isfinite(b)].min()) if np.isfinite(b).any() else math.inf
+    ub = math.inf if ub_scale is None else lb * ub_scale
+    cells = ~explored & (b < band * lb)
+    if math.isfinite(ub):
+        cells &= threat_set(b, explored, ub)
+    want = summed_area(cells)
+    got = band_table(b, explored, band * lb, ub)
+    assert np.array_equal(got, want)
+    assert np.array_equal(band_table(b[:, ::-1], explored[:, ::-1], band * lb, ub),
+                          summed_area((cells & True)[:, ::-1]))
