@@ -263,22 +263,23 @@ class FollowerSide:
         elif self.feasible is None:
             self.feasible = res
 
-    def _optimistic_change(self, new_cells: np.ndarray) -> str:
+    def _optimistic_change(self, new_cells: np.ndarray, flat: np.ndarray | None = None,
+                           costs: np.ndarray | None = None) -> str:
         """What the revealed cells can do to the optimistic path: "none", "elsewhere"
         (only cells cheaper than ``c`` off the path: the path stays valid at its cost, a
-        cheaper one may exist) or "path" (a cell of the path changed)."""
+        cheaper one may exist) or "path" (a cell of the path changed). ``flat`` and
+        ``costs``: the cells' flat indices and true costs, when the caller has them."""
         if self.optimistic is None:
             return "path"
         if new_cells.size == 0:
             return "none"
-        truth = self.partial.truth
         c = self.c
-        costs = truth.cost[new_cells[:, 0], new_cells[:, 1]]  # inf where blocked
+        if flat is None or costs is None:
+            flat, costs = self._flat_costs(new_cells)
         changed = costs != c
         if not changed.any():
             return "none"
-        flat = new_cells[changed, 0] * truth.shape[1] + new_cells[changed, 1]
-        if self._on_path[flat].any():
+        if self._on_path[flat[changed]].any():
             return "path"
         return "elsewhere" if (costs < c).any() else "none"
 
@@ -291,14 +292,18 @@ class FollowerSide:
         start and goal to be disconnected on the optimistic map.
         """
         truth = self.partial.truth
+        flat = costs = None
         if new_cells.size:
-            self._check_c_min(new_cells)
-        if new_cells.size and truth.traversable[new_cells[:, 0], new_cells[:, 1]].any():
+            # Flat indices and true costs once for the three looks below (a flat gather
+            # is several times cheaper than a 2D one, at every camera frame).
+            flat, costs = self._flat_costs(new_cells)
+            self._check_c_min(new_cells, costs)
+        if new_cells.size and truth.traversable.reshape(-1)[flat].any():
             if self.lazy:
                 self._feasible_dirty = True
             else:
                 self._replan_feasible()
-        change = "path" if self._stale else self._optimistic_change(new_cells)
+        change = "path" if self._stale else self._optimistic_change(new_cells, flat, costs)
         if change == "path":
             self._cost_memo = None
         if (change == "elsewhere" and self.mode is Mode.C_MAX and self.defer_c_max
@@ -363,10 +368,18 @@ class FollowerSide:
         self.n_repaired += 1
         return True
 
-    def _check_c_min(self, new_cells: np.ndarray) -> None:
+    def _flat_costs(self, new_cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The (K, 2) cells' flat indices and true costs (inf where blocked)."""
+        truth = self.partial.truth
+        flat = new_cells[:, 0] * truth.shape[1] + new_cells[:, 1]
+        return flat, truth.cost.reshape(-1)[flat]
+
+    def _check_c_min(self, new_cells: np.ndarray, costs: np.ndarray | None = None) -> None:
         """Raise if a revealed cell is cheaper than ``c_min``: the lower bound (and with it
-        every verdict and the re-planning shortcuts above) would not hold."""
-        costs = self.partial.truth.cost[new_cells[:, 0], new_cells[:, 1]]  # inf: blocked
+        every verdict and the re-planning shortcuts above) would not hold. ``costs``: the
+        cells' true costs, when the caller has them."""
+        if costs is None:
+            costs = self._flat_costs(new_cells)[1]
         k = int(np.argmin(costs))
         if costs[k] < self.c_min:
             i, j = (int(v) for v in new_cells[k])
