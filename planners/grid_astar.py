@@ -25,7 +25,7 @@ from ._grid_search import (
     dominates,
     flood_from,
     new_repair_workspace,
-    new_workspace,
+    new_workspace_py,
     padded_cost_to_go,
     padded_cost_to_go_in,
     repair_decrease,
@@ -517,7 +517,7 @@ class GridAStar(FollowerPlanner):
         total, local, _ = astar(box, int(cells[lo, 0]) - i0, int(cells[lo, 1]) - j0,
                                 int(cells[hi, 0]) - i0, int(cells[hi, 1]) - j0,
                                 self.options.corner_cutting, grid.resolution,
-                                float(finite.min()), NO_FIELD, new_workspace(i1 - i0, j1 - j0))
+                                float(finite.min()), NO_FIELD, new_workspace_py(i1 - i0, j1 - j0))
         if not np.isfinite(total):
             return None
         local = local + (i0, j0)

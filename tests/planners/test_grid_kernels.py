@@ -197,3 +197,16 @@ def test_repair_decrease_equals_the_unpruned_repair_bit_for_bit(case, seed, roun
         assert got == want
         assert np.array_equal(dist, d2) and np.array_equal(parent, p2)
         assert (ws[0] == -1).all()
+
+
+@given(st.integers(1, 40), st.integers(1, 40))
+@settings(max_examples=30, deadline=None)
+def test_numpy_workspace_equals_the_compiled_one(h, w):
+    """Grid A*'s path repair builds its search buffers in NumPy: the compiled builder's
+    arrays (dtypes, shapes and fills; the rest is scratch either way)."""
+    a, b = gs.new_workspace(h, w), gs.new_workspace_py(h, w)
+    assert len(a) == len(b) == 7
+    for k, (x, y) in enumerate(zip(a, b, strict=True)):
+        assert x.dtype == y.dtype and x.shape == y.shape and y.flags.c_contiguous
+        if k < 4:
+            assert np.array_equal(x, y)
