@@ -178,7 +178,7 @@ def resume_start(st: tuple, si: int, sj: int, w: int) -> None:
     _snapshot(st)
 
 
-@numba.njit(cache=True, nogil=True)  # nogil: episodes search their reference in a thread
+@numba.njit(cache=True)
 def resume_search(
     cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float,
     h_cost: float, hfield: np.ndarray, st: tuple, stop_at: int = -1,

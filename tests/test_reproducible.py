@@ -9,9 +9,6 @@ Where wall time is read during an episode, and why none of it can change one:
   for it (``Future.result()``), the jobs run in hint order on one thread, and which
   field a query uses depends only on the maps (``_heuristic``), never on whether the job
   is done: the same fields, the same searches, at any speed. ``hint_wait_s`` is a timing.
-- an episode with a plain grid A* follower searches its reference (the optimum on the
-  true map) in a worker thread and waits for it where a frame or the record first needs
-  it: the same search, whenever it ends.
 - the sampling followers' ``time_limit`` and the OMPL guards' timeouts: opt-in; with
   them in force the follower says ``reproducible = False`` and so does the record.
 - a sweep's ``run_timeout_s`` ends a run as FAILED; it never changes a finished record.
@@ -98,34 +95,3 @@ def test_a_loaded_machine_changes_no_record(follower, request):
 def test_a_wall_clock_budget_is_said_in_the_record():
     _, reproducible = _record("rrtstar", follower_options={"time_limit": 0.05})
     assert reproducible is False
-
-
-def test_the_reference_search_in_a_thread_changes_no_record(monkeypatch):
-    """The reference search in the episodes' worker thread, or at once in this thread:
-    the same record (and the thread is used by default)."""
-    from concurrent.futures import Future
-
-    from scoutplan.core import episode as episode_mod
-
-    used = []
-    real_pool = episode_mod._reference_pool
-
-    def counting_pool():
-        used.append(1)
-        return real_pool()
-
-    class Inline:
-        def submit(self, fn, *args):
-            done = Future()
-            done.set_result(fn(*args))
-            return done
-
-    monkeypatch.setattr(episode_mod, "_reference_pool", counting_pool)
-    threaded, _ = _record("grid_astar")
-    assert used
-    monkeypatch.setattr(episode_mod, "_reference_pool", lambda: Inline())
-    assert _record("grid_astar")[0] == threaded
-    scene = sp.load_scene(_SCENE)
-    res = sp.scout(scene, follower="grid_astar", seed=3)
-    want = sp.make_follower("grid_astar").plan(scene.grid, scene.start, scene.goal).cost
-    assert res.optimal_cost == res.exact_optimal_cost == want

@@ -9,7 +9,6 @@ import math
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -823,17 +822,7 @@ class _Episode:
         self.reference_reproducible = reference_follower.reproducible
         exact = reference_follower.capabilities.optimal
         self.rtol = config.opt_rtol if config.opt_rtol is not None else (1e-9 if exact else 3e-2)
-        # A plain grid A* reference made exact_optimal_cost's own search: its cost is it.
-        self._plain_reference = plain_grid_astar
-        self._reference: Future | None = None
-        if plain_grid_astar and getattr(reference_follower.options, "background", False):
-            # Searched in a worker thread (the A* kernel releases the GIL) while the
-            # episode begins: only a frame with a feasible path, or the result, needs
-            # the optimum (see optimal_cost). Same search, same bits.
-            self._reference = _reference_pool().submit(_reference_cost, reference_follower,
-                                                       scene)
-        else:
-            self._set_reference(_reference_cost(reference_follower, scene))
+        self.optimal_cost = _reference_cost(reference_follower, scene)
         self.timings["reference_s"] = time.perf_counter() - t0
         self.c_min = config.c_min if config.c_min is not None else truth.c_min
         self.c_max = config.c_max if config.c_max is not None else truth.c_max
@@ -842,8 +831,9 @@ class _Episode:
             raise PlanningError(
                 f"{given} {getattr(config, given)!r} leaves c_max ({self.c_max:g}) below "
                 f"c_min ({self.c_min:g}) on {scene.name}")
-        if self._reference is None and not plain_grid_astar:
-            self.exact_optimal_cost = _exact_cost(scene, None)
+        # A plain grid A* reference made exact_optimal_cost's own search: its cost is it.
+        self.exact_optimal_cost = _exact_cost(
+            scene, self.optimal_cost if plain_grid_astar else None)
         self.partial = PartialMap(truth)
         follower = make()
         # A follower's own clocks (grid A*'s hint fields) at the start: the episode
@@ -875,28 +865,6 @@ class _Episode:
         self.limit = config.max_time
         self.done = False
         self._next_frame = 0.0
-
-    def _set_reference(self, cost: float) -> None:
-        self._optimal_cost = cost
-        if self._plain_reference:
-            self.exact_optimal_cost = _exact_cost(self.scene, cost)
-
-    @property
-    def optimal_cost(self) -> float:
-        """The reference follower's cost on the true map; waits for the worker thread's
-        search the first time it is asked for, if that still runs (the wait counts
-        as ``reference_s``)."""
-        if self._reference is not None:
-            t0 = time.perf_counter()
-            job, self._reference = self._reference, None
-            self._set_reference(job.result())
-            self.timings["reference_s"] += time.perf_counter() - t0
-        return self._optimal_cost
-
-    def __getstate__(self) -> dict[str, Any]:
-        # A copy holds the optimum, not the worker thread's future.
-        _ = self.optimal_cost
-        return self.__dict__.copy()
 
     def _window(self, x: float, y: float) -> tuple[int, int, int, int]:
         t = self.scene.grid
@@ -1037,7 +1005,6 @@ class _Episode:
     def result(self, method: str, follower: str, seed: int, budget: float | None,
                wall_time: float) -> EpisodeResult:
         side = self.side
-        optimal_cost = self.optimal_cost  # first: it may wait (reference_s), and set exact
         if self.verdict is not None:
             status = {Verdict.OPTIMAL: EpisodeStatus.OPTIMAL,
                       Verdict.INFEASIBLE: EpisodeStatus.INFEASIBLE}[self.verdict]
@@ -1077,7 +1044,7 @@ class _Episode:
             tau_opt_1pct=self.tau_within["tau_opt_1pct"],
             tau_opt_5pct=self.tau_within["tau_opt_5pct"],
             follower_cost=side.upper_bound,
-            optimal_cost=optimal_cost,
+            optimal_cost=self.optimal_cost,
             exact_optimal_cost=self.exact_optimal_cost,
             follower_path=feasible.path if feasible is not None else np.empty((0, 2)),
             optimistic_path=side.optimistic.path,
@@ -1118,17 +1085,6 @@ def _reference_cost(follower: FollowerPlanner, scene: Scene) -> float:
 
 
 _EXACT_CACHE: dict[tuple[Any, ...], float] = {}
-
-# One worker thread per process for the episodes' reference searches (see
-# _Episode.__init__); a forked child makes its own.
-_REF_POOL: tuple[int, ThreadPoolExecutor] | None = None
-
-
-def _reference_pool() -> ThreadPoolExecutor:
-    global _REF_POOL
-    if _REF_POOL is None or _REF_POOL[0] != os.getpid():
-        _REF_POOL = (os.getpid(), ThreadPoolExecutor(1, thread_name_prefix="scout-reference"))
-    return _REF_POOL[1]
 
 
 def exact_optimal_cost(scene: Scene) -> float:
