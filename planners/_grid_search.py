@@ -331,6 +331,22 @@ def new_workspace(h: int, w: int) -> tuple:
     )
 
 
+def new_workspace_py(h: int, w: int) -> tuple:
+    """:func:`new_workspace` built by NumPy, for callers in Python (grid A*'s path
+    repair): the same arrays (dtypes, fills), without loading that compiled function
+    from numba's cache in a process that never needed it (~5-30 ms, once)."""
+    n = (h + 2) * (w + 2)
+    return (
+        np.full(n, np.inf),
+        np.full(n, np.inf),
+        np.full(n, -1, dtype=np.int32),
+        np.full(n, _NEW, dtype=np.int32),
+        np.empty(2 * n),
+        np.empty(n, dtype=np.int32),
+        np.empty(n, dtype=np.int32),
+    )
+
+
 @numba.njit(cache=True, nogil=True)  # nogil: grid A* floods hints in a worker thread
 def padded_cost_to_go(
     cost: np.ndarray, gi: int, gj: int, corner_cutting: bool, resolution: float
@@ -811,7 +827,10 @@ def repair_decrease(
                     if yi < 0 or yj < 0 or yi >= h or yj >= w:
                         continue
                     gy = flat[yi * w + yj]
-                    if gy == np.inf:
+                    # Edges cost >= 0, so gy + e < best needs gy < best (this also
+                    # skips gy == inf): the edge is only priced for a neighbour that
+                    # can improve x.
+                    if not gy < best:
                         continue
                     e = _edge(cost, yi, yj, xi, xj, corner_cutting, half_r, diag_r)
                     if gy + e < best:
@@ -835,14 +854,31 @@ def repair_decrease(
         xi = x // w
         xj = x - xi * w
         gx = flat[x]
+        cx = cost[xi, xj]
+        if cx == np.inf:
+            continue
         for k in range(8):
             zi, zj = xi + _DI[k], xj + _DJ[k]
-            e = _edge(cost, xi, xj, zi, zj, corner_cutting, half_r, diag_r)
-            if e == np.inf:
+            if zi < 0 or zj < 0 or zi >= h or zj >= w:
                 continue
             z = zi * w + zj
+            fz = flat[z]
+            # Edges cost >= 0: a neighbour already at gx or below cannot improve, and
+            # most neighbours of a popped cell are (its parent side of the front). The
+            # expressions below are _edge's, with the popped cell's cost read once.
+            if not gx < fz:
+                continue
+            cz = cost[zi, zj]
+            if cz == np.inf:
+                continue
+            if k < 4:
+                e = half_r * (cx + cz)
+            else:
+                if not corner_cutting and (cost[xi, zj] == np.inf or cost[zi, xj] == np.inf):
+                    continue
+                e = diag_r * (cx + cz)
             ng = gx + e
-            if ng < flat[z]:
+            if ng < fz:
                 flat[z] = ng
                 par[z] = x
                 p = pos[z]
