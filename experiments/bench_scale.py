@@ -4,7 +4,12 @@ Each run (size, seed, code, method) is one episode of a scout method (``--method
 default ``path_aware``) + ``grid_astar`` on
 ``mars:1?size=WxH`` at the authors' 0.5 m/cell, in a fresh subprocess, so that its peak
 memory (``ru_maxrss``, which includes the interpreter and the compiled kernels) is its
-own. The child first runs a tiny episode so that compilation is not timed. Printed per
+own. The child first runs a small episode of the same method and follower
+(``mars:1?size=160x120``: a first path, then a proof phase) so that compiling, or
+loading from numba's cache, the kernels the timed episode calls is not timed (a
+path_aware episode on a 64 x 48 map, the warm-up before stop 37, left about 13 of
+anytime's and grid A*'s kernels to the timed episode: 0.06-0.18 s, 7-11 % of its wall
+time at 640 x 480). Printed per
 run: simulated flight time over wall time (the real-time factor) and over CPU time, wall
 time per camera frame, peak memory, the split of wall time (the episode's
 ``timings``), and grid A*'s hint fields: their seconds of work in the worker thread and
@@ -68,7 +73,9 @@ def _child(size: str, seed: int, budget: float | None, replan: str,
     """Run one episode here and print its record as one JSON line on stdout."""
     import scoutplan as sp
 
-    sp.scout(sp.load_scene("mars:1?size=64x48"), method="path_aware", seed=0)  # compile
+    # Warm up with the measured method, so that its kernels are compiled (or loaded).
+    sp.scout(sp.load_scene("mars:1?size=160x120"), method=method, follower="grid_astar",
+             seed=0)
     scene = sp.load_scene(f"mars:1?size={size}")
     opts = {} if replan == "auto" else {"replan": replan}  # the ref may predate the option
     try:  # the mode "auto" resolves to (a ref may predate replan_mode: then per frame)
