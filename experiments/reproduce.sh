@@ -130,7 +130,10 @@ if [[ $part == all || $part == anytime ]]; then
     > results/proof/anytime_limit.txt
   # The anytime scout's speed beside path_aware's, in the same run.
   rm -f results/scale/anytime.jsonl  # bench_scale appends
-  $PY experiments/bench_scale.py --methods path_aware anytime --runs 640x480:0,1 2560x1920:0 \
+  # (five rounds at 640 x 480: one short episode's timing scatters with the load)
+  $PY experiments/bench_scale.py --methods path_aware anytime --runs 640x480:0,1 --repeat 5 \
+    --out results/scale/anytime.jsonl
+  $PY experiments/bench_scale.py --methods path_aware anytime --runs 2560x1920:0 \
     --out results/scale/anytime.jsonl
   $PY experiments/bench_scale.py --out results/scale/anytime.jsonl --table \
     > results/scale/anytime.txt
