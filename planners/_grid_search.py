@@ -331,20 +331,10 @@ def new_workspace(h: int, w: int) -> tuple:
     )
 
 
-def new_workspace_py(h: int, w: int) -> tuple:
-    """:func:`new_workspace` built by NumPy, for callers in Python (grid A*'s path
-    repair): the same arrays (dtypes, fills), without loading that compiled function
-    from numba's cache in a process that never needed it (~5-30 ms, once)."""
-    n = (h + 2) * (w + 2)
-    return (
-        np.full(n, np.inf),
-        np.full(n, np.inf),
-        np.full(n, -1, dtype=np.int32),
-        np.full(n, _NEW, dtype=np.int32),
-        np.empty(2 * n),
-        np.empty(n, dtype=np.int32),
-        np.empty(n, dtype=np.int32),
-    )
+#: :func:`new_workspace` run by NumPy (its Python function), for callers in Python (grid
+#: A*'s path repair): the same arrays (dtypes, fills), without loading that compiled
+#: function from numba's cache in a process that never needed it (~5-30 ms, once).
+new_workspace_py = new_workspace.py_func
 
 
 @numba.njit(cache=True, nogil=True)  # nogil: grid A* floods hints in a worker thread

@@ -275,12 +275,10 @@ class ProofAware(PathAware):
                        ) -> np.ndarray | None:
         """The threat part of the weight (H, W), or None before a feasible path; only
         cells in ``among`` (bool, H, W) count when given."""
+        b = self._threat_bound(ctx)
+        if b is None:
+            return None
         ub = ctx.upper_bound
-        if not math.isfinite(ub) or ctx.start is None:
-            return None
-        b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
-        if (ub - float(b.min())) > self.gap * ub:
-            return None
         threat = threat_set(b, ctx.partial.explored, ub)
         if among is not None:
             threat &= among
@@ -299,15 +297,25 @@ class ProofAware(PathAware):
             return w if extra is None else w + extra
         # threat_weights added in place by one kernel (the default power 2, and 0):
         # the same bits as w + threat_weights(ctx).
-        ub = ctx.upper_bound
-        if not math.isfinite(ub) or ctx.start is None:
-            return w
-        b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
-        if (ub - float(b.min())) > self.gap * ub:
+        b = self._threat_bound(ctx)
+        if b is None:
             return w
         _add_threat_weights(w, np.ascontiguousarray(b), np.ascontiguousarray(
-            ctx.partial.explored), float(ub), self.threat_weight, self.power == 2.0)
+            ctx.partial.explored), float(ctx.upper_bound), self.threat_weight,
+            self.power == 2.0)
         return w
+
+    def _threat_bound(self, ctx: GainContext) -> np.ndarray | None:
+        """The bound field the threat weights are drawn from, or None when they are
+        off: before a feasible path, without a start, or while the gap between the
+        bounds is wider than ``gap`` times UB."""
+        ub = ctx.upper_bound
+        if not math.isfinite(ub) or ctx.start is None:
+            return None
+        b = self._fields(ctx).bound(ctx.partial, ctx.c_min)
+        if (ub - float(b.min())) > self.gap * ub:
+            return None
+        return b
 
     def band_scorer(self, ctx: GainContext) -> Scorer | None:
         """The unexplored cells whose bound is below ``band`` times LB, counted.
