@@ -116,7 +116,6 @@ def test_free_coverage_counts_traversable_cells_only():
     assert partial.free_coverage == 1.0
 
 
-
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.integers(1, 12), st.integers(1, 12),
        st.lists(st.tuples(*[st.integers(-15, 15)] * 4), min_size=1, max_size=6))

@@ -82,7 +82,9 @@ _TRIM_STEP = 2.0
 # placed2: 0.1 1.00x, 0.99x, 0.99x; 0.05 0.95x, 0.99x, 1.02x; 0.02 0.97x, 0.97x, 1.01x,
 # each worse on 1 to 5 scenes of 10-11; at 0.05 the sets hold 55 %, 47 %, 47 % of the
 # map against 66 %, 51 %, 51 %): the lanes sweep whole strips, so a thinner set saves
-# little flight.
+# little flight. Planning with several steps and flying the quickest plan would gain a
+# little, at as many times the planning: over those 31 scenes, the best of 0.2 and 0.05
+# per scene 0.96x step 0.2's mean tau_inf, the best of all four 0.95x.
 PROOF_STEP = 0.2
 
 
