@@ -28,12 +28,11 @@ import numpy as np
 
 __all__ = ["AlignedLanes", "BEELINE_LEAST"]
 
-#: No beeline when start and goal lie closer than this many footprints apart (route
-#: "beeline" then flies legs from the start): on a short way (the closed boxes' 92.5 m)
-#: a flight straight to the goal crosses the walls that must be seen whole. On the
-#: tuning boxes (``box:closed?seed=10..19``) anytime's tau_inf is 0.76x path_aware's
-#: with this rule and legs (0.93x with the corridor instead, before stop 37), 1.06x
-#: with a beeline on every way. The value is a round
+#: No beeline when start and goal lie closer than this many footprints apart: on a
+#: short way (the closed boxes' 92.5 m) the corridor's flights of at most half the way
+#: are quicker, and a flight straight to the goal crosses the walls that must be seen
+#: whole. On the tuning boxes (``box:closed?seed=10..19``) anytime's tau_inf is 0.93x
+#: path_aware's with this rule, 1.06x with a beeline on every way. The value is a round
 #: number between the boxes' 2.3 footprints and the 5 or more of the other scenes
 #: (tuning and held out), not tuned.
 BEELINE_LEAST = 4.0

@@ -33,9 +33,7 @@ class Anytime(ProofAware):
        optimistic path, each to the farthest point of it, up to ``reach`` m away and
        ``share`` of the way to the goal, that keeps the path in view on the way) until
        the first path. When start and goal lie less than four footprints apart there is
-       no beeline: route ``"legs"`` from the start (the path-aware gain's viewpoints,
-       about a footprint away, the flight of ``first_route="legs"``).
-       ``first_route="corridor"`` flies the
+       no beeline: the corridor from the start. ``first_route="corridor"`` flies the
        corridor from the start; ``first_route=None`` the episode's own route and reveal
        penalty (our defaults: ``direct``, 2): then, up to the first path, exactly the
        targets ``path_aware`` flies with the same seed.
@@ -95,13 +93,10 @@ class Anytime(ProofAware):
     is the sweep's middle lane, the optimum lies within its first lanes, the upper bound
     falls early and the outer lanes are cut short; and the camera's axis-aligned square
     sweeps a wider strip on a slanted lane (1.4 footprints along a 4:3 map's diagonal).
-    On a short way (under four footprints, the closed boxes' 92.5 m) a flight straight
-    to the goal crosses the walls that must be seen whole (tuning boxes: tau_inf 1.06x
-    path_aware's with a beeline on every way), and even the corridor's flights of at
-    most half the way overshoot them (0.93x): legs to viewpoints about a footprint
-    away follow the walls (0.76x; around the goal 50.0 s against the corridor's 76.7 s,
-    around the start 53.6 s against 50.5 s; on the open boxes, feasible, tau_first
-    71.2 s against 74.2 s, tau_inf 212.7 s against 212.9 s; stop 37).
+    On a short way (under four footprints, the closed boxes' 92.5 m) the corridor's
+    flights of at most half the way are quicker than a flight straight to the goal,
+    which crosses the walls that must be seen whole (tuning boxes: tau_inf 0.93x
+    path_aware's, 1.06x with a beeline on every way).
 
     Why the corridor: path_aware flies to viewpoints about a footprint away, rest to
     rest, and each stop costs its ramp (3.3 s at 10 m/s and 3 m/s^2); on mars:20 (seed
@@ -121,8 +116,7 @@ class Anytime(ProofAware):
     path_aware's, tau_first, tau*, tau_inf): on mars:20-29 with start and goal in
     opposite corners (seeds 0-2) 0.57x, 0.51x, 0.47x; with the other placements (seed 0)
     0.56x, 0.39x, 0.49x, and on mars:40-59 0.55x, 0.41x, 0.46x; on closed boxes
-    (infeasible, seeds 10-19) tau_inf 0.76x (0.93x with the corridor on short ways,
-    before stop 37); on mars:20-24 at 1280 x 960 0.31x, 0.34x,
+    (infeasible, seeds 10-19) tau_inf 0.93x; on mars:20-24 at 1280 x 960 0.31x, 0.34x,
     0.43x (path_aware unproven at the budget). Each half alone gives little: the beeline
     before the axis lanes' sweep (``then_route="band"``) 0.57x, 0.63x, 0.56x on the
     corners; the corridor before the aligned sweep (``first_route="corridor"``) 0.79x,

@@ -26,9 +26,8 @@ CORRIDOR_REACH = 120.0
 #: Nor farther than this share of the way from the scout to the goal (at least
 #: ``CORRIDOR_LEAST`` m): the path's far part is the likeliest to move once more is
 #: seen, and near the goal (or on a small scene) a long flight overshoots. Chosen on the
-#: tuning scenes: on closed boxes (seeds 10-19, when anytime flew the corridor on short
-#: ways; legs since stop 37) tau_inf 0.93x path_aware's with the share 0.5, 1.12x
-#: without; on mars:20-29, corners, 0.61x against 0.63x.
+#: tuning scenes: on closed boxes (seeds 10-19) tau_inf 0.93x path_aware's with the
+#: share 0.5, 1.12x without; on mars:20-29, corners, 0.61x against 0.63x.
 CORRIDOR_SHARE = 0.5
 CORRIDOR_LEAST = 20.0
 

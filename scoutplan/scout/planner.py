@@ -32,8 +32,7 @@ class SegmentPlanner:
     of a sweep (``"lanes"``, :class:`Lanes`: no tree is grown), or first along the lanes
     of the gain's band in order and then on legs (``"band"``), or straight along the
     optimistic path (``"corridor"``, no tree grown while it has a target), or first
-    straight along the line from start to goal (``"beeline"``), then the corridor (on a
-    short way, which has no beeline, legs from the start), or
+    straight along the line from start to goal (``"beeline"``), then the corridor, or
     first along lanes parallel to that line from the middle out over the gain's band
     (``"aligned"``), then on legs; when nothing is seen that way, a lattice fallback
     keeps the scout complete.
@@ -86,7 +85,6 @@ class SegmentPlanner:
         self._lane_windows: list[np.ndarray] = []
         self._band_done = False  # routes "band", "aligned": the band's sweep is over
         self._beeline: list[np.ndarray] = []  # route "beeline": its flights left
-        self._short_way = False  # route "beeline": none was laid out (see AlignedLanes)
         truth, start, goal = self.partial.truth, self.start, self.goal
         aligned = None
         if route in ("aligned", "beeline") and start is not None:
@@ -97,8 +95,6 @@ class SegmentPlanner:
             # the lanes themselves are not flown.
             if aligned is not None:
                 self._beeline = aligned.beeline(self.tree.pos[self.tree.root])
-            # A short way has no beeline: legs from the start (below), not the corridor.
-            self._short_way = not self._beeline
         elif aligned is not None and aligned.usable:
             # Lanes along the line from start to goal; they weigh through a square of
             # their own (AlignedLanes.view), so that a lane flown holds nothing more.
@@ -163,8 +159,8 @@ class SegmentPlanner:
             target = self._lane(score, unexplored)  # no tree is grown
         elif self.route == "beeline":
             target = self._beeline_target()  # nor along the beeline
-            if target is None:  # flown: the corridor from here; none (a short way): legs
-                self._set_route("legs" if self._short_way else "corridor")
+            if target is None:  # flown (or none): the corridor from here
+                self._set_route("corridor")
         if self.route == "corridor":
             target = self._corridor(optimistic_path)  # nor along the corridor
         elif band is not None:

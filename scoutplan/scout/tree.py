@@ -87,10 +87,9 @@ class TreeConfig:
         "legs" when no point of the path is unexplored (or the target is where the
         scout is).
         "beeline": first straight along the line from start to goal (the middle lane of
-        "aligned", bending along the map's edge where it runs out), then "corridor";
-        when start and goal lie less than four footprints apart there is no beeline,
-        and it flies "legs" from the start. ``anytime`` flies it until the first
-        feasible path.
+        "aligned", bending along the map's edge where it runs out; none when start and
+        goal lie less than four footprints apart), then "corridor". ``anytime`` flies
+        it until the first feasible path.
         "aligned": like "band", but its lanes run parallel to the line from start to
         goal and are swept from the middle out
         (:class:`scoutplan.scout.aligned.AlignedLanes`): the optimum usually lies in

@@ -156,24 +156,6 @@ def test_flies_the_beeline_then_the_corridor_until_the_first_feasible_path(spec)
     assert all(e[2:4] == ("aligned", 8.0) for e in policy.log[len(before):])
 
 
-@pytest.mark.parametrize("spec", ["box:closed?seed=10", "box:closed?seed=11&around=goal",
-                                  "box:open?seed=12"])
-def test_a_short_way_flies_legs_from_the_start(spec):
-    """Start and goal under four footprints apart (the boxes' 92.5 m): no beeline, so
-    the first phase flies route legs at the episode's penalty 2 from the first decision,
-    the very flight of ``first_route="legs"`` (same path-aware gain), and no corridor."""
-    scene = sp.load_scene(spec)
-    policy = _Recording("anytime")
-    res = sp.scout(scene, method=policy, seed=0)
-    before = [e for e in policy.log if math.isinf(e[1])]
-    assert before and all(e[2:4] in (("beeline", 2.0), ("legs", 2.0)) for e in before)
-    assert [e[2] for e in before].count("legs") >= len(before) - 1
-    legs = sp.scout(scene, method=GainPolicy(Anytime(first_route="legs"), "anytime"), seed=0)
-    np.testing.assert_array_equal(np.asarray(res.scout_path), np.asarray(legs.scout_path))
-    assert res.status is legs.status and res.tau_term == legs.tau_term
-    assert (res.status is sp.EpisodeStatus.INFEASIBLE) == ("closed" in spec)
-
-
 @pytest.mark.parametrize("spec", ["mars:3?size=320x240", "box:closed?seed=10"])
 def test_legs_over_eq7_until_the_first_feasible_path(spec):
     """``first_route="legs", first_horizon=inf``: the first phase flies route legs at
