@@ -34,7 +34,8 @@ tau* was worse than path_aware's in 5 of 12 placed episodes), flown on those 12 
 tau_inf over path_aware's: 1.00x, 0.61x, 0.61x; tau* worse in 3), ``beeline_pb`` the
 beeline before proof_aware's band sweep (0.65x, 0.68x, 0.54x; 6) and ``corr_pb`` the
 corridor before it (0.89x, 0.71x, 0.62x; 3), against anytime's 0.65x, 0.56x, 0.48x (5):
-none better. (Lanes at 45
+none better. And legs instead of the corridor where there is no beeline (the boxes):
+better with seed 0 only (see ``scoutplan.scout.aligned.BEELINE_LEAST``). (Lanes at 45
 degrees were tried on branch ``diag``, not merged: tau_inf 0.84x on the corners set
 with the corridor first; an elbow, across axis lanes to the goal's lane and along it,
 before the axis sweep on branch ``elbow-route``: 0.73x, 0.63x, 0.56x on the corners

@@ -34,7 +34,11 @@ __all__ = ["AlignedLanes", "BEELINE_LEAST"]
 #: whole. On the tuning boxes (``box:closed?seed=10..19``) anytime's tau_inf is 0.93x
 #: path_aware's with this rule, 1.06x with a beeline on every way. The value is a round
 #: number between the boxes' 2.3 footprints and the 5 or more of the other scenes
-#: (tuning and held out), not tuned.
+#: (tuning and held out), not tuned. Tried at stop 37 and reverted: legs from the start
+#: on a short way instead of the corridor. It looked better on the tuning boxes with
+#: seed 0 (51.8 s against the corridor's 63.6 s), but legs draw their viewpoints at
+#: random: with seeds 1 and 2 it gave 70.8 s and 70.0 s (the corridor draws nothing),
+#: and on the study's boxes (held out, seeds 0 and 1) 62.6 s against 58.2 s.
 BEELINE_LEAST = 4.0
 
 
