@@ -505,6 +505,15 @@ def _gain_own_options(method: str) -> set[str]:
     return set(_gains.gain_parameters(method)) - set(scout_option_names())
 
 
+def _refuse_unknown(method: str, options: Mapping[str, Any], accepted: set[str]) -> None:
+    """Raise PolicyError naming the first of ``options`` that ``method`` does not take."""
+    unknown = sorted(set(options) - accepted)
+    if unknown:
+        raise PolicyError(f"unknown option {unknown[0]!r} for method {method!r}"
+                          f"{did_you_mean(unknown[0], accepted)} (options: "
+                          f"{', '.join(sorted(accepted)) or 'none'})")
+
+
 def method_label(method: Any) -> str:
     """What a run record calls ``method``: its name or import path as given; for an
     instance its ``name``, else its class's ``module:qualname``."""
@@ -550,21 +559,11 @@ def make_policy(method: Any, gain_options: Mapping[str, Any] | None = None,
         raise PolicyError(f"method must be a name, an import path or a ScoutPolicy, "
                           f"got {_show(method)}")
     if method in _gains._METHODS:
-        own = _gain_own_options(method)
-        unknown = sorted(set(options) - own)
-        if unknown:
-            raise PolicyError(f"unknown option {unknown[0]!r} for method {method!r}"
-                              f"{did_you_mean(unknown[0], own)} (options: "
-                              f"{', '.join(sorted(own)) or 'none'})")
+        _refuse_unknown(method, options, _gain_own_options(method))
         return GainPolicy(_gains.make_gain(method, **{**dict(gain_options or {}),
                                                       **options}), method)
     factory = _resolve(method)
-    accepted = set(policy_parameters(method))
-    unknown = sorted(set(options) - accepted)
-    if unknown:
-        raise PolicyError(f"unknown option {unknown[0]!r} for method {method!r}"
-                          f"{did_you_mean(unknown[0], accepted)} (options: "
-                          f"{', '.join(sorted(accepted)) or 'none'})")
+    _refuse_unknown(method, options, set(policy_parameters(method)))
     try:
         obj = factory(**options)
     except ScoutplanError:

@@ -164,10 +164,11 @@ def _band_table_into(bound: np.ndarray, explored: np.ndarray, limit: float,
     """``summed_area`` of the unexplored cells with ``bound < limit`` and, for a finite
     ``upper_bound``, in its threat set, into ``s`` ((H + 1, W + 1)): the band scorers'
     table without the whole-map masks and float cast. Adding 1.0 only where a cell
-    counts gives summed_area's bits (its ``+ 0.0`` elsewhere changes none)."""
+    counts gives summed_area's bits (its ``+ 0.0`` elsewhere changes none). An infinite
+    ``upper_bound`` cuts nothing: ``thr`` is then inf, and every cell below ``limit``
+    has a finite bound."""
     h, w = bound.shape
-    thr = upper_bound * (1.0 - _TIE_RTOL) if upper_bound < np.inf else np.inf
-    cut = upper_bound < np.inf
+    thr = upper_bound * (1.0 - _TIE_RTOL)
     col = np.zeros(w)
     s[0, :] = 0.0
     for i in range(h):
@@ -175,7 +176,7 @@ def _band_table_into(bound: np.ndarray, explored: np.ndarray, limit: float,
         r = 0.0
         for j in range(w):
             c = bound[i, j]
-            if not explored[i, j] and c < limit and (not cut or c < thr):
+            if not explored[i, j] and c < limit and c < thr:
                 col[j] += 1.0
             r += col[j]
             s[i + 1, j + 1] = r
