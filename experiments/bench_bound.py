@@ -47,6 +47,7 @@ def timing(scenes: list[str], sizes: list[str]) -> list[str]:
             walls.append(time.perf_counter() - t0)
             lines.append(f"{_spec(scene, size):31s} bound {p['bound']:7.1f} s  reach "
                          f"{p['reach']:6.1f}  tour {p['tour']:6.1f}  sweep {p['sweep']:6.1f}"
+                         f"  stops {p['stops']:6.1f}"
                          f"  must-see {p['must_see']:6d}  wall {walls[-1]:.2f} s")
         lines.append(f"{size}: wall mean {statistics.mean(walls):.2f} s, max {max(walls):.2f} s")
     return lines

@@ -52,8 +52,15 @@ The argument, step by step (``h = footprint / 2``, ``dt = 1 / frame_rate``):
    between the ticks (step 2). The must-see cells outside the first window need as many
    frames as it takes these maxima to add up to their number.
 
+7. **Stops.** Every flight is straight legs from rest to rest (:class:`~scoutplan.scout.
+   motion.MotionModel`), so a turn costs a stop: when the groups lie around the start in
+   several directions (walls around it), the polyline through them is slower than the
+   spanning tree of step 5 counts. :func:`scoutplan.scout.stops.stop_tour_time` bounds
+   the least time of any such polyline through the sets of the first ``_STOP_GROUPS``
+   chosen groups (and of each pair of them), by a search over cells that hold its turns.
+
 Each time is rounded up to the next tick (the frame that completes the step comes at a
-tick), and the bound is the largest of steps 4-6. Distances use ``h`` widened by a
+tick), and the bound is the largest of steps 4-7. Distances use ``h`` widened by a
 millionth of a cell, so the float rounding of the camera's window can only lower the
 bound. The value holds up to a relative 1e-9 (the ticks are float sums).
 """
@@ -71,6 +78,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.scenes import Scene
 from scoutplan.scout.cuts import blocking_groups
 from scoutplan.scout.proof import must_see_cells, time_from_rest
+from scoutplan.scout.stops import stop_tour_time
 
 __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 
@@ -78,6 +86,12 @@ __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 # first): the spanning tree over them costs O(n^2), and beyond a few dozen far-apart
 # groups it grows little.
 _TOUR_CELLS = 64
+# How many of the chosen groups (farthest first) the stop-aware search of step 7 takes:
+# its states double with each.
+_STOP_GROUPS = 4
+# The search of step 7 stops at this multiple of the steps before it: it can raise the
+# bound that far, and a lower cap keeps its cells near the start.
+_STOP_CAP = 2.0
 # Rays per end for the blocking walks of an infeasible scene (step 3): 5.6 degrees
 # apart, so that neighbouring walks cross a wall within a footprint of each other up to
 # several hundred metres away.
@@ -87,8 +101,8 @@ _SLACK = 1e-6
 
 
 class LimitParts(dict):
-    """The parts of :func:`proof_lower_bound` (s): ``reach``, ``tour``, ``sweep`` and
-    ``bound`` (their largest), ``must_see`` (cells beyond the first frame) and
+    """The parts of :func:`proof_lower_bound` (s): ``reach``, ``tour``, ``sweep``,
+    ``stops`` and ``bound`` (their largest), ``must_see`` (cells beyond the first frame) and
     ``walks`` (blocking walks of an infeasible scene, step 3)."""
 
 
@@ -146,8 +160,8 @@ def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
     walks = [] if math.isfinite(proof.optimum) else blocking_groups(
         ~truth.traversable, partial.explored, truth.cell_of(*scene.start),
         truth.cell_of(*scene.goal), _RAYS)
-    parts = LimitParts(reach=0.0, tour=0.0, sweep=0.0, bound=0.0, must_see=int(ii.size),
-                       walks=len(walks))
+    parts = LimitParts(reach=0.0, tour=0.0, sweep=0.0, stops=0.0, bound=0.0,
+                       must_see=int(ii.size), walks=len(walks))
     if not ii.size and not walks:
         return parts
     w = truth.shape[1]
@@ -167,7 +181,14 @@ def limit_parts(scene: Scene, **scout_options: Any) -> LimitParts:
     sweep = _sweep_frames(int(ii.size), camera.footprint, r, motion.v_max, motion.a_max,
                           dt) * dt
     parts.update(reach=_at_tick(reach, dt), tour=_at_tick(tour, dt), sweep=sweep)
-    parts["bound"] = max(parts["reach"], parts["tour"], parts["sweep"])
+    before = max(parts["reach"], parts["tour"], parts["sweep"])
+    ends = np.append(first[1:], len(flat))
+    groups = [flat[first[g]:ends[g]] for g in chosen[:_STOP_GROUPS]]
+    stops = stop_tour_time(groups, truth.shape, r, truth.origin, h, start,
+                           np.asarray(scene.goal, dtype=np.float64), motion,
+                           _STOP_CAP * before)
+    parts["stops"] = _at_tick(stops, dt)
+    parts["bound"] = max(before, parts["stops"])
     return parts
 
 

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import scoutplan as sp
 from scoutplan.scout.limit import _new_cells, _sweep_frames, limit_parts
 
-METHODS = ["path_aware", "proof_aware", "oracle", "lawnmower"]
+METHODS = ["path_aware", "proof_aware", "oracle", "lawnmower", "anytime", "offline"]
 PLACEMENTS = ["corners", "flipped", "sides", "vertical", "random"]
 SIZES = ["160x120", "200x150", "240x180"]
 
@@ -105,6 +105,33 @@ def test_hand_checked_ring_around_the_goal():
         run = sp.scout(ringed_goal(), method)
         assert run.status is sp.EpisodeStatus.INFEASIBLE
         assert 29.0 <= run.tau_term, method
+
+
+def long_box() -> sp.Scene:
+    """300 m x 60 m at 1 m cells, cost 1, a closed box two cells thick around the start
+    (inside: columns 50-249, rows 25-34, 10 m across, which the first frame spans):
+    its west and east ends lie 81 m and 80 m from the start, in opposite directions."""
+    free = np.ones((60, 300), dtype=bool)
+    free[23:37, 48:252] = False
+    free[25:35, 50:250] = True
+    grid = sp.GridMap(np.ones((60, 300)), free, resolution=1.0)
+    return sp.Scene("long box", grid, grid.cell_center(30, 150), grid.cell_center(55, 150))
+
+
+def test_hand_checked_stops_in_a_long_box():
+    parts = limit_parts(long_box())
+    # Every walk out leaves the inside through an inner face; the east one (column
+    # 250, x = 250.5 m) is seen from x >= 230.5, the west one (column 49) from x <= 69.5,
+    # the start at x = 150.5. The continuous-flight tree is one 161 m flight: the tour
+    # part is from rest over 80 + 81 m, 3.33 s + 14.43 s = 17.77 s -> tick 18.0.
+    assert parts["tour"] == pytest.approx(18.0)
+    # The best flight goes east, stops (80 m from rest to rest: 8 + 3.33 s) and turns
+    # west (161 m from rest: 17.77 s): 29.1 s -> the frame at 29.5 s. The stop-aware
+    # part must not exceed that, and its cells lose little of it.
+    assert 0.85 * 29.5 <= parts["stops"] <= 29.5
+    assert parts["bound"] == parts["stops"]
+    run = sp.scout(long_box(), "offline")
+    assert run.status is sp.EpisodeStatus.INFEASIBLE and run.tau_term >= 29.5
 
 
 def test_new_cells_by_brute_force():
