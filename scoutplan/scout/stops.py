@@ -306,6 +306,14 @@ def _search(px, py, eps, fields, ox, oy, pix, slack, rest, v, a, cap, buckets):
                 t0 = cur[i, m]
                 if not changed[i, m] or t0 >= best:
                     continue
+                # The last leg must meet every set the state has not: it is at least
+                # as long as the farthest of them is from the cell.
+                last_least = 0.0
+                for g in range(n_groups):
+                    if not (m >> g) & 1 and rest[i, g] > last_least:
+                        last_least = rest[i, g]
+                if t0 + last_least >= best:
+                    continue  # the rest of the flight meets those sets too
                 for b in range(buckets.shape[0]):
                     # The bucket's cells are farther than its box less their slack.
                     gx = max(buckets[b, 2] - px[i], 0.0, px[i] - buckets[b, 4])
@@ -316,8 +324,8 @@ def _search(px, py, eps, fields, ox, oy, pix, slack, rest, v, a, cap, buckets):
                     for j in range(int(buckets[b, 0]), int(buckets[b, 1])):
                         dx, dy = px[j] - px[i], py[j] - py[i]
                         d = max(math.sqrt(dx * dx + dy * dy) - eps[i] - eps[j], 0.0)
-                        t_last = t0 + _from_rest(d, v, a)
-                        if t_last >= best:
+                        t_last = t0 + max(_from_rest(d, v, a), last_least)
+                        if t0 + _from_rest(d, v, a) >= best:
                             continue  # neither the last leg nor one after it can help
                         if masks[i, j] == _UNKNOWN:
                             masks[i, j] = _leg_mask(i, j, px, py, eps, fields, ox, oy,
@@ -325,7 +333,8 @@ def _search(px, py, eps, fields, ox, oy, pix, slack, rest, v, a, cap, buckets):
                             masks[j, i] = masks[i, j]
                         nm = m | masks[i, j]
                         if nm == full:
-                            best = t_last  # the last leg: no stop needed
+                            if t_last < best:
+                                best = t_last  # the last leg: no stop needed
                             continue
                         t = t0 + _rest_to_rest(d, v, a)
                         need = 0.0
