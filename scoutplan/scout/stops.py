@@ -59,8 +59,12 @@ __all__ = ["stop_tour_time"]
 _FINE = 0.025
 _GROW = 0.25
 # Most cells the search takes (it costs O(cells^2) legs): the growth rate rises until
-# the split fits, so that a large map costs no more than a small one.
-_MAX_CELLS = 2500
+# the split fits, so that a large map costs no more than a small one. Chosen on the
+# tuning scenes of experiments/bench_bound.py (mars:20-29, boxes 10-12) as the largest
+# budget that keeps the whole bound under 5 s there (half the 10 s): 2500
+# cells gave 9.0 / 13.5 / 40.0 s on the box around the start, around the goal and
+# mars:22; 4000 gives 9.0 / 14.5 / 42.5 s.
+_MAX_CELLS = 4000
 # masks[i, j] of a leg not traced yet.
 _UNKNOWN = 0xFF
 # The sphere tracing's least step (m): a segment passing a set by less than this counts
