@@ -19,25 +19,33 @@ group is seen, :mod:`scoutplan.scout.limit` step 4):
    most ``G`` gaining legs and one leg before each: at most ``2 G`` legs. The last one
    ends where the last set is met, and takes at least :func:`time_from_rest` of its
    length (it need not stop).
-2. **Cells.** The map's rectangle holds every target (:func:`check_target`), hence
-   every vertex. Split it into square cells, fine near the start, the goal and each
-   set's nearest point to the start. A vertex ``v`` lies in a cell of centre ``c`` and
+2. **Cells.** The map's rectangle holds every target
+   (:func:`scoutplan.scout.policy.check_target`), hence every vertex. Split it into
+   square cells, fine near the start, the goal and each set's nearest point to the
+   start. A vertex ``v`` lies in a cell of centre ``c`` and
    half diagonal ``e``: ``|v - c| <= e`` (the start is its own cell, ``e = 0``). A leg
    from cell ``i`` to cell ``j`` is at least ``|c_i - c_j| - e_i - e_j`` long, and at
    fraction ``u`` of the way it is within ``(1 - u) e_i + u e_j`` of the segment
    between the centres; so it can meet ``U_g`` only if that segment comes that close.
 3. **Distances.** ``dist(x, U_g)`` is bounded from below by a distance transform of
-   ``U_g``'s cells (the cell centres within the camera's half side of a group cell),
-   less ``sqrt(2) k r`` for a transform on ``k x k`` blocks of the map's cells (every
-   point of ``U_g`` in the map is within ``r / sqrt 2`` of such a centre). The segment
-   test marches by the gap between that distance and the allowed slack (sphere
-   tracing), so it never steps over a point that passes.
+   ``U_g``'s cells (the cell centres within ``n`` cells of a group cell, Chebyshev,
+   with ``h - n r <= r / 2``, so that every point of ``U_g`` in the map is within
+   ``r / sqrt 2`` of one), less ``sqrt(2) k r`` for a transform on ``k x k`` blocks of
+   the map's cells. The leg test marches along the segment by the gap between that
+   distance and the slack allowed there (sphere tracing), so it never steps over a
+   point that passes.
 4. **Search.** A shortest path over (cell, sets met) states with at most ``2 G`` legs,
-   each leg costing ``f`` of its shortest length and the last :func:`time_from_rest`,
-   is then no slower than any polyline that meets every set: it is a lower bound.
+   each leg costing ``f`` of its shortest length and the last :func:`time_from_rest`
+   of it (and no less than the flight from its cell to the farthest set it must
+   still meet), is then no slower than any polyline that meets every set: it is a
+   lower bound. A state is dropped when its time plus the flight to its farthest
+   unmet set reaches the best found; a cell no scout reaches before ``cap`` holds no
+   vertex of a polyline faster than ``cap``, and the bound is ``min(search, cap)``.
 
-The search is cut at ``cap`` seconds: a cell no scout reaches before ``cap`` holds no
-vertex of a polyline faster than ``cap``, and the bound is ``min(search, cap)``.
+Every subset of the groups gives a valid bound, and fewer groups can give a higher
+one (each leg may shift its ends within their cells, and fewer groups allow fewer
+legs), so :func:`stop_tour_time` takes the largest over all of them together and
+every pair.
 """
 
 from __future__ import annotations
@@ -81,7 +89,7 @@ def stop_tour_time(groups: list[np.ndarray], shape: tuple[int, int], r: float,
     Parameters
     ----------
     groups : list of (n_g,) int arrays
-        Flat cell indices of each group (at most 8): a frame must see one cell of each.
+        Flat cell indices of each group (at most 7): a frame must see one cell of each.
     shape, r, origin
         The map's grid.
     h : float
@@ -96,17 +104,16 @@ def stop_tour_time(groups: list[np.ndarray], shape: tuple[int, int], r: float,
     if n_groups == 0 or cap <= 0.0:
         return 0.0
     if n_groups > 7:
-        raise ValueError("at most 7 groups (a byte of flags per leg, one for 'no leg')")
+        raise ValueError("at most 7 groups (a byte of flags per leg; 0xFF: not traced)")
     H, W = shape
     k = max(1, math.ceil(max(H, W) / 640))  # transform blocks: at most 640 a side
     fields = np.stack([_distance_field(g, shape, r, h, k) for g in groups])
     slack = math.sqrt(2.0) * k * r * (1.0 + 1e-6) + 1e-6 * r
     near = [_nearest_point(g, shape, r, origin, h, start) for g in groups]
     extent = (origin[0], origin[1], origin[0] + W * r, origin[1] + H * r)
-    # Every subset of the groups gives a valid bound. All of them bound the most
-    # turns, but their polylines may take up to 2 G legs, and each leg can shift its
-    # ends within their cells: with fewer groups fewer legs, so the pairs can bound
-    # higher (a far pair needs one turn).
+    # All the groups together bound the most turns, but their polylines may take up
+    # to 2 G legs, each shifting its ends within their cells: a far pair, with at most
+    # four legs, can bound higher.
     subsets = [tuple(range(n_groups))]
     if n_groups > 2:
         subsets += list(itertools.combinations(range(n_groups), 2))

@@ -45,7 +45,8 @@ def test_leg_mask_never_misses(seed, k, h, r):
         cells = [v_i + shift, v_j + shift]
     else:
         cells = [v + e * np.array([np.cos(t), np.sin(t)])
-                 for v, e, t in zip((v_i, v_j), eps, rng.uniform(0, 2 * np.pi, 2))]
+                 for v, e, t in zip((v_i, v_j), eps, rng.uniform(0, 2 * np.pi, 2),
+                                        strict=True)]
     px = np.array([cells[0][0], cells[1][0]])
     py = np.array([cells[0][1], cells[1][1]])
     mask = _leg_mask(0, 1, px, py, eps, field, origin[0], origin[1], k * r, slack)
