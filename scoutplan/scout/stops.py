@@ -281,12 +281,6 @@ def _leg_mask(i, j, px, py, eps, fields, ox, oy, pix, slack):
 
 
 @numba.njit(cache=True)
-def _flown_in_nb(t: float, v: float, a: float) -> float:
-    t_ramp = v / a
-    return 0.5 * a * t * t if t <= t_ramp else v * t - 0.5 * v * t_ramp
-
-
-@numba.njit(cache=True)
 def _search(px, py, eps, fields, ox, oy, pix, slack, rest, v, a, cap, buckets):
     """Least time over polylines of at most 2 G legs from the start (the last cell)
     that meet every set (step 4), or ``cap`` if none is faster.

@@ -83,11 +83,20 @@ def ringed_goal() -> sp.Scene:
     """A corridor 300 m x 20 m at 1 m cells, cost 1, with a ring two cells thick around
     the goal (rows 2-17, columns 268-291): infeasible, and no single blocked cell would
     open it, so no cell is must-see; only the blocking walks (step 3) bound it."""
-    free = np.ones((20, 300), dtype=bool)
-    free[2:18, 268:292] = False
-    free[4:16, 270:290] = True
-    grid = sp.GridMap(np.ones((20, 300)), free, resolution=1.0)
-    return sp.Scene("ringed goal", grid, grid.cell_center(10, 0), grid.cell_center(10, 280))
+    return _ringed("ringed goal", (20, 300), (2, 18, 268, 292), (10, 0), (10, 280))
+
+
+def _ringed(name: str, shape: tuple[int, int], outer: tuple[int, int, int, int],
+            start: tuple[int, int], goal: tuple[int, int]) -> sp.Scene:
+    """A map of 1 m cells at cost 1 with a closed ring two cells thick: rows and
+    columns ``outer`` (first, end, first, end) blocked, all but its two-cell rim
+    free again."""
+    free = np.ones(shape, dtype=bool)
+    i0, i1, j0, j1 = outer
+    free[i0:i1, j0:j1] = False
+    free[i0 + 2:i1 - 2, j0 + 2:j1 - 2] = True
+    grid = sp.GridMap(np.ones(shape), free, resolution=1.0)
+    return sp.Scene(name, grid, grid.cell_center(*start), grid.cell_center(*goal))
 
 
 def test_hand_checked_ring_around_the_goal():
@@ -111,11 +120,7 @@ def long_box() -> sp.Scene:
     """300 m x 60 m at 1 m cells, cost 1, a closed box two cells thick around the start
     (inside: columns 50-249, rows 25-34, 10 m across, which the first frame spans):
     its west and east ends lie 81 m and 80 m from the start, in opposite directions."""
-    free = np.ones((60, 300), dtype=bool)
-    free[23:37, 48:252] = False
-    free[25:35, 50:250] = True
-    grid = sp.GridMap(np.ones((60, 300)), free, resolution=1.0)
-    return sp.Scene("long box", grid, grid.cell_center(30, 150), grid.cell_center(55, 150))
+    return _ringed("long box", (60, 300), (23, 37, 48, 252), (30, 150), (55, 150))
 
 
 def test_hand_checked_stops_in_a_long_box():
