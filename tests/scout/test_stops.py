@@ -3,6 +3,7 @@ meet (brute force over the exact squares), and the search on hand-checked layout
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -103,3 +104,33 @@ def test_cap_and_no_groups():
     far = np.array([100.5, 100.5])
     assert stop_tour_time(groups, (200, 200), 1.0, (0.0, 0.0), 2.0, far, far, motion,
                           3.0) == 3.0
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n_groups=st.integers(2, 4),
+       a_max=st.sampled_from([1.0, 3.0, 100.0]))
+def test_search_below_explicit_flights(seed, n_groups, a_max):
+    """The bound is at most the time of any real flight that meets every set: here
+    every visiting order, each leg from rest to rest to the set's nearest point (the
+    last one from rest, with no stop), on random small groups around the start."""
+    rng = np.random.default_rng(seed)
+    shape, r, origin, h = (80, 80), 1.0, (0.0, 0.0), 4.0
+    motion = MotionModel(10.0, a_max)
+    start = rng.uniform(20.0, 60.0, size=2)
+    groups, squares = [], []
+    for _ in range(n_groups):
+        i, j = rng.integers(5, 75, size=2)
+        groups.append(np.array([i * shape[1] + j]))
+        squares.append(np.array([j + 0.5, i + 0.5]))  # the cell's centre (x, y)
+    best = math.inf
+    for order in itertools.permutations(range(n_groups)):
+        pos, t = start, 0.0
+        for k, g in enumerate(order):
+            target = squares[g] + np.clip(pos - squares[g], -h, h)  # nearest point
+            d = float(np.hypot(*(target - pos)))
+            last = k == n_groups - 1
+            t += _from_rest(d, motion) if last else float(motion.flight_time(d))
+            pos = target
+        best = min(best, t)
+    got = stop_tour_time(groups, shape, r, origin, h, start, start, motion, 2 * best + 1)
+    assert got <= best * (1 + 1e-9), (seed, got, best)
