@@ -62,13 +62,14 @@ from scoutplan.scout.motion import MotionModel
 __all__ = ["stop_tour_time"]
 
 # The cells: side at most max(_FINE * footprint, _GROW * distance to the nearest focus).
-# Near a focus the vertex slack (half a diagonal) is then 0.035 footprints; the cells
-# grow with distance, where a vertex's exact place matters less to the legs' lengths.
+# Near a focus the vertex slack (half a diagonal) is then 0.018 footprints (0.7 m for
+# the default 40 m footprint); the cells grow with distance, where a vertex's exact
+# place matters less to the legs' lengths.
 _FINE = 0.025
 _GROW = 0.25
 # Most cells the search takes (it costs O(cells^2) legs): the growth rate rises until
 # the split fits, so that a large map costs no more than a small one. Chosen on the
-# tuning scenes of experiments/bench_bound.py (mars:20-29, boxes 10-12) as the largest
+# tuning scenes (mars:20-29 and the closed boxes of seeds 10-12) as the largest
 # budget that keeps the whole bound under 5 s there (half the issue's 10 s): 2500
 # cells gave 9.0 / 13.5 / 40.0 s on the box around the start, around the goal and
 # mars:22; 4000 gives 9.0 / 14.5 / 42.5 s.
