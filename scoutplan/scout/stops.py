@@ -109,7 +109,7 @@ def stop_tour_time(groups: list[np.ndarray], shape: tuple[int, int], r: float,
     H, W = shape
     k = max(1, math.ceil(max(H, W) / 640))  # transform blocks: at most 640 a side
     fields = np.stack([_distance_field(g, shape, r, h, k) for g in groups])
-    slack = math.sqrt(2.0) * k * r * (1.0 + 1e-6) + 1e-6 * r
+    slack = field_slack(k, r)
     near = [_nearest_point(g, shape, r, origin, h, start) for g in groups]
     extent = (origin[0], origin[1], origin[0] + W * r, origin[1] + H * r)
     # All the groups together bound the most turns, but their polylines may take up
@@ -150,6 +150,12 @@ def _solve(grid: tuple, extent: tuple[float, float, float, float],
     rest = _from_rest_array(gap, v, a)
     return float(_search(px, py, eps, fields, origin[0], origin[1], pix, slack, rest,
                          v, a, cap, buckets))
+
+
+def field_slack(k: int, r: float) -> float:
+    """How much :func:`_distance_field` can exceed the true distance to U(group):
+    ``sqrt(2) k r`` (step 3), widened for float safety."""
+    return math.sqrt(2.0) * k * r * (1.0 + 1e-6) + 1e-6 * r
 
 
 def _distance_field(group: np.ndarray, shape: tuple[int, int], r: float, h: float,

@@ -1,5 +1,6 @@
-"""scoutplan.scout.stops: the leg test never misses a set a leg between two cells can
-meet (brute force over the exact squares), and the search on hand-checked layouts."""
+"""scoutplan.scout.stops: the leg test never misses a set that a leg between two cells
+can meet (witness legs through a point of the set), and the search against hand-checked
+layouts and explicit flights."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from scoutplan.scout.motion import MotionModel
-from scoutplan.scout.stops import _distance_field, _leg_mask, stop_tour_time
+from scoutplan.scout.stops import _distance_field, _leg_mask, field_slack, stop_tour_time
 
 
 @settings(max_examples=200, deadline=None)
@@ -27,7 +28,7 @@ def test_leg_mask_never_misses(seed, k, h, r):
     origin = (float(rng.uniform(-5, 5)), float(rng.uniform(-5, 5)))
     group = rng.choice(H * W, size=int(rng.integers(1, 4)), replace=False)
     field = _distance_field(group, shape, r, h, k)[None]
-    slack = math.sqrt(2.0) * k * r * (1.0 + 1e-6) + 1e-6 * r
+    slack = field_slack(k, r)
     lo, hi = np.array(origin), np.array(origin) + np.array([W, H]) * r
     g = group[int(rng.integers(group.size))]
     centre = np.array([origin[0] + (g % W + 0.5) * r, origin[1] + (g // W + 0.5) * r])
