@@ -78,7 +78,7 @@ from scoutplan.errors import PlanningError
 from scoutplan.scenes import Scene
 from scoutplan.scout.cuts import blocking_groups
 from scoutplan.scout.proof import must_see_cells, time_from_rest
-from scoutplan.scout.stops import stop_tour_time
+from scoutplan.scout.stops import flown_from_rest, stop_tour_time
 
 __all__ = ["LimitParts", "limit_parts", "proof_lower_bound"]
 
@@ -247,14 +247,6 @@ def _tree_length(pair: np.ndarray, to_start: np.ndarray) -> float:
     return longest
 
 
-def _flown(t: float, v: float, a: float) -> float:
-    """The farthest a scout at rest at t = 0 can have flown by time ``t`` (step 2)."""
-    t_ramp = v / a
-    if t <= t_ramp:
-        return 0.5 * a * t * t
-    return v * t - 0.5 * v * t_ramp
-
-
 def _at_tick(t: float, dt: float) -> float:
     """The first frame tick at or after ``t``."""
     return math.ceil(t / dt - 1e-9) * dt
@@ -283,7 +275,7 @@ def _sweep_frames(cells: int, footprint: float, r: float, v: float, a: float,
     k, seen = 0, 0
     while seen < cells:
         k += 1
-        shift = _flown(k * dt, v, a) - _flown((k - 1) * dt, v, a)
+        shift = flown_from_rest(k * dt, v, a) - flown_from_rest((k - 1) * dt, v, a)
         if shift >= v * dt * (1 - 1e-12):
             return k + max(math.ceil((cells - seen) / full) - 1, 0)
         seen += _new_cells(shift, side, r)

@@ -132,7 +132,7 @@ def _solve(grid: tuple, extent: tuple[float, float, float, float],
     """One search on cells split around ``foci``."""
     fields, origin, pix, slack = grid
     v, a = motion.v_max, motion.a_max
-    reach_cap = _flown_in(cap, v, a)  # no vertex farther from the start than this
+    reach_cap = flown_from_rest(cap, v, a)  # no vertex farther from the start than this
     grow = _GROW
     while True:
         cells = _split(extent, foci, _FINE * footprint, grow, start, reach_cap)
@@ -187,8 +187,9 @@ def _nearest_point(group: np.ndarray, shape: tuple[int, int], r: float,
     return near[int(np.argmin(np.hypot(*(near - start).T)))]
 
 
-def _flown_in(t: float, v: float, a: float) -> float:
-    """The farthest a scout at rest at t = 0 gets by time ``t``."""
+def flown_from_rest(t: float, v: float, a: float) -> float:
+    """The farthest a scout at rest at t = 0 can have flown by time ``t`` (the limit's
+    step 2, and this search's cap)."""
     t_ramp = v / a
     return 0.5 * a * t * t if t <= t_ramp else v * t - 0.5 * v * t_ramp
 
