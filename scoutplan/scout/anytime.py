@@ -135,6 +135,11 @@ class Anytime(ProofAware):
     threat cells, a corridor reach of 60 m or 200 m, and an elbow before the axis sweep
     (across the lanes to the goal's lane, then along it; branch ``elbow-route``: 0.73x,
     0.63x, 0.56x on the corners; held out it found the optimum late, tau* up to 1.01x).
+    An enclosure check in the first phase (branch ``enclosure-check``, stop 39: legs over
+    the frontier of the seen free cells joined to an end, while that frontier is under
+    one view's perimeter and under its size at first sight): tuning boxes tau_inf 63.6 s
+    -> 54.7 s, 39 of 40 feasible tuning scenes unchanged, but it fired at the authors'
+    maps' corner start (tau_inf +57.5-59.5 s); see ``docs/paper/beyond.md``.
     On infeasible scenes no feasible path ever exists, so it flies the first phase to the
     end.
 
