@@ -337,9 +337,10 @@ def _search(px, py, eps, fields, ox, oy, pix, slack, rest, v, a, cap, buckets):
                     for j in range(int(buckets[b, 0]), int(buckets[b, 1])):
                         dx, dy = px[j] - px[i], py[j] - py[i]
                         d = max(math.sqrt(dx * dx + dy * dy) - eps[i] - eps[j], 0.0)
-                        t_last = t0 + max(_from_rest(d, v, a), last_least)
-                        if t0 + _from_rest(d, v, a) >= best:
+                        f = _from_rest(d, v, a)
+                        if t0 + f >= best:
                             continue  # neither the last leg nor one after it can help
+                        t_last = t0 + max(f, last_least)
                         if masks[i, j] == _UNKNOWN:
                             masks[i, j] = _leg_mask(i, j, px, py, eps, fields, ox, oy,
                                                     pix, slack)

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from scoutplan.scout.motion import MotionModel
+from scoutplan.scout.proof import time_from_rest
 from scoutplan.scout.stops import _distance_field, _leg_mask, field_slack, stop_tour_time
 
 
@@ -92,9 +93,7 @@ def test_opposite_groups_need_a_stop():
 
 
 def _from_rest(d: float, motion: MotionModel) -> float:
-    v, a = motion.v_max, motion.a_max
-    d_acc = v * v / (2 * a)
-    return math.sqrt(2 * d / a) if d <= d_acc else v / a + (d - d_acc) / v
+    return time_from_rest(d, motion.v_max, motion.a_max)
 
 
 def test_cap_and_no_groups():
